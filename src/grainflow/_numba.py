@@ -1,0 +1,46 @@
+"""The one place that decides Numba's compilation flags.
+
+Every kernel in the package is decorated with :func:`jit` (serial) or
+:func:`pjit` (``parallel=True``).  ``cache=True`` keeps compiled code on disk;
+``fastmath`` stays off so results are reproducible and IEEE-exact.  The flags
+are recorded in every output through :data:`FLAGS`.  Tests may run with
+``NUMBA_DISABLE_JIT=1``.
+"""
+
+import os
+
+import numba
+
+FLAGS = {"cache": True, "fastmath": False, "nogil": True, "error_model": "numpy"}
+
+
+def jit(*args, **kwargs):
+    """``numba.njit`` with the project flags (serial kernels)."""
+    opts = dict(FLAGS)
+    opts.update(kwargs)
+    return numba.njit(*args, **opts)
+
+
+def pjit(*args, **kwargs):
+    """``numba.njit(parallel=True)`` with the project flags (kernels using ``prange``)."""
+    opts = dict(FLAGS)
+    opts["parallel"] = True
+    opts.update(kwargs)
+    return numba.njit(*args, **opts)
+
+
+def set_threads(n):
+    """Set the number of Numba worker threads (1 <= n <= NUMBA_NUM_THREADS)."""
+    n = int(n)
+    limit = numba.config.NUMBA_NUM_THREADS
+    if not 1 <= n <= limit:
+        raise ValueError(f"threads = {n} out of range: allowed 1..{limit} (NUMBA_NUM_THREADS)")
+    numba.set_num_threads(n)
+    return n
+
+
+def engine_flags():
+    """Flags and thread count in force, for provenance attributes."""
+    return {**FLAGS, "threads": numba.get_num_threads(),
+            "disable_jit": bool(int(os.environ.get("NUMBA_DISABLE_JIT", "0") or 0)),
+            "numba": numba.__version__}
