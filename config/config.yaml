@@ -1,0 +1,40 @@
+# The default study. Change a value here and rerun: only what depends on it reruns.
+# Presets (how long, how big, how finely) live in config/fidelity/NAME.yaml;
+# pick one with --config fidelity=NAME (smoke, quick, paper).
+fidelity: quick
+
+# Base seed; every run derives its own seed from it and its name.
+seed: 20030821
+
+thin:
+  # Normal pressures P of the thin Couette layer (Sec. V), one ramp job each.
+  pressures: [20, 30, 40]
+  # Pressure of the relaxation experiment (Sec. V.B); must be one of `pressures`.
+  relax_pressure: 40
+  # Per-pressure overrides of the preset's ramp, keyed P<pressure>, e.g.
+  # ramp_overrides: {P40: {delta_step: 0.01}}
+  ramp_overrides: {}
+
+deep:
+  # Table 1 of the paper, one row per deep-layer run.
+  table: config/table1.tsv
+  # Run ids to simulate; null takes the preset's list.
+  runs: null
+
+# Materials (SPEC.md section 3). Give exactly one of e (restitution; gamma_n
+# derived for the mean pair m_e = 1/2) or gamma_n (paper's convention).
+material:
+  thin: {mu: 0.5, e: 0.92, k_n: 2.0e+5, kt_over_kn: 0.3333333333333333, clamp_fn: true, polydispersity: 0.2}
+  # The paper prints gamma_n = 16.7 with e = 0.82, which disagree; we follow e
+  # (SPEC.md section 3); set gamma_n: 16.7 instead of e to follow the other reading.
+  deep: {mu: 0.3, e: 0.82, k_n: 2.0e+5, kt_over_kn: 0.3333333333333333, clamp_fn: true, polydispersity: 0.2}
+
+# Constants of the continuum theory as the paper calibrated them (SPEC.md section 7).
+theory:
+  rho_star: 0.6
+  A: 25.0
+  delta_star: 0.26
+  q_exponent: 2.5
+  mu_f: 12.0
+  # The paper's D per deep run (shown beside our fitted D).
+  D_paper: {P10V5: 1.0, P10V50: 1.0, P50V5: 5.0, P50V50: 10.0}

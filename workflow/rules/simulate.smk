@@ -1,0 +1,143 @@
+# Simulations: preparations, thin Couette ramps per pressure, the relaxation
+# experiment, one deep run per Table 1 row. Each job resumes from its own
+# checkpoint when rerun after a kill (--rerun-incomplete).
+
+
+rule warm_numba_cache:
+    """Compile every engine kernel once, so parallel jobs never compile into one cache."""
+    output:
+        f"{RES}/engine/numba_cache.json",
+    log:
+        f"{RES}/logs/warm_numba_cache.log",
+    params:
+        code=code_hash("dem"),
+    threads: 1
+    resources:
+        runtime=15,
+        mem_mb=2000,
+    conda:
+        ENV
+    message:
+        "Compiling the DEM kernels"
+    shell:
+        "grainflow warm-cache --out {output} 2> {log}"
+
+
+rule simulate_thin_prep:
+    """Compact the thin layer between its plates under the load P (shared by ramp and relaxation)."""
+    input:
+        rules.warm_numba_cache.output,
+    output:
+        f"{RES}/sim/thin/P{{P}}_prep.npz",
+    log:
+        f"{RES}/logs/sim/thin/P{{P}}_prep.log",
+    params:
+        scene=thin_prep_scene,
+        code=code_hash("dem", "scenes", "io"),
+    threads: THREADS
+    resources:
+        runtime=RUNTIME["prep"],
+        mem_mb=1000,
+    conda:
+        ENV
+    message:
+        "Preparing the thin layer at P = {wildcards.P}"
+    shell:
+        "grainflow simulate thin-prep --scene {params.scene:q} --threads {threads} "
+        "--out {output} 2> {log}"
+
+
+rule simulate_thin_ramp:
+    """Ramp delta = F/(L_x P) up through yield and down until the layer jams (Sec. V)."""
+    input:
+        prep=f"{RES}/sim/thin/P{{P}}_prep.npz",
+    output:
+        f"{RES}/sim/thin/P{{P}}_ramp.nc",
+    log:
+        f"{RES}/logs/sim/thin/P{{P}}_ramp.log",
+    params:
+        scene=thin_ramp_scene,
+        code=code_hash("dem", "scenes", "io"),
+    threads: THREADS
+    resources:
+        runtime=RUNTIME["thin_ramp"],
+        mem_mb=2000,
+    conda:
+        ENV
+    message:
+        "Thin Couette ramp at P = {wildcards.P}"
+    shell:
+        "grainflow simulate thin-ramp --scene {params.scene:q} --threads {threads} "
+        "--prep {input.prep} --out {output} 2> {log}"
+
+
+rule simulate_relaxation:
+    """Kick a jammed layer held at sigma_yx below yield and record rho(t) (Sec. V.B)."""
+    input:
+        prep=f"{RES}/sim/thin/P{{P}}_prep.npz",
+    output:
+        f"{RES}/sim/thin/P{{P}}_relax.nc",
+    log:
+        f"{RES}/logs/sim/thin/P{{P}}_relax.log",
+    params:
+        scene=relax_scene,
+        code=code_hash("dem", "scenes", "io"),
+    threads: THREADS
+    resources:
+        runtime=RUNTIME["relax"],
+        mem_mb=2000,
+    conda:
+        ENV
+    message:
+        "Relaxation experiment at P = {wildcards.P}"
+    shell:
+        "grainflow simulate relax --scene {params.scene:q} --threads {threads} "
+        "--prep {input.prep} --out {output} 2> {log}"
+
+
+rule simulate_deep_prep:
+    """Settle a deep layer under gravity and the plate load (Table 1 geometry)."""
+    input:
+        rules.warm_numba_cache.output,
+    output:
+        f"{RES}/sim/deep/{{run}}_prep.npz",
+    log:
+        f"{RES}/logs/sim/deep/{{run}}_prep.log",
+    params:
+        scene=deep_prep_scene,
+        code=code_hash("dem", "scenes", "io"),
+    threads: THREADS
+    resources:
+        runtime=RUNTIME["prep"],
+        mem_mb=2000,
+    conda:
+        ENV
+    message:
+        "Preparing the deep layer of {wildcards.run}"
+    shell:
+        "grainflow simulate deep-prep --scene {params.scene:q} --threads {threads} "
+        "--out {output} 2> {log}"
+
+
+rule simulate_deep:
+    """Shear a deep layer by its plate to a detected steady state, then sample it (Sec. VI)."""
+    input:
+        prep=f"{RES}/sim/deep/{{run}}_prep.npz",
+    output:
+        f"{RES}/sim/deep/{{run}}.nc",
+    log:
+        f"{RES}/logs/sim/deep/{{run}}.log",
+    params:
+        scene=deep_run_scene,
+        code=code_hash("dem", "scenes", "io"),
+    threads: THREADS
+    resources:
+        runtime=RUNTIME["deep"],
+        mem_mb=4000,
+    conda:
+        ENV
+    message:
+        "Deep-layer run {wildcards.run}"
+    shell:
+        "grainflow simulate deep --scene {params.scene:q} --threads {threads} "
+        "--prep {input.prep} --out {output} 2> {log}"

@@ -1,0 +1,89 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: config/config.yaml, the study's own settings (presets are validated by fidelity.schema.yaml)
+type: object
+additionalProperties: false
+properties:
+  fidelity:
+    type: string
+    enum: [smoke, quick, paper]
+    description: preset name, one of config/fidelity/*.yaml
+  seed:
+    type: integer
+    minimum: 0
+  thin:
+    type: object
+    additionalProperties: false
+    properties:
+      pressures:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, exclusiveMinimum: 0, maximum: 1000}
+      relax_pressure: {type: number, exclusiveMinimum: 0}
+      ramp_overrides:
+        type: object
+        additionalProperties: false
+        patternProperties:
+          "^P[0-9]+(\\.[0-9]+)?$":
+            $ref: "#/definitions/ramp_partial"
+    required: [pressures, relax_pressure, ramp_overrides]
+  deep:
+    type: object
+    additionalProperties: false
+    properties:
+      table: {type: string}
+      runs:
+        type: [array, "null"]
+        items: {type: string, pattern: "^[A-Za-z0-9]+$"}
+    required: [table, runs]
+  material:
+    type: object
+    additionalProperties: false
+    properties:
+      thin: {$ref: "#/definitions/material"}
+      deep: {$ref: "#/definitions/material"}
+    required: [thin, deep]
+  theory:
+    type: object
+    additionalProperties: false
+    properties:
+      rho_star: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      A: {type: number, exclusiveMinimum: 0}
+      delta_star: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 2}
+      q_exponent: {type: number, exclusiveMinimum: 0}
+      mu_f: {type: number, exclusiveMinimum: 0}
+      D_paper:
+        type: object
+        additionalProperties: {type: number, exclusiveMinimum: 0}
+    required: [rho_star, A, delta_star, q_exponent, mu_f, D_paper]
+required: [fidelity, seed, thin, deep, material, theory]
+definitions:
+  material:
+    type: object
+    additionalProperties: false
+    properties:
+      mu: {type: number, minimum: 0, maximum: 10}
+      e: {type: number, exclusiveMinimum: 0, maximum: 1}
+      gamma_n: {type: number, minimum: 0}
+      k_n: {type: number, exclusiveMinimum: 0}
+      kt_over_kn: {type: number, minimum: 0, maximum: 1}
+      clamp_fn: {type: boolean}
+      polydispersity: {type: number, minimum: 0, exclusiveMaximum: 1}
+    required: [mu, k_n, kt_over_kn, clamp_fn, polydispersity]
+    oneOf:
+      - required: [e]
+        not: {required: [gamma_n]}
+      - required: [gamma_n]
+        not: {required: [e]}
+  ramp_partial:
+    type: object
+    additionalProperties: false
+    properties:
+      delta_start: {type: number, exclusiveMinimum: 0}
+      delta_max: {type: number, exclusiveMinimum: 0}
+      delta_step: {type: number, exclusiveMinimum: 0}
+      delta_min: {type: number, exclusiveMinimum: 0}
+      settle_time: {type: number, minimum: 0}
+      sample_time: {type: number, exclusiveMinimum: 0}
+      sample_interval: {type: number, exclusiveMinimum: 0}
+      checkpoint_interval: {type: number, exclusiveMinimum: 0}
