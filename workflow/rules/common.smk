@@ -2,12 +2,17 @@
 # resolved parameters each rule gets as params (so Snakemake's params trigger
 # reruns exactly what a change touches). The resolution itself lives in
 # grainflow.config; nothing here reads a produced file, so --dry-run resolves.
-import json
+import os
+import sys
 
 import pandas as pd
 
 from grainflow import config as gfconfig
 from grainflow.io.provenance import code_hash as _code_hash
+
+# Jobs call the `grainflow` command of the Python running Snakemake, even when
+# its virtual environment is not activated (a conda env, when used, comes first).
+os.environ["PATH"] = os.pathsep.join([os.path.dirname(sys.executable), os.environ.get("PATH", "")])
 
 PRESET = gfconfig.load_preset(config["fidelity"])
 validate(PRESET, "../schemas/fidelity.schema.yaml")

@@ -1,0 +1,97 @@
+"""Resolution of the study config into job parameters (grainflow.config)."""
+
+import copy
+import math
+from pathlib import Path
+
+import pytest
+import yaml
+
+from grainflow import config as gc
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def study():
+    with open(ROOT / "config" / "config.yaml") as fh:
+        config = yaml.safe_load(fh)
+    preset = gc.load_preset("quick", root=ROOT)
+    table = gc.read_table1(ROOT / "config" / "table1.tsv")
+    return config, preset, table
+
+
+def test_table1_is_the_papers(study):
+    _, _, table = study
+    rows = {r["run"]: r for r in table}
+    assert list(rows) == ["P10V5", "P10V50", "P50V5", "P50V50", "P50V5L", "P50V50L", "P20F10", "P20F20XL"]
+    assert [r["minus_sigma_yx"] for r in table] == [5.0, 6.0, 17.0, 25.0, 18.5, 26.5, 20.0, 20.0]
+    assert rows["P20F20XL"]["N"] == 19200 and rows["P20F20XL"]["Lx"] == 96
+    assert rows["P20F10"]["V"] is None and rows["P20F10"]["F_ratio"] == 10
+
+
+def test_force_driven_run_uses_table_stress(study):
+    config, preset, table = study
+    rows = {r["run"]: r for r in table}
+    geometry = gc.deep_geometry(config, preset, rows["P20F10"])
+    # SPEC.md section 5: F_t = -sigma_yx * L_x, not F_ratio * P_e * L_x
+    assert geometry["drive"] == "force" and geometry["F_t"] == pytest.approx(20.0 * 50)
+    assert gc.deep_geometry(config, preset, rows["P10V5"])["V"] == 5.0
+
+
+def test_size_scale_keeps_grain_density(study):
+    config, preset, table = study
+    preset = copy.deepcopy(preset)
+    preset["deep"]["size_scale"] = 0.04
+    g = gc.deep_geometry(config, preset, table[0])
+    assert g["n_grains"] == 200 and g["Lx"] == 10 and g["Lx"] % 2 == 0
+    assert g["n_grains"] / (g["Lx"] * g["Ly"]) == pytest.approx(5000 / (50 * 100))
+
+
+def test_prep_scene_shared_and_independent_of_drive(study):
+    config, preset, table = study
+    rows = {r["run"]: r for r in table}
+    prep = gc.deep_scene(config, preset, rows["P10V5"], "deep_prep")
+    assert "V" not in prep["geometry"] and "drive" not in prep["geometry"]
+    thin_prep = gc.thin_scene(config, preset, 40, "thin_prep")
+    assert thin_prep["geometry"]["P"] == 40.0 and thin_prep["material"]["mu"] == 0.5
+    assert "polydispersity" not in thin_prep["material"]
+
+
+def test_ramp_override_touches_only_its_pressure(study):
+    config, preset, _ = study
+    config["thin"]["ramp_overrides"] = {"P40": {"delta_step": 0.01}}
+    assert gc.thin_scene(config, preset, 40, "thin_ramp")["protocol"]["delta_step"] == 0.01
+    assert gc.thin_scene(config, preset, 30, "thin_ramp") == gc.thin_scene(
+        {**config, "thin": {**config["thin"], "ramp_overrides": {}}}, preset, 30, "thin_ramp")
+
+
+def test_seeds_differ_between_jobs_and_are_stable():
+    assert gc.run_seed(1, "a") == gc.run_seed(1, "a")
+    assert gc.run_seed(1, "a") != gc.run_seed(1, "b") != gc.run_seed(2, "b")
+
+
+@pytest.mark.parametrize("mutate, field", [
+    (lambda c, p: c["thin"].update(relax_pressure=35), "thin.relax_pressure"),
+    (lambda c, p: c["thin"].update(ramp_overrides={"P99": {}}), "thin.ramp_overrides.P99"),
+    (lambda c, p: c["deep"].update(runs=["P99V1"]), "deep.runs"),
+    (lambda c, p: p["thin"]["ramp"].update(delta_start=0.9), "delta_start < delta_max"),
+    (lambda c, p: p["thin"]["geometry"].update(Lx=51), "thin.geometry.Lx"),
+    (lambda c, p: p["thin"]["geometry"].update(n_grains=5000), "fill"),
+])
+def test_semantic_errors_name_the_field(study, mutate, field):
+    config, preset, table = study
+    config, preset = copy.deepcopy(config), copy.deepcopy(preset)
+    mutate(config, preset)
+    with pytest.raises(ValueError, match=field.replace(".", r"\.")):
+        gc.check_study(config, preset, table)
+
+
+def test_unknown_preset_lists_choices():
+    with pytest.raises(ValueError, match="allowed: paper, quick, smoke"):
+        gc.load_preset("fast", root=ROOT)
+
+
+def test_pressure_names():
+    assert gc.fmt_pressure(40) == "40" and gc.fmt_pressure(22.5) == "22.5"
+    assert not math.isnan(float(gc.fmt_pressure(1e-3)))

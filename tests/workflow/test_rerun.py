@@ -1,0 +1,79 @@
+"""End to end: the smoke preset runs through, and partial reruns touch only what changed.
+
+Marked ``workflow`` (a few minutes); CI runs it with ``pytest -m workflow``.
+"""
+
+import pytest
+import yaml
+
+from .conftest import planned_jobs, snakemake
+
+pytestmark = pytest.mark.workflow
+
+SMOKE = ("--config", "fidelity=smoke")
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    from .conftest import copy_workflow
+
+    workdir = copy_workflow(tmp_path_factory.mktemp("smoke"))
+    out = snakemake(workdir, "--cores", "2", *SMOKE, timeout=3000)
+    assert out.returncode == 0, out.stdout[-5000:]
+    return workdir
+
+
+def test_smoke_produces_every_output(smoke_run):
+    res = smoke_run / "results" / "smoke"
+    for P in (20, 30, 40):
+        assert (res / "sim" / "thin" / f"P{P}_ramp.nc").is_file()
+        assert (res / "reduced" / "thin" / f"P{P}_ramp.nc").is_file()
+    for run in ("P10V5", "P20F10"):
+        assert (res / "sim" / "deep" / f"{run}.nc").is_file()
+        assert (res / "continuum" / f"{run}.nc").is_file()
+    assert (res / "report" / "report.html").stat().st_size > 0
+    assert (res / "report" / "claims.csv").is_file()
+    assert not list(res.rglob("*.part")), "temporary files left behind"
+
+
+def test_nothing_changed_schedules_nothing(smoke_run):
+    out = snakemake(smoke_run, "--dry-run", *SMOKE)
+    assert out.returncode == 0, out.stdout
+    assert planned_jobs(out.stdout) == {}, out.stdout
+
+
+def test_changing_one_table_row_reruns_only_that_run(smoke_run):
+    table = smoke_run / "config" / "table1.tsv"
+    original = table.read_text()
+    try:
+        table.write_text(original.replace("P10V5\t5000\t50\t100\t10\t5\t", "P10V5\t5000\t50\t100\t10\t6\t"))
+        out = snakemake(smoke_run, "--dry-run", *SMOKE)
+    finally:
+        table.write_text(original)
+    assert out.returncode == 0, out.stdout
+    jobs = planned_jobs(out.stdout)
+    assert jobs.get("simulate_deep") == 1 and "P10V5.nc" in out.stdout
+    assert "P20F10.nc" not in out.stdout.split("Job stats")[0].replace("reduced/deep/P20F10.nc", "")
+    for rule in ("simulate_deep_prep", "simulate_thin_prep", "simulate_thin_ramp",
+                 "simulate_relaxation", "reduce_thin_ramp", "warm_numba_cache"):
+        assert rule not in jobs, (rule, jobs)
+    assert jobs.get("reduce_deep_profiles") == 1 and jobs.get("solve_continuum") == 1
+
+
+def test_changing_one_ramp_reruns_only_that_pressure(smoke_run):
+    path = smoke_run / "config" / "config.yaml"
+    original = path.read_text()
+    try:
+        config = yaml.safe_load(original)
+        config["thin"]["ramp_overrides"] = {"P30": {"settle_time": 0.6}}
+        path.write_text(yaml.safe_dump(config))
+        out = snakemake(smoke_run, "--dry-run", *SMOKE)
+    finally:
+        path.write_text(original)
+    assert out.returncode == 0, out.stdout
+    jobs = planned_jobs(out.stdout)
+    assert jobs.get("simulate_thin_ramp") == 1 and jobs.get("reduce_thin_ramp") == 1
+    assert "sim/thin/P30_ramp.nc" in out.stdout
+    for rule in ("simulate_thin_prep", "simulate_relaxation", "simulate_deep", "simulate_deep_prep",
+                 "reduce_deep_profiles", "solve_continuum"):
+        assert rule not in jobs, (rule, jobs)
