@@ -1,0 +1,96 @@
+"""Provenance of outputs: library versions, git commit, hashes of configs and code.
+
+Every output of the study records these so that a result can be traced to the
+code and parameters that made it; the workflow rules pass ``code_hash`` of the
+subpackages a step runs as a parameter, so a code change reruns exactly the
+steps it touches.
+"""
+
+import hashlib
+import importlib.metadata
+import json
+import platform
+import subprocess
+from pathlib import Path
+
+import grainflow
+
+#: libraries whose versions are recorded in outputs
+LIBRARIES = ("numpy", "numba", "llvmlite", "scipy", "xarray", "netCDF4", "pandas", "tqdm")
+
+
+def versions():
+    """Versions of grainflow, Python and the numerical libraries, as a dict of str."""
+    out = {"grainflow": grainflow.__version__, "python": platform.python_version()}
+    for name in LIBRARIES:
+        try:
+            out[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            out[name] = None
+    return out
+
+
+def git_commit(path=None):
+    """The git commit (40 hex digits, "+dirty" appended when tracked files are
+    modified) of the checkout holding ``path`` (default: the grainflow package),
+    or None outside a git checkout or without git."""
+    where = Path(path) if path is not None else Path(grainflow.__file__).resolve().parent
+    if where.is_file():
+        where = where.parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True,
+                              text=True, timeout=10)
+        if head.returncode != 0:
+            return None
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=where, capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    commit = head.stdout.strip()
+    return commit + ("+dirty" if dirty.returncode == 0 and dirty.stdout.strip() else "")
+
+
+def canonical_json(obj):
+    """JSON text of ``obj`` with sorted keys and no whitespace (stable across runs)."""
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def config_hash(obj):
+    """sha256 (hex) of the canonical JSON of a JSON-serialisable config ``obj``."""
+    return hashlib.sha256(canonical_json(obj).encode("utf-8")).hexdigest()
+
+
+def _source_files(name):
+    """Source files of grainflow subpackage or module ``name`` ("dem", "io", "_numba")."""
+    root = Path(grainflow.__file__).resolve().parent
+    if not name or not all(part.isidentifier() for part in name.split(".")):
+        raise ValueError(f"subpackage = {name!r} is not a module name of grainflow")
+    target = root.joinpath(*name.split("."))
+    if target.is_dir():
+        return sorted(p for p in target.rglob("*.py") if "__pycache__" not in p.parts)
+    module = target.with_suffix(".py")
+    if module.is_file():
+        return [module]
+    raise ValueError(f"subpackage = {name!r}: no grainflow/{name} package or module; "
+                     f"allowed: {sorted(p.name for p in root.iterdir() if p.is_dir() and (p / '__init__.py').exists())}")
+
+
+def code_hash(subpackages):
+    """sha256 (hex) over the source files of the named grainflow subpackages.
+
+    Args:
+        subpackages: iterable of names such as ``["dem", "scenes", "io", "_numba"]``
+            (a str is taken as one name).  Order and duplicates do not matter.
+    The hash covers each file's path relative to the package and its bytes, so
+    renaming, adding or editing a source file changes it; caches do not.
+    """
+    if isinstance(subpackages, str):
+        subpackages = [subpackages]
+    root = Path(grainflow.__file__).resolve().parent
+    files = sorted({f for name in subpackages for f in _source_files(name)})
+    digest = hashlib.sha256()
+    for f in files:
+        digest.update(f.relative_to(root).as_posix().encode("utf-8") + b"\0")
+        digest.update(f.read_bytes() + b"\0")
+    return digest.hexdigest()
+
