@@ -16,6 +16,7 @@ from pathlib import Path
 import yaml
 
 PRESET_DIR = Path("config") / "fidelity"
+SCHEMA_DIR = Path("workflow") / "schemas"
 
 #: keys of a thin-layer ramp protocol (preset ``thin.ramp``)
 RAMP_KEYS = ("delta_start", "delta_max", "delta_step", "delta_min",
@@ -187,3 +188,31 @@ def check_study(config, preset, table):
 def to_json(obj):
     """Canonical JSON (sorted keys) of a resolved scene or parameter set."""
     return json.dumps(obj, sort_keys=True, separators=(",", ":"))
+
+
+def _schema_errors(data, schema_name, root, where):
+    """ValueError naming the field of the first schema violation of ``data``."""
+    import jsonschema
+
+    with open(Path(root) / SCHEMA_DIR / schema_name) as fh:
+        schema = yaml.safe_load(fh)
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(data), key=lambda e: list(e.absolute_path))
+    if errors:
+        err = errors[0]
+        field = ".".join(str(p) for p in err.absolute_path) or "(top level)"
+        raise ValueError(f"{where}: field {field}: {err.message}")
+
+
+def validate_study(config, preset, table, root="."):
+    """Every check the workflow makes before any job: schemas, then cross-field rules.
+
+    Raises ValueError naming the file, the field and what is allowed.  The
+    workflow runs the same schemas through ``snakemake.utils.validate``.
+    """
+    _schema_errors(config, "config.schema.yaml", root, "config/config.yaml")
+    _schema_errors(preset, "fidelity.schema.yaml", root, f"preset {config.get('fidelity')}")
+    for i, row in enumerate(table):
+        clean = {k: v for k, v in row.items() if v is not None}
+        _schema_errors(clean, "table1.schema.yaml", root, f"Table 1 row {i + 1} ({row.get('run')})")
+    check_study(config, preset, table)
