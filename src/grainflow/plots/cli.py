@@ -1,0 +1,51 @@
+"""``grainflow plot NAME ...``: draw one figure of the paper from reduced, fit,
+continuum and trajectory files; writes ``--out`` (PNG) and the PDF beside it."""
+
+import json
+import sys
+
+
+def register(subparsers):
+    """Add the ``plot`` subcommand."""
+    from grainflow.plots import FIGURES
+
+    p = subparsers.add_parser(
+        "plot", help="draw one figure (PNG + PDF)",
+        description="Draw one figure from the given files. A figure draws what exists and "
+        "says in its notes what is missing.",
+    )
+    p.add_argument("name", choices=sorted(FIGURES), metavar="NAME", help="figure: " + ", ".join(FIGURES))
+    p.add_argument("--reduced", nargs="*", default=[], help="reduced netCDF files (thin ramps, relaxation, deep)")
+    p.add_argument("--fits", nargs="*", default=[], help="fit JSON files")
+    p.add_argument("--continuum", nargs="*", default=[], help="continuum netCDF files")
+    p.add_argument("--trajectories", nargs="*", default=[], help="trajectory netCDF files (geometry snapshots)")
+    p.add_argument("--params", default="{}",
+                   help='JSON: {"pressures": [...], "runs": [...], "preset": str, "code": str}')
+    p.add_argument("--out", required=True, help="output PNG; the PDF is written beside it")
+    p.set_defaults(func=run)
+
+
+def parse_params(text):
+    """The --params JSON as a dict; ValueError naming the problem otherwise."""
+    try:
+        params = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise ValueError(f"--params is not valid JSON ({err}): {text[:200]!r}") from None
+    if not isinstance(params, dict):
+        raise ValueError(f"--params must be a JSON object, got {type(params).__name__}")
+    return params
+
+
+def run(args):
+    """Handler of ``grainflow plot``; returns 0 on success."""
+    from grainflow.plots import render
+
+    params = parse_params(args.params)
+    expected = {k: params[k] for k in ("pressures", "runs") if k in params}
+    meta = {k: params[k] for k in ("preset", "code") if k in params}
+    result = render(args.name, args.out, args.reduced, args.fits, args.continuum, args.trajectories,
+                    expected=expected, metadata=meta)
+    for note in result.notes:
+        print(f"plot {args.name}: {note}", file=sys.stderr)
+    print(f"plot {args.name}: wrote {args.out} and its PDF", file=sys.stderr)
+    return 0

@@ -1,0 +1,157 @@
+"""Load the files a figure draws from (interfaces.md sections 2-4) into one bundle.
+
+A preset may run only some pressures and runs, so every loader takes whatever
+files exist; figures then draw what is there and say what is missing.
+"""
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import xarray as xr
+
+#: file stem of a fit JSON -> key used in ``FigureInputs.fits`` (the workflow's FITS keys)
+FIT_ALIASES = {"thin_thresholds": "thresholds"}
+FIT_KEYS = ("thresholds", "order_parameter", "q_exponents", "viscosity", "gnu", "temperature", "deep_stress")
+
+
+@dataclass
+class FigureInputs:
+    """Everything a figure may draw from.
+
+    thin: pressure P (int) -> reduced thin ramp (dim ``step``);
+    relax: the reduced relaxation experiment (dims ``branch``, ``time``) or None;
+    deep: run id -> reduced deep profiles (dim ``y``);
+    fits: fit key (``FIT_KEYS``) -> parsed fit JSON;
+    continuum: run id -> continuum solution (dim ``y``);
+    trajectories: trajectory paths (for geometry snapshots);
+    expected: what the preset asked for, ``{"pressures": [...], "runs": [...]}``,
+    so figures can name what is missing.
+    """
+
+    thin: dict = field(default_factory=dict)
+    relax: object = None
+    deep: dict = field(default_factory=dict)
+    fits: dict = field(default_factory=dict)
+    continuum: dict = field(default_factory=dict)
+    trajectories: list = field(default_factory=list)
+    expected: dict = field(default_factory=dict)
+    sources: list = field(default_factory=list)
+
+    def missing_pressures(self, wanted=None):
+        """Pressures that were asked for (or are in ``wanted``) but have no reduced ramp."""
+        wanted = wanted if wanted is not None else self.expected.get("pressures", [])
+        return [int(p) for p in wanted if int(p) not in self.thin]
+
+    def missing_runs(self, wanted=None, have=None):
+        """Run ids asked for (or in ``wanted``) without a file in ``have`` (default: deep)."""
+        wanted = wanted if wanted is not None else self.expected.get("runs", [])
+        have = self.deep if have is None else have
+        return [r for r in wanted if r not in have]
+
+
+def _open(path):
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"input file {path} does not exist")
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
+def _pressure_of(ds, path):
+    if "P" in ds.attrs:
+        return int(round(float(ds.attrs["P"])))
+    stem = Path(path).stem
+    if stem.startswith("P") and "_" in stem:
+        return int(stem[1:].split("_")[0])
+    raise ValueError(f"reduced thin file {path} has no attribute P and no P<P>_ name")
+
+
+def load_fit(path):
+    """Parse one fit JSON (interfaces.md section 4); returns (key, dict)."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"fit file {path} does not exist")
+    with open(path) as fh:
+        data = json.load(fh)
+    if not isinstance(data, dict) or "constants" not in data:
+        raise ValueError(f"fit file {path} has no 'constants' object (interfaces.md section 4)")
+    return FIT_ALIASES.get(path.stem, path.stem), data
+
+
+def load_inputs(reduced=(), fits=(), continuum=(), trajectories=(), expected=None):
+    """Read reduced, fit, continuum files and list trajectories into a FigureInputs.
+
+    reduced: paths of reduced thin ramps, the relaxation file and deep profiles
+    (told apart by their dimensions: ``step``, ``branch``, ``y``).
+    """
+    inp = FigureInputs(expected=dict(expected or {}))
+    for path in reduced:
+        ds = _open(path)
+        inp.sources.append(str(path))
+        if "branch" in ds.dims:
+            inp.relax = ds
+        elif "step" in ds.dims:
+            inp.thin[_pressure_of(ds, path)] = ds
+        elif "y" in ds.dims:
+            inp.deep[str(ds.attrs.get("run", Path(path).stem))] = ds
+        else:
+            raise ValueError(
+                f"reduced file {path} has dims {sorted(ds.dims)}; expected 'step' (thin ramp), "
+                "'branch' (relaxation) or 'y' (deep profiles)"
+            )
+    for path in fits:
+        key, data = load_fit(path)
+        inp.fits[key] = data
+        inp.sources.append(str(path))
+    for path in continuum:
+        ds = _open(path)
+        inp.continuum[str(ds.attrs.get("run", Path(path).stem))] = ds
+        inp.sources.append(str(path))
+    for path in trajectories:
+        if not Path(path).exists():
+            raise FileNotFoundError(f"trajectory {path} does not exist")
+        inp.trajectories.append(Path(path))
+        inp.sources.append(str(path))
+    inp.thin = dict(sorted(inp.thin.items()))
+    return inp
+
+
+def _finite(x):
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+def fit_constant(fits, fit_key, const_key):
+    """(value, uncertainty) of constant ``const_key`` in fit ``fit_key``, or None.
+
+    The uncertainty is the larger of ``stderr`` and ``bootstrap_stderr`` that is
+    finite (None if neither is); a missing file, key or a non-finite value gives None.
+    """
+    fit = fits.get(fit_key)
+    if fit is None:
+        return None
+    entry = fit.get("constants", {}).get(const_key)
+    if entry is None:
+        return None
+    if not isinstance(entry, dict):
+        value = _finite(entry)
+        return None if value is None else (value, None)
+    value = _finite(entry.get("value"))
+    if value is None:
+        return None
+    errs = [e for e in (_finite(entry.get("stderr")), _finite(entry.get("bootstrap_stderr"))) if e is not None]
+    return value, (max(errs) if errs else None)
+
+
+def var(ds, name):
+    """(values, standard errors) of variable ``name`` in ``ds`` as float arrays; se may be None."""
+    if name not in ds:
+        return None, None
+    values = ds[name].values.astype(float)
+    se = ds[name + "_se"].values.astype(float) if name + "_se" in ds else None
+    return values, se

@@ -1,0 +1,269 @@
+"""Figures of the deep layer under gravity (paper Sec. VI, Table 1) and the continuum fit.
+
+Reduced deep files have dim ``y`` (bin centres, height above the bottom plate)
+and attrs ``run, P_e, V, F, sigma_yx_plate``.  Profiles are drawn with y on the
+vertical axis, as in the paper.
+"""
+
+import numpy as np
+
+from grainflow.plots import paper
+from grainflow.plots.data import fit_constant, var
+from grainflow.plots.style import (
+    LABEL, OURS_STYLE, PAPER_STYLE, FigureResult, colors, errorbar, new_figure, no_data,
+)
+from grainflow.plots.thin import _q_fit_curve, gnu_figure, ratio
+
+DEEP_E = 0.82  #: restitution of the deep-layer material (SPEC.md section 3), if a file does not say
+PROFILE_RUNS = ("P10V5", "P10V50", "P50V5", "P50V50")
+
+
+def _select(inp, wanted, res, have=None):
+    """The datasets of the runs in ``wanted`` that exist, noting the missing ones."""
+    have = inp.deep if have is None else have
+    got = {r: have[r] for r in wanted if r in have}
+    missing = [r for r in wanted if r not in have]
+    if missing:
+        res.notes.append("Runs not available: " + ", ".join(missing) + ".")
+    return got
+
+
+def _bulk(ds):
+    """Bins with grains in them (nu > 0.05) and a finite strain rate."""
+    nu = np.asarray(ds["nu"].values, dtype=float)
+    return nu > 0.05
+
+
+def plot_deep_profiles(inp):
+    """Profiles of nu, u, T and rho for P10V5, P10V50, P50V5, P50V50 (where present)."""
+    fig, axes = new_figure(4, width=3.0, height=4.0)
+    res = FigureResult(fig)
+    runs = _select(inp, PROFILE_RUNS, res)
+    names = ("nu", "u", "T", "rho")
+    for (run, ds), c in zip(runs.items(), colors(len(runs))):
+        y = np.asarray(ds["y"].values, dtype=float)
+        for ax, name in zip(axes, names):
+            v, se = var(ds, name)
+            if v is None:
+                continue
+            errorbar(ax, v, y, xerr=se, fmt="o-", ms=2, lw=0.8, color=c, label=run)
+        nu, _ = var(ds, "nu")
+        rho, _ = var(ds, "rho")
+        lower = y < 0.5 * np.nanmax(y)
+        res.facts[run] = {"nu_bulk": float(np.nanmedian(nu[lower & (nu > 0.05)])),
+                          "rho_bottom_half": float(np.nanmedian(rho[lower]))}
+    if not runs:
+        for ax in axes:
+            no_data(ax, "no deep profile")
+    for ax, name in zip(axes, names):
+        ax.set_xlabel(LABEL[name] if name != "rho" else r"$\rho$")
+        ax.set_ylabel(LABEL["y"])
+    axes[0].axvline(paper.NU_C, **PAPER_STYLE, label=r"$\nu_c = 0.82$")
+    axes[1].set_xscale("symlog", linthresh=1e-2)
+    axes[2].set_xscale("log")
+    axes[0].legend(fontsize=6)
+    return res
+
+
+def plot_deep_stress(inp):
+    """Fluid, solid and total profiles of sigma_yy, sigma_xx and sigma_yx for P20F10."""
+    fig, axes = new_figure(3, width=3.3, height=4.0)
+    res = FigureResult(fig)
+    runs = _select(inp, ("P20F10",), res)
+    if not runs:
+        for ax in axes:
+            no_data(ax, "run P20F10 not available")
+        return res
+    ds = runs["P20F10"]
+    y = np.asarray(ds["y"].values, dtype=float)
+    for ax, comp in zip(axes, ("yy", "xx", "yx")):
+        sign = -1.0 if comp == "yx" else 1.0
+        for prefix, name, mfc in (("sigma_", "total", None), ("sigma_f_", "fluid", "none"), ("sigma_s_", "solid", None)):
+            v, se = var(ds, prefix + comp)
+            if v is None:
+                continue
+            kw = {"mfc": mfc} if mfc else {}
+            errorbar(ax, sign * v, y, xerr=se, fmt="o", ms=2.5, label=name, **kw)
+        ax.set_ylabel(LABEL["y"])
+        ax.set_xlabel((r"$-\sigma_{yx}$" if comp == "yx" else rf"$\sigma_{{{comp}}}$") + r" [$mg/d$]")
+    if "sigma_yx_plate" in ds.attrs:
+        plate = float(ds.attrs["sigma_yx_plate"])
+        res.facts["sigma_yx_plate"] = plate
+        axes[2].axvline(-plate, **OURS_STYLE, label=rf"plate: {-plate:.2f}")
+    axes[2].axvline(paper.SIGMA_YX_TABLE1["P20F10"], **PAPER_STYLE, label="Table 1: 20.0")
+    axes[0].legend(fontsize=7)
+    axes[2].legend(fontsize=7)
+    fig.suptitle("P20F10: stress profiles", fontsize=10)
+    return res
+
+
+def plot_q_deep(inp):
+    """sigma^f/sigma vs rho along the profiles: (a) yx, (b) xx (closed) and yy (open), with q, q_y."""
+    fig, (ax_s, ax_n) = new_figure(2)
+    res = FigureResult(fig)
+    rgrid = np.linspace(0, 1, 200)
+    for (run, ds), c in zip(inp.deep.items(), colors(len(inp.deep))):
+        m = _bulk(ds)
+        r, _ = var(ds, "rho")
+        for ax, comps in ((ax_s, ("yx",)), (ax_n, ("xx", "yy"))):
+            for comp, mfc in zip(comps, (c, "none")):
+                f, f_se = var(ds, f"sigma_f_{comp}")
+                tot, tot_se = var(ds, f"sigma_{comp}")
+                if f is None or tot is None:
+                    continue
+                q, q_se = ratio(f, f_se, tot, tot_se)
+                ok = m & (np.abs(tot) > 1e-12)
+                errorbar(ax, r[ok], q[ok], q_se[ok], ms=3, color=c, mfc=mfc, label=f"{run} $\\sigma_{{{comp}}}$")
+    if not inp.deep:
+        for ax in (ax_s, ax_n):
+            no_data(ax, "no deep profile")
+    res.notes.extend(["Runs not available: " + ", ".join(inp.missing_runs()) + "."] if inp.missing_runs() else [])
+    ax_s.plot(rgrid, paper.q_shear(rgrid), **PAPER_STYLE, label=r"paper $(1-\rho)^{2.5}$")
+    ax_n.plot(rgrid, paper.q_y(rgrid), **PAPER_STYLE, label=r"paper $(1-\rho^{1.2})^{1.9}$")
+    for ax, key, beta in ((ax_s, "alpha_deep", None), (ax_n, "alpha_y_deep", "beta_y_deep")):
+        got = _q_fit_curve(inp, key, beta)
+        if got is not None:
+            a, b, fn = got
+            res.facts[key] = a
+            ax.plot(rgrid, fn(rgrid), **OURS_STYLE, label=rf"ours $(1-\rho^{{{b:.2f}}})^{{{a:.2f}}}$")
+    for ax in (ax_s, ax_n):
+        ax.set_xlabel(LABEL["rho"])
+        ax.set_xlim(-0.02, 1.02)
+        ax.set_ylim(-0.05, 1.15)
+        ax.legend(fontsize=6)
+    ax_s.set_ylabel(r"$\sigma^f_{yx}/\sigma_{yx}$")
+    ax_n.set_ylabel(r"$\sigma^f_{\alpha\alpha}/\sigma_{\alpha\alpha}$")
+    return res
+
+
+def plot_deep_rates(inp):
+    """(a) -sigma^f_yx and (b) Reynolds -sigma^k_yx vs the local gamma_dot, mu_f and Bagnold lines."""
+    fig, (ax_f, ax_r) = new_figure(2)
+    res = FigureResult(fig)
+    gall, rall = [], []
+    for (run, ds), c in zip(inp.deep.items(), colors(len(inp.deep))):
+        g, g_se = var(ds, "gamma_dot")
+        f, f_se = var(ds, "sigma_f_yx")
+        k, k_se = var(ds, "sigma_k_yx")
+        ok = _bulk(ds) & (g > 0)
+        errorbar(ax_f, g[ok], -f[ok], f_se[ok] if f_se is not None else None, ms=3, color=c, label=run)
+        if k is not None:
+            okk = ok & (-k > 0)
+            errorbar(ax_r, g[okk], -k[okk], k_se[okk] if k_se is not None else None, ms=3, color=c, label=run)
+            gall.extend(g[okk])
+            rall.extend(-k[okk])
+    if not inp.deep:
+        for ax in (ax_f, ax_r):
+            no_data(ax, "no deep profile")
+    if inp.missing_runs():
+        res.notes.append("Runs not available: " + ", ".join(inp.missing_runs()) + ".")
+    for ax in (ax_f, ax_r):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(r"local " + LABEL["gamma_dot"])
+    if gall:
+        gg = np.geomspace(min(gall), max(gall), 50)
+        ax_f.plot(gg, paper.MU_F * gg, **PAPER_STYLE, label=r"paper $\mu_f = 12$")
+        got = fit_constant(inp.fits, "viscosity", "mu_f_deep")
+        if got is not None:
+            res.facts["mu_f_deep"] = got[0]
+            ax_f.plot(gg, got[0] * gg, **OURS_STYLE, label=rf"ours $\mu_f = {got[0]:.1f}$")
+        # Bagnold guide: slope 2 through the geometric mean of the data
+        g0, r0 = np.exp(np.mean(np.log(gall))), np.exp(np.mean(np.log(rall)))
+        ax_r.plot(gg, r0 * (gg / g0) ** 2, **PAPER_STYLE, label=r"Bagnold $\propto\dot\gamma^2$")
+        got = fit_constant(inp.fits, "deep_stress", "bagnold_exponent")
+        if got is not None:
+            res.facts["bagnold_exponent"] = got[0]
+            ax_r.plot(gg, r0 * (gg / g0) ** got[0], **OURS_STYLE, label=rf"ours slope {got[0]:.2f}")
+    ax_f.set_ylabel(r"$-\sigma^f_{yx}$ [$mg/d$]")
+    ax_r.set_ylabel(r"Reynolds $-\sigma^R_{yx}$ [$mg/d$]")
+    ax_f.legend(fontsize=6)
+    ax_r.legend(fontsize=6)
+    return res
+
+
+def plot_deep_viscosity(inp):
+    """Full -sigma_yx/gamma_dot (closed) and fluid -sigma^f_yx/gamma_dot (open) vs nu and rho."""
+    fig, (ax_n, ax_r) = new_figure(2)
+    res = FigureResult(fig)
+    for (run, ds), c in zip(inp.deep.items(), colors(len(inp.deep))):
+        g, _ = var(ds, "gamma_dot")
+        tot, _ = var(ds, "sigma_yx")
+        f, _ = var(ds, "sigma_f_yx")
+        nu, _ = var(ds, "nu")
+        r, _ = var(ds, "rho")
+        ok = _bulk(ds) & (g > 0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            mu, mu_f = -tot / g, -f / g
+        for ax, x in ((ax_n, nu), (ax_r, r)):
+            ax.plot(x[ok], mu[ok], "o", ms=3, color=c, label=f"{run} full")
+            ax.plot(x[ok], mu_f[ok], "o", ms=3, color=c, mfc="none", label=f"{run} fluid")
+    if not inp.deep:
+        for ax in (ax_n, ax_r):
+            no_data(ax, "no deep profile")
+    if inp.missing_runs():
+        res.notes.append("Runs not available: " + ", ".join(inp.missing_runs()) + ".")
+    for ax, xl in ((ax_n, LABEL["nu"]), (ax_r, LABEL["rho"])):
+        ax.axhline(paper.MU_F, **PAPER_STYLE, label=r"paper $\mu_f = 12$")
+        ax.set_yscale("log")
+        ax.set_xlabel(xl)
+        ax.set_ylabel(r"$-\sigma_{yx}/\dot\gamma$, $-\sigma^f_{yx}/\dot\gamma$")
+    ax_n.axvline(paper.NU_C, color="0.5", ls=":", lw=1)
+    ax_n.legend(fontsize=5, ncol=2)
+    return res
+
+
+def plot_gnu_deep(inp):
+    """Measured G(nu) along the deep profiles with CS, FV and Luding."""
+    res = gnu_figure(inp, {r: ds for r, ds in inp.deep.items()}, "{}", DEEP_E)
+    if inp.missing_runs():
+        res.notes.append("Runs not available: " + ", ".join(inp.missing_runs()) + ".")
+    return res
+
+
+def plot_continuum_profiles(inp):
+    """Continuum rho(y), u(y) (lines) vs MD (open symbols) per run, u also on log scale."""
+    runs = list(inp.continuum)
+    n = max(len(runs), 1)
+    fig, axes = new_figure(3, n, width=3.0, height=3.0)
+    axes = axes.reshape(n, 3)
+    res = FigureResult(fig)
+    missing = inp.missing_runs(have=inp.continuum)
+    if missing:
+        res.notes.append("No continuum solution for: " + ", ".join(missing) + ".")
+    if not runs:
+        for ax in axes[0]:
+            no_data(ax, "no continuum solution")
+    for row, run in zip(axes, runs):
+        cs = inp.continuum[run]
+        y = np.asarray(cs["y"].values, dtype=float)
+        a = cs.attrs
+        D, D_se, D_p = a.get("D_fit"), a.get("D_fit_se"), a.get("D_paper", paper.D_PAPER.get(run))
+        res.facts[run] = {k: (float(a[k]) if k in a else None) for k in
+                          ("D_fit", "D_fit_se", "D_paper", "rho_rms_fit", "rho_rms_paper", "u_rms_fit", "u_rms_paper")}
+        lab = f"continuum D = {float(D):.3g}" + (f" ± {float(D_se):.2g}" if D_se is not None else "") if D is not None else "continuum"
+        row[0].plot(cs["rho"].values, y, **OURS_STYLE, label=lab)
+        row[0].plot(cs["rho_md"].values, y, "o", mfc="none", ms=3, color="k", label="MD")
+        u, u_md = np.asarray(cs["u"].values, float), np.asarray(cs["u_md"].values, float)
+        for ax in row[1:]:
+            ax.plot(u, y, **OURS_STYLE)
+            ax.plot(u_md, y, "o", mfc="none", ms=3, color="k")
+        if "rho_paper" in cs and D_p is not None:
+            row[0].plot(cs["rho_paper"].values, y, **PAPER_STYLE, label=f"continuum, paper D = {float(D_p):g}")
+            if "u_paper" in cs:
+                for ax in row[1:]:
+                    ax.plot(cs["u_paper"].values, y, **PAPER_STYLE)
+        elif D_p is not None:
+            row[0].plot([], [], " ", label=f"paper D = {float(D_p):g}")
+        row[2].set_xscale("log")
+        pos = u_md[np.isfinite(u_md) & (u_md > 0)]
+        if pos.size:
+            row[2].set_xlim(max(pos.min(), 1e-4 * pos.max()), 2 * pos.max())
+        row[0].set_xlabel(LABEL["rho"])
+        row[1].set_xlabel(LABEL["u"])
+        row[2].set_xlabel(LABEL["u"] + " (log)")
+        for ax in row:
+            ax.set_ylabel(LABEL["y"])
+        row[0].set_title(run, fontsize=9, loc="left")
+        row[0].legend(fontsize=6)
+    return res
