@@ -18,8 +18,6 @@ rule solve_continuum:
         mem_mb=1000,
     conda:
         ENV
-    message:
-        "Solving the continuum model for {wildcards.run}"
     shell:
         "grainflow continuum solve --params {params.solver:q} --reduced {input.reduced} "
         "--out {output} 2> {log}"

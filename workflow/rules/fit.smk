@@ -17,8 +17,6 @@ rule fit_thin_thresholds:
         mem_mb=2000,
     conda:
         ENV
-    message:
-        "Fitting thin thresholds"
     shell:
         "grainflow fit thresholds --thin {input.thin} --out {output} 2> {log}"
 
@@ -39,8 +37,6 @@ rule fit_order_parameter:
         mem_mb=2000,
     conda:
         ENV
-    message:
-        "Fitting order parameter"
     shell:
         "grainflow fit order-parameter --thin {input.thin} --out {output} 2> {log}"
 
@@ -62,8 +58,6 @@ rule fit_q_exponents:
         mem_mb=2000,
     conda:
         ENV
-    message:
-        "Fitting q exponents"
     shell:
         "grainflow fit q-exponents --thin {input.thin} --deep {input.deep} --out {output} 2> {log}"
 
@@ -85,8 +79,6 @@ rule fit_viscosity:
         mem_mb=2000,
     conda:
         ENV
-    message:
-        "Fitting viscosity"
     shell:
         "grainflow fit viscosity --thin {input.thin} --deep {input.deep} --out {output} 2> {log}"
 
@@ -109,8 +101,6 @@ rule fit_gnu:
         mem_mb=2000,
     conda:
         ENV
-    message:
-        "Fitting gnu"
     shell:
         "grainflow fit gnu --thin {input.thin} --deep {input.deep} --params {params.gnu:q} --out {output} 2> {log}"
 
@@ -132,8 +122,6 @@ rule fit_temperature:
         mem_mb=2000,
     conda:
         ENV
-    message:
-        "Fitting temperature"
     shell:
         "grainflow fit temperature --thin {input.thin} --deep {input.deep} --out {output} 2> {log}"
 
@@ -156,7 +144,5 @@ rule fit_deep_stress:
         mem_mb=2000,
     conda:
         ENV
-    message:
-        "Fitting deep stress"
     shell:
         "grainflow fit deep-stress --deep {input.deep} --table {params.table} --out {output} 2> {log}"

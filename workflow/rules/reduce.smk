@@ -18,8 +18,6 @@ rule reduce_thin_ramp:
         mem_mb=2000,
     conda:
         ENV
-    message:
-        "Reducing the thin ramp at P = {wildcards.P}"
     shell:
         "grainflow reduce thin --params {params.reduce:q} --traj {input} --out {output} 2> {log}"
 
@@ -41,8 +39,6 @@ rule reduce_relaxation:
         mem_mb=2000,
     conda:
         ENV
-    message:
-        "Reducing the relaxation experiment at P = {wildcards.P}"
     shell:
         "grainflow reduce relax --params {params.reduce:q} --traj {input} --out {output} 2> {log}"
 
@@ -64,7 +60,5 @@ rule reduce_deep_profiles:
         mem_mb=4000,
     conda:
         ENV
-    message:
-        "Reducing the deep run {wildcards.run}"
     shell:
         "grainflow reduce deep --params {params.reduce:q} --traj {input} --out {output} 2> {log}"

@@ -17,8 +17,6 @@ rule warm_numba_cache:
         mem_mb=2000,
     conda:
         ENV
-    message:
-        "Compiling the DEM kernels"
     shell:
         "grainflow warm-cache --out {output} 2> {log}"
 
@@ -40,8 +38,6 @@ rule simulate_thin_prep:
         mem_mb=1000,
     conda:
         ENV
-    message:
-        "Preparing the thin layer at P = {wildcards.P}"
     shell:
         "grainflow simulate thin-prep --scene {params.scene:q} --threads {threads} "
         "--out {output} 2> {log}"
@@ -64,8 +60,6 @@ rule simulate_thin_ramp:
         mem_mb=2000,
     conda:
         ENV
-    message:
-        "Thin Couette ramp at P = {wildcards.P}"
     shell:
         "grainflow simulate thin-ramp --scene {params.scene:q} --threads {threads} "
         "--prep {input.prep} --out {output} 2> {log}"
@@ -88,8 +82,6 @@ rule simulate_relaxation:
         mem_mb=2000,
     conda:
         ENV
-    message:
-        "Relaxation experiment at P = {wildcards.P}"
     shell:
         "grainflow simulate relax --scene {params.scene:q} --threads {threads} "
         "--prep {input.prep} --out {output} 2> {log}"
@@ -112,8 +104,6 @@ rule simulate_deep_prep:
         mem_mb=2000,
     conda:
         ENV
-    message:
-        "Preparing the deep layer of {wildcards.run}"
     shell:
         "grainflow simulate deep-prep --scene {params.scene:q} --threads {threads} "
         "--out {output} 2> {log}"
@@ -136,8 +126,6 @@ rule simulate_deep:
         mem_mb=4000,
     conda:
         ENV
-    message:
-        "Deep-layer run {wildcards.run}"
     shell:
         "grainflow simulate deep --scene {params.scene:q} --threads {threads} "
         "--prep {input.prep} --out {output} 2> {log}"

@@ -18,8 +18,6 @@ rule study_knob:
         mem_mb=4000,
     conda:
         ENV
-    message:
-        "Speed-accuracy study of {wildcards.knob}"
     shell:
         "grainflow study {wildcards.knob} --params {params.study:q} --out {output.csv} "
         "--plot {output.png} 2> {log}"

@@ -1,0 +1,31 @@
+"""The SLURM profile parses and schedules every job with its threads, runtime and memory."""
+
+import re
+
+import pytest
+import yaml
+
+from .conftest import ROOT, snakemake
+
+
+def test_slurm_profile_is_valid_yaml():
+    profile = yaml.safe_load((ROOT / "workflow" / "profiles" / "slurm" / "config.yaml").read_text())
+    assert profile["executor"] == "slurm"
+    assert {"runtime", "mem_mb"} <= set(profile["default-resources"])
+
+
+def test_slurm_dry_run_lists_jobs_with_resources(workflow_copy):
+    pytest.importorskip("snakemake_executor_plugin_slurm")
+    out = snakemake(workflow_copy, "--workflow-profile", "workflow/profiles/slurm",
+                    "--dry-run", "--config", "fidelity=paper")
+    assert out.returncode == 0, out.stdout[-3000:]
+    blocks = re.findall(r"rule simulate_deep:\n(.*?)\n\[", out.stdout, flags=re.S)
+    assert len(blocks) == 8, "one deep job per Table 1 run of the paper preset"
+    for block in blocks:
+        resources = re.search(r"resources: (.*)", block).group(1)
+        assert "runtime=2880" in resources and "mem_mb=4000" in resources
+
+
+def test_default_profile_resumes_incomplete_jobs():
+    profile = yaml.safe_load((ROOT / "profiles" / "default" / "config.yaml").read_text())
+    assert profile["rerun-incomplete"] is True
