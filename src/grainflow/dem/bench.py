@@ -1,0 +1,409 @@
+"""Engine benchmark: a sheared dense bed, grainflow against LAMMPS in one invocation.
+
+The scene (``shared/bench/README.md``): L_x = 50 periodic in x, N grains in all,
+diameters uniform in [0.9, 1.1], SPEC contact law with mu = 0.3, dt = 1e-4,
+gravity 1 along -y; the bottom row frozen (body 1, fixed); the top plate grains
+one rigid body (body 2) free in y under the load P = 10 per unit length, not
+rotating, dragged in x at V = 5.  Frozen-frozen and plate-plate pairs do not
+interact.  Protocol: untimed warm-up, then a timed run; throughput is
+N x steps / seconds with every grain counted.
+
+Every measurement runs in its own process (``python -m grainflow.dem.bench
+JSON``): Numba's thread count is fixed per process, and the RSS high-water
+mark is then that of one run.  The bed is a LAMMPS data file, so LAMMPS
+(:mod:`grainflow.dem.lammps`) starts from exactly the same configuration.
+"""
+
+from __future__ import annotations
+
+import cProfile
+import json
+import os
+import pstats
+import resource
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from grainflow.dem.lammps import cache_dir
+from grainflow.dem.lammps_data import LammpsData, disc_density_3d, read_lammps_data, write_lammps_data
+
+#: N -> (untimed warm-up steps, timed steps), from shared/bench/README.md
+PROTOCOL = {500: (10000, 100000), 5000: (10000, 2000), 20000: (2500, 1000)}
+
+#: the bench scene; `material` in the form of grainflow.dem.material_from_config
+SCENE = {
+    "Lx": 50.0,
+    "material": {"k_n": 2.0e5, "kt_over_kn": 1.0 / 3.0, "gamma_n": 16.7, "mu": 0.3, "clamp_fn": True},
+    "dt": 1.0e-4,
+    "skin": 0.3,
+    "integrator": "verlet",
+    "gravity": 1.0,
+    "P": 10.0,
+    "V": 5.0,
+    "plate_gravity": True,
+}
+
+#: LAMMPS atom type -> grainflow body (1 mobile -> 0 free, 2 frozen row -> 1, 3 plate -> 2)
+TYPE_TO_BODY = {1: 0, 2: 1, 3: 2}
+
+#: diameters of the built beds: uniform in [D_MIN, D_MAX]
+D_MIN, D_MAX = 0.9, 1.1
+#: version of the bed builder, part of the cache file name (bump when build_bed changes)
+BED_VERSION = 1
+
+
+def protocol(n, steps=None, warmup=None):
+    """(warm-up, timed steps) for a bed of n grains; overrides win; other n get 2e8 / n timed."""
+    w, s = PROTOCOL.get(int(n), (max(1000, int(5e7 // n)), max(100, int(2e8 // n))))
+    if steps is not None:
+        if int(steps) < 1:
+            raise ValueError(f"steps = {steps}: allowed >= 1")
+        s = int(steps)
+    if warmup is not None:
+        if int(warmup) < 0:
+            raise ValueError(f"warmup = {warmup}: allowed >= 0")
+        w = int(warmup)
+    return w, s
+
+
+# ---------------------------------------------------------------------------
+# beds
+
+
+def deposit_bed(n, Lx=50.0, n_plate=None, seed=0):
+    """A dense polydisperse bed built row by row, every grain resting on two below.
+
+    n: grains in all (bottom row, mobile grains, plate); Lx: box length, periodic;
+    n_plate: plate grains, the last ones placed (default: two rows); seed: RNG
+    seed of the diameters (uniform in [0.9, 1.1]).  Rows of m = floor(Lx / 1.1)
+    grains at spacing a = Lx / m (no contact within a row); row r is shifted by
+    a/2 from row r-1 and each grain sits at the lowest height that touches its
+    two supports: y = max_j (y_j + sqrt((R + R_j)^2 - (a/2)^2)).  Row 0 is the
+    frozen bottom row, resting on y = 0.  Returns a :class:`LammpsData`
+    (types 1 mobile, 2 bottom row, 3 plate; velocities zero).
+    """
+    n = int(n)
+    m = int(np.floor(Lx / D_MAX))
+    if m < 2:
+        raise ValueError(f"Lx = {Lx}: allowed >= {2 * D_MAX} (two grains of diameter {D_MAX} per row)")
+    n_plate = 2 * m if n_plate is None else int(n_plate)
+    if n < m + n_plate + 1:
+        raise ValueError(f"n = {n}: allowed >= {m + n_plate + 1} (bottom row {m} + plate {n_plate} + 1)")
+    a = Lx / m
+    rng = np.random.default_rng(seed)
+    d = rng.uniform(D_MIN, D_MAX, n)
+    R = d / 2
+    x = np.empty(n)
+    y = np.empty(n)
+    k = np.arange(n)
+    row, col = k // m, k % m
+    x[:] = (col + 0.5 + 0.5 * (row % 2)) * a
+    x %= Lx
+    y[:m] = R[:m]
+    for i in range(m, n):
+        r, c = row[i], col[i]
+        base = (r - 1) * m
+        # supports in row r-1: columns (c, c+1) under an odd row, (c-1, c) under an even one
+        js = (base + c, base + (c + 1) % m) if r % 2 else (base + (c - 1) % m, base + c)
+        y[i] = max(y[j] + np.sqrt((R[i] + R[j]) ** 2 - (a / 2) ** 2) for j in js)
+    y += 1e-9 * row  # no exact touching: a contact is created by the load, not by round-off
+    types = np.ones(n, dtype=np.int32)
+    types[:m] = 2
+    types[n - n_plate:] = 3
+    z = np.zeros(n)
+    return LammpsData(ids=np.arange(1, n + 1), type=types, diameter=d, density=disc_density_3d(d),
+                      x=x, y=y, z=z, vx=z.copy(), vy=z.copy(), vz=z.copy(), omega=z.copy(),
+                      box=(0.0, float(Lx), -0.5, float(y.max() + 2.0), -0.5, 0.5), n_types=3,
+                      title=f"grainflow bench bed n={n} Lx={Lx} seed={seed} (deposited)",
+                      image=np.zeros((n, 3), dtype=np.int32))
+
+
+def state_from_data(data, Lx=None):
+    """A grainflow ``State`` from a bench bed (LAMMPS types 1, 2, 3 -> bodies 0, 1, 2).
+
+    Positions are shifted so that x starts at 0 and wrapped into [0, Lx); masses
+    follow the project's m = d^2 (the file's 3D density column is ignored).
+    """
+    from grainflow.dem import make_state
+
+    Lx = data.Lx if Lx is None else float(Lx)
+    unknown = sorted(set(np.unique(data.type)) - set(TYPE_TO_BODY))
+    if unknown:
+        raise ValueError(f"atom types {unknown} in the bed: allowed 1 (mobile), 2 (frozen row), 3 (plate)")
+    body = np.array([TYPE_TO_BODY[int(t)] for t in data.type], dtype=np.int8)
+    x = np.mod(data.x - data.box[0], Lx)
+    return make_state(x, data.y.copy(), data.diameter / 2.0, Lx, body=body, vx=data.vx.copy(),
+                      vy=data.vy.copy(), omega=data.omega.copy())
+
+
+def data_from_state(state, template):
+    """A :class:`LammpsData` with the positions and velocities of ``state`` (types from ``template``)."""
+    x = np.asarray(state.x) + template.box[0]
+    y = np.asarray(state.y)
+    box = list(template.box)
+    box[3] = max(box[3], float(y.max() + 2.0))
+    z = np.zeros(len(x))
+    return LammpsData(ids=template.ids.copy(), type=template.type.copy(),
+                      diameter=template.diameter.copy(), density=template.density.copy(),
+                      x=x, y=y.copy(), z=z, vx=np.asarray(state.vx).copy(),
+                      vy=np.asarray(state.vy).copy(), vz=z.copy(), omega=np.asarray(state.omega).copy(),
+                      box=tuple(box), n_types=template.n_types, title=template.title + ", settled",
+                      image=np.zeros((len(x), 3), dtype=np.int32))
+
+
+def make_simulation(data, scene=SCENE, threads=1, drive=True):
+    """The bench ``Simulation`` for a bed: frozen bottom row, loaded top plate.
+
+    drive: True drags the plate at V (the timed runs); False holds it still in x
+    (settling).  threads: Numba threads of the engine.
+    """
+    from grainflow.dem import EngineSettings, PlateControl, Simulation, material_from_config
+
+    state = state_from_data(data, scene["Lx"])
+    material = material_from_config(scene["material"])
+    settings = EngineSettings(dt=scene["dt"], integrator=scene["integrator"], skin=scene["skin"],
+                              threads=int(threads), gravity=scene["gravity"])
+    load = scene["P"] * scene["Lx"]
+    top = PlateControl("velocity", scene["V"] if drive else 0.0, y_mode="load", y_value=load)
+    plates = {1: PlateControl("fixed", y_mode="fixed"), 2: top}
+    return Simulation(state, material, settings, plates=plates)
+
+
+def build_bed(n, scene=SCENE, seed=0, settle_steps=4000, threads=1):
+    """A settled bench bed of n grains: :func:`deposit_bed`, then settled by the engine.
+
+    The plate is loaded with P L_x and held still in x while gravity and the
+    load compact the deposit for ``settle_steps`` steps.  Returns a LammpsData.
+    """
+    data = deposit_bed(n, scene["Lx"], seed=seed)
+    sim = make_simulation(data, scene, threads=threads, drive=False)
+    sim.run(int(settle_steps))
+    return data_from_state(sim.state, data)
+
+
+def bed_file(n, init=None, seed=0, scene=SCENE):
+    """Path of the bed to start from: ``init`` if given, else the cached engine-built bed.
+
+    The built bed is cached as ``<cache>/bench/bed{n}_seed{seed}_v{BED_VERSION}.data``
+    (see :func:`grainflow.dem.lammps.cache_dir`) and built on first use.
+    """
+    if init is not None:
+        path = os.fspath(init)
+        if not os.path.isfile(path):
+            raise FileNotFoundError(f"--init bed not found: {path}")
+        return path
+    folder = os.path.join(cache_dir(), "bench")
+    path = os.path.join(folder, f"bed{int(n)}_seed{int(seed)}_v{BED_VERSION}.data")
+    if not os.path.isfile(path):
+        print(f"bench: building a settled bed of {n} grains -> {path}", file=sys.stderr)
+        write_lammps_data(path, build_bed(n, scene, seed=seed))
+    return path
+
+
+# ---------------------------------------------------------------------------
+# measurement
+
+
+def array_bytes(obj, _seen=None, _depth=0):
+    """Bytes of all NumPy arrays reachable from ``obj`` (attributes, containers), each counted once."""
+    seen = set() if _seen is None else _seen
+    if id(obj) in seen or _depth > 6:
+        return 0
+    seen.add(id(obj))
+    if isinstance(obj, np.ndarray):
+        base = obj if obj.base is None else obj.base
+        if obj is not base and isinstance(base, np.ndarray):
+            return array_bytes(base, seen, _depth)
+        return int(obj.nbytes)
+    if isinstance(obj, (str, bytes, int, float, complex, bool, type(None))):
+        return 0
+    if isinstance(obj, dict):
+        items = obj.values()
+    elif isinstance(obj, (list, tuple, set, frozenset)):
+        items = obj
+    elif hasattr(obj, "__dict__") or hasattr(obj, "__slots__"):
+        items = [getattr(obj, k) for k in getattr(obj, "__dict__", {})]
+        items += [getattr(obj, k) for k in getattr(obj, "__slots__", ()) if hasattr(obj, k)]
+    else:
+        return 0
+    return sum(array_bytes(v, seen, _depth + 1) for v in items)
+
+
+def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profile=0):
+    """Time the bench scene in this process; returns the result dict.
+
+    data_file: bench bed (LAMMPS data file); warmup, steps: untimed and timed
+    step counts; threads: Numba threads (must not exceed NUMBA_NUM_THREADS);
+    profile: if > 0, a further run of that many steps under cProfile, whose top
+    functions by own time go into ``profile`` (name, seconds, calls, share).
+    The dict has ``engine = "grainflow"``, ``n``, ``threads``, ``steps``,
+    ``warmup``, ``seconds``, ``particle_steps_per_s``, ``peak_rss_bytes``,
+    ``array_bytes`` and ``bytes_per_grain`` (NumPy arrays held by the
+    Simulation), ``setup_seconds`` (reading, building, first step: compile or
+    cache load), ``plate_vx`` (check that the drive held).
+    """
+    t0 = time.perf_counter()
+    data = read_lammps_data(data_file)
+    sim = make_simulation(data, scene, threads=threads, drive=True)
+    sim.run(1)
+    setup = time.perf_counter() - t0
+    if warmup > 1:
+        sim.run(int(warmup) - 1)
+    start = time.perf_counter()
+    sim.run(int(steps))
+    seconds = time.perf_counter() - start
+    n = data.n
+    nbytes = array_bytes(sim)
+    sample = sim.sample(contacts=False)
+    out = {"engine": "grainflow", "n": n, "threads": int(threads), "steps": int(steps),
+           "warmup": int(warmup), "seconds": seconds, "particle_steps_per_s": n * steps / seconds,
+           "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+           "array_bytes": nbytes, "bytes_per_grain": nbytes / n, "setup_seconds": setup,
+           "plate_vx": float(np.asarray(sample.plate_vx)[1])}
+    if profile:
+        out["profile"] = profile_run(sim, int(profile))
+    return out
+
+
+def profile_run(sim, steps, top=12):
+    """Run ``steps`` steps under cProfile; the functions with the most own time.
+
+    Returns a list of {"name", "seconds", "calls", "share"} (share of the
+    profiled wall time), Numba kernels appearing under their Python names.
+    """
+    prof = cProfile.Profile()
+    start = time.perf_counter()
+    prof.enable()
+    sim.run(steps)
+    prof.disable()
+    wall = time.perf_counter() - start
+    stats = pstats.Stats(prof)
+    rows = []
+    for (fname, line, func), (cc, nc, tt, ct, callers) in stats.stats.items():
+        where = "~" if fname == "~" else f"{os.path.basename(fname)}:{line}"
+        rows.append({"name": f"{func} ({where})", "seconds": tt, "calls": nc, "share": tt / wall})
+    rows.sort(key=lambda r: -r["seconds"])
+    return rows[:top]
+
+
+def run_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profile=0, timeout=3600):
+    """:func:`time_grainflow` in a fresh process with NUMBA_NUM_THREADS = threads."""
+    job = {"data_file": os.path.abspath(os.fspath(data_file)), "scene": scene, "warmup": int(warmup),
+           "steps": int(steps), "threads": int(threads), "profile": int(profile)}
+    env = dict(os.environ)
+    env["NUMBA_NUM_THREADS"] = str(int(threads))
+    env["OMP_NUM_THREADS"] = "1"
+    res = subprocess.run([sys.executable, "-m", "grainflow.dem.bench", json.dumps(job)],
+                         capture_output=True, text=True, timeout=timeout, env=env)
+    rows = [line for line in res.stdout.splitlines() if line.startswith("{")]
+    if res.returncode != 0 or not rows:
+        tail = "\n".join((res.stdout + res.stderr).strip().splitlines()[-15:])
+        raise RuntimeError(f"grainflow bench run failed (exit {res.returncode}):\n{tail}")
+    return json.loads(rows[-1])
+
+
+def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, init=None,
+              repeats=1, lammps=True, profile=0, seed=0, log=None):
+    """Every case: for each N, repeats x (grainflow and LAMMPS, each thread count), alternating.
+
+    ns: bed sizes; threads: thread counts (LAMMPS: MPI ranks when an MPICH
+    mpirun exists, else ``-sf omp`` threads); steps, warmup: override the
+    protocol; init: one bed file for all (then ns must be its size); repeats:
+    alternating repetitions; lammps: also run LAMMPS when it is available
+    (its results carry ``ratio``: grainflow / LAMMPS of the run just before);
+    profile: steps of the profiled grainflow run (0: none).  ``log``: callable
+    receiving each result as it arrives.  Returns (results, lammps_note).
+    """
+    from grainflow.dem import lammps as lmp
+
+    if repeats < 1:
+        raise ValueError(f"repeats = {repeats}: allowed >= 1")
+    for t in threads:
+        if int(t) < 1:
+            raise ValueError(f"threads = {t}: allowed >= 1")
+    use_lammps, note = (lmp.lammps_status() if lammps else (False, "LAMMPS not requested (--no-lammps)"))
+    mpirun = lmp.mpirun_path() if use_lammps else None
+    results = []
+    for n in ns:
+        path = bed_file(n, init, seed=seed)
+        n_file = read_lammps_data(path).n
+        if init is not None and n_file != n:
+            raise ValueError(f"--n {n} but the --init bed {path} has {n_file} grains")
+        w, s = protocol(n_file, steps, warmup)
+        for rep in range(repeats):
+            for t in threads:
+                r = run_grainflow(path, SCENE, w, s, t, profile=profile if rep == 0 else 0)
+                r.update(repeat=rep, bed=path)
+                results.append(r)
+                if log:
+                    log(r)
+                if use_lammps:
+                    gf = r["particle_steps_per_s"]
+                    if t == 1 or mpirun is not None:
+                        r = lmp.run_lammps(path, SCENE, w, s, ranks=t, omp_threads=1)
+                    else:
+                        r = lmp.run_lammps(path, SCENE, w, s, ranks=1, omp_threads=t)
+                    r.update(repeat=rep, bed=path, ratio=gf / r["particle_steps_per_s"])
+                    results.append(r)
+                    if log:
+                        log(r)
+    return results, note
+
+
+def summarize(results):
+    """Per (n, threads): median throughput of each engine and the ratio grainflow / LAMMPS.
+
+    Returns a list of dicts with ``n``, ``threads``, ``grainflow`` and ``lammps``
+    (median particle-steps/s, None when not run), ``spread`` of each
+    ((max - min) / median over the repeats), ``ratio``, ``repeats``, and the
+    grainflow ``peak_rss_bytes`` and ``bytes_per_grain``.
+    """
+    keys = sorted({(r["n"], r["threads"]) for r in results})
+    out = []
+    for n, t in keys:
+        row = {"n": n, "threads": t}
+        for eng in ("grainflow", "lammps"):
+            vals = [r["particle_steps_per_s"] for r in results
+                    if r["engine"] == eng and r["n"] == n and r["threads"] == t]
+            med = float(np.median(vals)) if vals else None
+            row[eng] = med
+            row[f"{eng}_spread"] = (max(vals) - min(vals)) / med if vals else None
+            row[f"{eng}_repeats"] = len(vals)
+            rss = [r["peak_rss_bytes"] for r in results
+                   if r["engine"] == eng and r["n"] == n and r["threads"] == t]
+            row[f"{eng}_peak_rss_bytes"] = max(rss) if rss else None
+        gf = [r for r in results if r["engine"] == "grainflow" and r["n"] == n and r["threads"] == t]
+        row["bytes_per_grain"] = gf[0]["bytes_per_grain"] if gf else None
+        row["ratio"] = row["grainflow"] / row["lammps"] if row["grainflow"] and row["lammps"] else None
+        out.append(row)
+    return out
+
+
+def format_table(summary, note=""):
+    """The summary as a plain-text table for people."""
+    def num(v, fmt):
+        return "-" if v is None else format(v, fmt)
+
+    head = (f"{'N':>6} {'thr':>3} {'grainflow p-steps/s':>20} {'LAMMPS p-steps/s':>17} "
+            f"{'ratio':>6} {'spread gf/lmp':>14} {'peak RSS MiB gf/lmp':>20} {'B/grain':>8}")
+    lines = [head, "-" * len(head)]
+    for r in summary:
+        spread = f"{num(r['grainflow_spread'], '.0%')}/{num(r['lammps_spread'], '.0%')}"
+        gf_rss = r["grainflow_peak_rss_bytes"]
+        lm_rss = r["lammps_peak_rss_bytes"]
+        rss = f"{num(gf_rss and gf_rss / 2**20, '.0f')}/{num(lm_rss and lm_rss / 2**20, '.0f')}"
+        lines.append(f"{r['n']:>6} {r['threads']:>3} {num(r['grainflow'], '20.3e')} "
+                     f"{num(r['lammps'], '17.3e')} {num(r['ratio'], '6.2f')} {spread:>14} "
+                     f"{rss:>20} {num(r['bytes_per_grain'], '8.0f')}")
+    if note:
+        lines.append(f"LAMMPS: {note}")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    _job = json.loads(sys.argv[1])
+    print(json.dumps(time_grainflow(_job["data_file"], _job["scene"], _job["warmup"], _job["steps"],
+                                    _job["threads"], _job["profile"])), flush=True)

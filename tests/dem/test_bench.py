@@ -1,0 +1,228 @@
+"""Tests of the engine benchmark (grainflow.dem.bench, grainflow.dem.lammps, the CLI)."""
+
+import json
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from grainflow.dem import bench
+from grainflow.dem import lammps as lmp
+from grainflow.dem.lammps_data import read_lammps_data
+
+BENCH_DIR = Path(__file__).resolve().parents[3] / "shared" / "bench"
+if not BENCH_DIR.is_dir():
+    BENCH_DIR = Path("/work/shared/bench")
+BED500 = BENCH_DIR / "bed500_settled.data"
+
+try:
+    from grainflow.dem import Simulation  # noqa: F401
+    HAVE_ENGINE = True
+except ImportError:
+    HAVE_ENGINE = False
+needs_engine = pytest.mark.skipif(not HAVE_ENGINE, reason="grainflow.dem engine not importable yet")
+
+
+def pair_gaps(data, Lx):
+    """Surface gaps of all pairs closer than 1.2 between centres (minimum image in x)."""
+    i, j = np.triu_indices(data.n, 1)
+    dx = data.x[i] - data.x[j]
+    dx -= Lx * np.round(dx / Lx)
+    dy = data.y[i] - data.y[j]
+    close = dx * dx + dy * dy < 1.44
+    i, j = i[close], j[close]
+    gap = np.hypot(dx[close], dy[close]) - (data.diameter[i] + data.diameter[j]) / 2
+    return i, j, gap
+
+
+def test_deposit_bed_is_dense_without_overlaps():
+    data = bench.deposit_bed(600, Lx=50.0, seed=4)
+    assert data.n == 600
+    assert (data.type == 2).sum() == 45 and (data.type == 3).sum() == 90
+    assert data.diameter.min() >= 0.9 and data.diameter.max() <= 1.1
+    np.testing.assert_allclose(data.y[data.type == 2], data.diameter[data.type == 2] / 2)
+    i, j, gap = pair_gaps(data, 50.0)
+    assert gap.min() > -1e-12  # no overlap anywhere, not even within the frozen row or the plate
+    # every grain above the bottom row rests on (touches) a grain below it
+    touching = gap < 1e-6
+    resting = np.zeros(data.n, dtype=bool)
+    lower = np.where(data.y[i] > data.y[j], i, j)
+    resting[lower[touching]] = True
+    assert resting[data.type != 2].all()
+    # the plate is the top of the bed
+    assert data.y[data.type == 3].min() > np.percentile(data.y[data.type == 1], 90)
+    assert np.all((data.x >= 0) & (data.x < 50))
+
+
+def test_deposit_bed_rejects_too_small():
+    with pytest.raises(ValueError, match="n = 100: allowed >= 136"):
+        bench.deposit_bed(100)
+    with pytest.raises(ValueError, match="Lx = 1.0"):
+        bench.deposit_bed(100, Lx=1.0)
+
+
+def test_protocol_defaults_and_overrides():
+    assert bench.protocol(500) == (10000, 100000)
+    assert bench.protocol(5000) == (10000, 2000)
+    assert bench.protocol(20000) == (2500, 1000)
+    assert bench.protocol(5000, steps=7, warmup=0) == (0, 7)
+    with pytest.raises(ValueError, match="steps = 0"):
+        bench.protocol(500, steps=0)
+    with pytest.raises(ValueError, match="warmup = -1"):
+        bench.protocol(500, warmup=-1)
+
+
+def test_array_bytes_counts_each_buffer_once():
+    class Holder:
+        pass
+
+    a = np.zeros(100)            # 800 B
+    b = np.zeros(10, np.int32)   # 40 B
+    h = Holder()
+    h.a, h.view, h.items = a, a[::2], [b, {"again": a}, "text", 3]
+    inner = Holder()
+    inner.c = np.ones((5, 4))    # 160 B
+    h.inner = inner
+    assert bench.array_bytes(h) == 800 + 40 + 160
+
+
+def test_summarize_medians_ratio_and_spread():
+    rows = []
+    for eng, vals in (("grainflow", [3e7, 2e7, 2.5e7]), ("lammps", [1e7, 1e7, 1.2e7])):
+        for v in vals:
+            rows.append({"engine": eng, "n": 5000, "threads": 1, "particle_steps_per_s": v,
+                         "peak_rss_bytes": 10, "bytes_per_grain": 200.0})
+    (s,) = bench.summarize(rows)
+    assert s["grainflow"] == 2.5e7 and s["lammps"] == 1e7
+    assert s["ratio"] == pytest.approx(2.5)
+    assert s["grainflow_spread"] == pytest.approx(0.4) and s["lammps_spread"] == pytest.approx(0.2)
+    table = bench.format_table([s], note="LAMMPS 20250722")
+    assert "2.50" in table and "5000" in table and "LAMMPS 20250722" in table
+
+
+def test_pair_coeffs_follow_the_bench_readme():
+    args = lmp.pair_coeffs(bench.SCENE["material"]).split()
+    expected = [2.0e5, 66666.6667, 33.4, 0.0, 0.3, 0]
+    np.testing.assert_allclose([float(a) for a in args], expected, rtol=1e-9)
+
+
+@pytest.mark.parametrize("omp", [False, True])
+def test_lammps_input_uses_disc_integrator(omp):
+    lines = lmp.lammps_commands("bed.data", bench.SCENE, omp=omp)
+    assert "dimension 2" in lines and "atom_style sphere" in lines
+    assert "set type * density/disc 1.2732395447" in lines
+    assert "fix integ mobile nve/sphere disc" in lines
+    assert not any("nve/sphere/omp" in line for line in lines)
+    k = lines.index("fix integ mobile nve/sphere disc")
+    # under -sf omp, the integrator is defined with the suffix off (nve/sphere/omp ignores disc)
+    assert (lines[k - 1] == "suffix off") == omp
+    assert any(line.startswith("fix body plate rigid single force * off on off torque * off off off")
+               for line in lines)
+    assert "neigh_modify delay 0 every 1 check yes exclude type 2 2 exclude type 3 3" in lines
+    assert "fix grav all gravity 1 vector 0 -1 0" in lines
+
+
+def test_lammps_env_makes_mpi_shim(tmp_path, monkeypatch):
+    monkeypatch.setenv("GRAINFLOW_CACHE", str(tmp_path))
+    if lmp._find_library_file(lmp.MPICH_SONAME) is None:
+        pytest.skip("Debian libmpich12 not installed")
+    env = lmp.lammps_env({"LD_LIBRARY_PATH": "/some/where"})
+    if lmp._find_library_file(lmp.MPI_SONAME) is not None:
+        assert env["LD_LIBRARY_PATH"] == "/some/where"  # nothing to do
+        return
+    shim = tmp_path / "mpi-shim"
+    assert env["LD_LIBRARY_PATH"] == f"{shim}{os.pathsep}/some/where"
+    link = shim / lmp.MPI_SONAME
+    assert os.path.samefile(link, lmp._find_library_file(lmp.MPICH_SONAME))
+
+
+def run_cli(argv, capsys):
+    """Run a subcommand of grainflow.dem.cli as the ``grainflow`` dispatcher does."""
+    import argparse
+
+    from grainflow.dem import cli
+
+    parser = argparse.ArgumentParser(prog="grainflow")
+    cli.register(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(argv)
+    try:
+        rc = args.func(args)
+    except (ValueError, FileNotFoundError) as err:
+        print(f"grainflow {args.command}: error: {err}", file=sys.stderr)
+        rc = 1
+    out = capsys.readouterr()
+    return rc, out.out, out.err
+
+
+def test_cli_bench_rejects_bad_arguments(capsys):
+    rc, _, err = run_cli(["bench", "--n", "0", "--no-lammps"], capsys)
+    assert rc == 1 and "--n 0: allowed >= 1" in err
+    rc, _, err = run_cli(["bench", "--init", "/nonexistent/bed.data", "--no-lammps"], capsys)
+    assert rc == 1 and "/nonexistent/bed.data" in err
+
+
+@needs_engine
+def test_cli_bench_json_lines(tmp_path, monkeypatch, capsys):
+    """The engine-built default bed (cached in a fresh cache dir), 200 timed steps."""
+    monkeypatch.setenv("GRAINFLOW_CACHE", str(tmp_path))
+    rc, out, _ = run_cli(["bench", "--n", "500", "--steps", "200", "--warmup", "50",
+                          "--threads", "1", "--json", "--no-lammps"], capsys)
+    assert rc == 0
+    rows = [json.loads(line) for line in out.splitlines()]
+    assert len(rows) == 1
+    (r,) = rows
+    for key in ("engine", "n", "threads", "particle_steps_per_s", "seconds", "steps"):
+        assert key in r
+    assert r["engine"] == "grainflow" and r["n"] == 500 and r["threads"] == 1 and r["steps"] == 200
+    assert r["particle_steps_per_s"] == pytest.approx(500 * 200 / r["seconds"])
+    assert r["plate_vx"] == pytest.approx(5.0)
+    assert r["peak_rss_bytes"] > r["array_bytes"] > 500 * 8 * 8
+    bed = read_lammps_data(r["bed"])
+    assert bed.n == 500 and set(np.unique(bed.type)) == {1, 2, 3}
+    assert Path(r["bed"]).parent == tmp_path / "bench"
+
+
+@needs_engine
+@pytest.mark.skipif(not BED500.is_file(), reason="shared/bench beds not present")
+def test_cli_bench_init_two_threads(capsys, tmp_path):
+    out_file = tmp_path / "bench.jsonl"
+    rc, out, _ = run_cli(["bench", "--init", str(BED500), "--steps", "100", "--warmup", "10",
+                          "--threads", "2", "--json", "--no-lammps", "--out", str(out_file)], capsys)
+    assert rc == 0
+    (r,) = [json.loads(line) for line in out.splitlines()]
+    assert r["threads"] == 2 and r["n"] == 500 and r["bed"] == str(BED500)
+    assert [json.loads(line) for line in out_file.read_text().splitlines()][0]["seconds"] == r["seconds"]
+
+
+@pytest.mark.skipif(not lmp.lammps_status()[0], reason="LAMMPS not importable")
+@pytest.mark.skipif(not BED500.is_file(), reason="shared/bench beds not present")
+def test_lammps_run_holds_the_drive():
+    r = lmp.run_lammps(BED500, bench.SCENE, warmup=20, steps=100)
+    assert r["engine"] == "lammps" and r["n"] == 500 and r["threads"] == 1 and r["steps"] == 100
+    assert r["particle_steps_per_s"] == pytest.approx(500 * 100 / r["seconds"])
+    assert r["plate_vx"] == pytest.approx(5.0, abs=1e-9)
+    assert r["peak_rss_bytes"] > 10 * 2**20
+
+
+@pytest.mark.skipif(not lmp.lammps_status()[0], reason="LAMMPS not importable")
+@pytest.mark.skipif(lmp.mpirun_path() is None, reason="no MPICH mpirun")
+@pytest.mark.skipif(not BED500.is_file(), reason="shared/bench beds not present")
+def test_lammps_two_ranks():
+    r = lmp.run_lammps(BED500, bench.SCENE, warmup=0, steps=50, ranks=2)
+    assert r["ranks"] == 2 and r["threads"] == 2
+    assert r["plate_vx"] == pytest.approx(5.0, abs=1e-9)
+
+
+@needs_engine
+@pytest.mark.skipif(not lmp.lammps_status()[0], reason="LAMMPS not importable")
+@pytest.mark.skipif(not BED500.is_file(), reason="shared/bench beds not present")
+def test_cli_bench_with_lammps_reports_ratio(capsys):
+    rc, out, _ = run_cli(["bench", "--init", str(BED500), "--steps", "100", "--warmup", "10",
+                          "--threads", "1", "--json"], capsys)
+    assert rc == 0
+    rows = [json.loads(line) for line in out.splitlines()]
+    assert [r["engine"] for r in rows] == ["grainflow", "lammps"]
+    gf, lm = rows
+    assert lm["ratio"] == pytest.approx(gf["particle_steps_per_s"] / lm["particle_steps_per_s"])
