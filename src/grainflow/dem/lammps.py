@@ -17,7 +17,6 @@ bench scene (see :func:`lammps_commands` for what differs).
 
 from __future__ import annotations
 
-import ctypes.util
 import importlib.util
 import json
 import os
@@ -25,6 +24,7 @@ import resource
 import shutil
 import subprocess
 import sys
+import tempfile
 import time
 
 #: what the wheel's liblammps.so asks the dynamic loader for
@@ -237,18 +237,23 @@ def run_lammps(data_file, scene, warmup, steps, ranks=1, omp_threads=1, timeout=
     if ranks < 1 or omp_threads < 1 or (ranks > 1 and omp_threads > 1):
         raise ValueError(f"ranks = {ranks}, omp_threads = {omp_threads}: allowed ranks >= 1 "
                          "and omp_threads >= 1, not both above 1")
-    job = {"data_file": os.path.abspath(os.fspath(data_file)), "scene": scene,
-           "warmup": int(warmup), "steps": int(steps), "omp_threads": omp_threads}
-    cmd = [sys.executable, "-m", "grainflow.dem.lammps", json.dumps(job)]
-    if ranks > 1:
-        mpirun = mpirun_path()
-        if mpirun is None:
-            raise RuntimeError("ranks > 1 needs an MPICH mpirun (apt-get install mpich)")
-        cmd = [mpirun, "-np", str(ranks)] + cmd
-    env = lammps_env()
-    env["OMP_NUM_THREADS"] = str(omp_threads)
-    res = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
-    rows = [json.loads(line) for line in res.stdout.splitlines() if line.startswith("{")]
+    with tempfile.TemporaryDirectory(prefix="lammps-run-", dir=cache_dir()) as out_dir:
+        job = {"data_file": os.path.abspath(os.fspath(data_file)), "scene": scene,
+               "warmup": int(warmup), "steps": int(steps), "omp_threads": omp_threads,
+               "out_dir": out_dir}
+        cmd = [sys.executable, "-m", "grainflow.dem.lammps", json.dumps(job)]
+        if ranks > 1:
+            mpirun = mpirun_path()
+            if mpirun is None:
+                raise RuntimeError("ranks > 1 needs an MPICH mpirun (apt-get install mpich)")
+            cmd = [mpirun, "-np", str(ranks)] + cmd
+        env = lammps_env()
+        env["OMP_NUM_THREADS"] = str(omp_threads)
+        res = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
+        rows = []
+        for name in sorted(os.listdir(out_dir)):
+            with open(os.path.join(out_dir, name), encoding="utf-8") as fh:
+                rows.append(json.load(fh))
     if res.returncode != 0 or len(rows) != ranks:
         tail = "\n".join((res.stdout + res.stderr).strip().splitlines()[-15:])
         raise RuntimeError(f"LAMMPS run failed (exit {res.returncode}, {len(rows)} of {ranks} "
@@ -266,7 +271,7 @@ def run_lammps(data_file, scene, warmup, steps, ranks=1, omp_threads=1, timeout=
 
 
 def _worker(job):
-    """Body of the LAMMPS subprocess: set up, warm up, time, print one JSON line per rank."""
+    """Body of the LAMMPS subprocess: set up, warm up, time, write one JSON file per rank."""
     from lammps import lammps
 
     args = ["-log", "none", "-screen", "none", "-nocite"]
@@ -290,7 +295,11 @@ def _worker(job):
                "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
     finally:
         lmp.close()
-    print(json.dumps(out), flush=True)
+    # one file per rank: ranks writing to one stdout can interleave their lines
+    path = os.path.join(job["out_dir"], f"rank{out['rank']:05d}.json")
+    with open(path + ".part", "w", encoding="utf-8") as fh:
+        json.dump(out, fh)
+    os.replace(path + ".part", path)
 
 
 if __name__ == "__main__":
