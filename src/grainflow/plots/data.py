@@ -42,7 +42,7 @@ class FigureInputs:
     def missing_pressures(self, wanted=None):
         """Pressures that were asked for (or are in ``wanted``) but have no reduced ramp."""
         wanted = wanted if wanted is not None else self.expected.get("pressures", [])
-        return [int(p) for p in wanted if int(p) not in self.thin]
+        return [p for p in wanted if int(round(float(p))) not in self.thin]
 
     def missing_runs(self, wanted=None, have=None):
         """Run ids asked for (or in ``wanted``) without a file in ``have`` (default: deep)."""

@@ -221,6 +221,15 @@ def plot_gnu_deep(inp):
     return res
 
 
+def _finite_attr(attrs, key):
+    """attrs[key] as a float, None when absent or not finite."""
+    try:
+        v = float(attrs[key])
+    except (KeyError, TypeError, ValueError):
+        return None
+    return v if np.isfinite(v) else None
+
+
 def plot_continuum_profiles(inp):
     """Continuum rho(y), u(y) (lines) vs MD (open symbols) per run, u also on log scale."""
     runs = list(inp.continuum)
@@ -238,23 +247,27 @@ def plot_continuum_profiles(inp):
         cs = inp.continuum[run]
         y = np.asarray(cs["y"].values, dtype=float)
         a = cs.attrs
-        D, D_se, D_p = a.get("D_fit"), a.get("D_fit_se"), a.get("D_paper", paper.D_PAPER.get(run))
-        res.facts[run] = {k: (float(a[k]) if k in a else None) for k in
+        D, D_se, D_p = (_finite_attr(a, k) for k in ("D_fit", "D_fit_se", "D_paper"))
+        res.facts[run] = {k: _finite_attr(a, k) for k in
                           ("D_fit", "D_fit_se", "D_paper", "rho_rms_fit", "rho_rms_paper", "u_rms_fit", "u_rms_paper")}
-        lab = f"continuum D = {float(D):.3g}" + (f" ± {float(D_se):.2g}" if D_se is not None else "") if D is not None else "continuum"
+        lab = "continuum"
+        if D is not None:
+            lab += f" D = {D:.3g}" + (f" ± {D_se:.2g}" if D_se is not None else "")
         row[0].plot(cs["rho"].values, y, **OURS_STYLE, label=lab)
-        row[0].plot(cs["rho_md"].values, y, "o", mfc="none", ms=3, color="k", label="MD")
-        u, u_md = np.asarray(cs["u"].values, float), np.asarray(cs["u_md"].values, float)
+        rho_md, rho_se = var(cs, "rho_md")
+        errorbar(row[0], rho_md, y, xerr=rho_se, mfc="none", ms=3, color="k", label="MD")
+        u = np.asarray(cs["u"].values, float)
+        u_md, u_se = var(cs, "u_md")
         for ax in row[1:]:
             ax.plot(u, y, **OURS_STYLE)
-            ax.plot(u_md, y, "o", mfc="none", ms=3, color="k")
+            errorbar(ax, u_md, y, xerr=u_se, mfc="none", ms=3, color="k")
         if "rho_paper" in cs and D_p is not None:
-            row[0].plot(cs["rho_paper"].values, y, **PAPER_STYLE, label=f"continuum, paper D = {float(D_p):g}")
+            row[0].plot(cs["rho_paper"].values, y, **PAPER_STYLE, label=f"continuum, paper D = {D_p:g}")
             if "u_paper" in cs:
                 for ax in row[1:]:
                     ax.plot(cs["u_paper"].values, y, **PAPER_STYLE)
         elif D_p is not None:
-            row[0].plot([], [], " ", label=f"paper D = {float(D_p):g}")
+            row[0].plot([], [], " ", label=f"paper D = {D_p:g}")
         row[2].set_xscale("log")
         pos = u_md[np.isfinite(u_md) & (u_md > 0)]
         if pos.size:

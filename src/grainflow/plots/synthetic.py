@@ -130,13 +130,14 @@ def continuum(run, seed=0):
     """A continuum solution beside MD profiles (interfaces.md section 4)."""
     md = deep_profile(run, seed)
     rng = np.random.default_rng(seed)
-    D = paper.D_PAPER.get(run, 1.0)
+    D = paper.D_PAPER.get(run, np.nan)
+    D_fit = 1.2 * (D if np.isfinite(D) else 2.0)
     return xr.Dataset(
         {"rho": ("y", md["rho"].values + 0.02), "u": ("y", md["u"].values * 1.05),
          "rho_md": ("y", md["rho"].values + 0.01 * rng.standard_normal(md.sizes["y"])),
          "u_md": ("y", md["u"].values)},
         coords={"y": md["y"].values},
-        attrs={"run": run, "D_fit": D * 1.2, "D_fit_se": 0.2 * D, "D_paper": D, "rho_rms_fit": 0.02,
+        attrs={"run": run, "D_fit": D_fit, "D_fit_se": 0.15 * D_fit, "D_paper": D, "rho_rms_fit": 0.02,
                "rho_rms_paper": 0.03, "u_rms_fit": 0.1, "u_rms_paper": 0.15},
     )
 
@@ -164,7 +165,8 @@ def fits(pressures=(20, 30, 40), runs=("P10V5", "P10V50", "P50V5", "P50V50", "P2
         "viscosity": {"mu_f_thin": _const(11.5, 0.5), "mu_f_deep": _const(12.5, 1.0),
                       **{f"mu_f_P{P}": _const(12.0 + 0.1 * P / 10, 0.6) for P in pressures},
                       "kinetic_collapse_slope": _const(1.05, 0.05)},
-        "gnu": {"G_rms_log_luding": _const(0.1, 0.02), "G_rms_log_cs_below_0.67": _const(0.08, 0.02)},
+        "gnu": {"rms_log_cs_thin": _const(0.08, 0.02), "rms_log_luding_thin": _const(0.1, 0.02),
+                "rms_log_luding_deep": _const(0.15, 0.03)},
         "temperature": {"A_T": _const(1.5, 0.05, "1"), "savage_exponent": _const(1.02, 0.04)},
         "deep_stress": {**{f"sigma_yx_{r}": _const(paper.SIGMA_YX_TABLE1[r] * 1.02, 0.3) for r in runs},
                         "bagnold_exponent": _const(2.0, 0.1)},

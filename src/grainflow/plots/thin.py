@@ -437,7 +437,7 @@ def gnu_figure(inp, datasets, label_fmt, e_default):
     ax_l.legend(fontsize=6)
     if not datasets:
         no_data(ax_l, "no reduced data available")
-    for k in ("G_rms_log_luding", "G_rms_log_cs_below_0.67"):
+    for k in ("rms_log_cs_thin", "rms_log_luding_thin", "rms_log_luding_deep"):
         got = fit_constant(inp.fits, "gnu", k)
         if got is not None:
             res.facts[k] = got[0]

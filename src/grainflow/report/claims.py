@@ -1,0 +1,243 @@
+"""The paper's claims (SPEC.md section 8) as data, and their pass/fail/not-run verdicts.
+
+Each claim names where our number comes from: a constant of a fit JSON
+(interfaces.md sections 4 and 4a), an attribute of a continuum file, or a
+metric derived from the reduced files (:mod:`grainflow.report.derived`).
+
+Verdict (stated in the report): with our value x, its standard error s (0 if
+unknown), the paper's value p and the tolerance t,
+- kind "equal":    pass iff |x - p| <= t + 2 s;
+- kind "at_least": pass iff x + 2 s >= p (the paper states a lower bound);
+- kind "at_most":  pass iff x - 2 s <= p;
+- no finite x, or kind "qualitative" (the paper gives no number): not-run.
+A claim is never a pass without a number behind it.
+"""
+
+import csv
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+from grainflow.plots import paper
+
+COLUMNS = ("id", "section", "quantity", "paper", "reproduced", "uncertainty", "tolerance", "status")
+KINDS = ("equal", "at_least", "at_most", "qualitative")
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper.
+
+    id: stable identifier; section: "thin" or "deep"; quantity: what is compared
+    (with units); paper: the paper's value (None for qualitative claims);
+    tolerance: allowed |ours - paper| before the uncertainty is added;
+    source: ("fit", file key, constant key) | ("continuum", run, attr) |
+    ("derived", metric name) | None; kind: one of KINDS; figure: where it is shown.
+    """
+
+    id: str
+    section: str
+    quantity: str
+    paper: object
+    tolerance: float
+    source: tuple
+    kind: str = "equal"
+    figure: str = ""
+
+
+def _thin_claims():
+    c = [
+        Claim("thin.sigma_1_P40", "thin", "flow starts at |sigma_yx| (P = 40) [mg/d]", 12.6, 1.0,
+              ("fit", "thresholds", "sigma_1_P40"), figure="hysteresis"),
+        Claim("thin.sigma_2_P40", "thin", "flow stops at |sigma_yx| (P = 40) [mg/d]", 9.4, 1.0,
+              ("fit", "thresholds", "sigma_2_P40"), figure="hysteresis"),
+        Claim("thin.gamma_dot_jump_P40", "thin", "gamma_dot just above yield (P = 40) [sqrt(g/d)]", 0.35, 0.15,
+              ("fit", "thresholds", "gamma_dot_jump_P40"), figure="hysteresis"),
+        Claim("thin.rho_jump_P40", "thin", "rho just above yield (P = 40)", 0.15, 0.10,
+              ("fit", "thresholds", "rho_jump_P40"), figure="hysteresis"),
+        Claim("thin.rho_star", "thin", "rho_* of F(rho, delta) = 0 (collapse over P)", paper.RHO_STAR, 0.05,
+              ("fit", "order_parameter", "rho_star"), figure="rho_vs_delta"),
+        Claim("thin.A", "thin", "A of F(rho, delta) = 0", paper.A_EXP, 5.0,
+              ("fit", "order_parameter", "A"), figure="rho_vs_delta"),
+        Claim("thin.delta_star", "thin", "delta_* of F(rho, delta) = 0", paper.DELTA_STAR, 0.03,
+              ("fit", "order_parameter", "delta_star"), figure="rho_vs_delta"),
+        Claim("thin.nu_constant", "thin", "relative spread std(nu)/mean(nu) for rho > 0.1 (ramp down)", 0.0, 0.03,
+              ("derived", "thin_nu_spread"), figure="nu_T_vs_rho"),
+        Claim("thin.T_over_P_collapse", "thin", "rms spread of ln(T/P) between pressures at equal rho", 0.0, 0.3,
+              ("derived", "thin_T_over_P_spread"), figure="nu_T_vs_rho"),
+        Claim("thin.relaxation_ratio", "thin", "t_1/2 toward flow / t_1/2 back to jammed (> 1: jamming faster)",
+              1.0, 0.0, ("derived", "relaxation_ratio"), kind="at_least", figure="relaxation"),
+        Claim("thin.q_alpha", "thin", "exponent of q = (1 - rho)^alpha, sigma_yx", paper.Q_EXP, 0.3,
+              ("fit", "q_exponents", "alpha_thin"), figure="q_thin"),
+        Claim("thin.q_alpha_xy", "thin", "exponent of q, sigma_xy", paper.Q_EXP, 0.3,
+              ("fit", "q_exponents", "alpha_xy_thin"), figure="q_thin"),
+        Claim("thin.q_x_alpha", "thin", "exponent of q_x = (1 - rho)^alpha", paper.QX_EXP, 0.3,
+              ("fit", "q_exponents", "alpha_x_thin"), figure="q_thin"),
+        Claim("thin.q_y_alpha", "thin", "exponent alpha of q_y = (1 - rho^beta)^alpha", paper.QY_EXP, 0.3,
+              ("fit", "q_exponents", "alpha_y_thin"), figure="q_thin"),
+        Claim("thin.q_y_beta", "thin", "beta of q_y = (1 - rho^beta)^alpha", paper.QY_BETA, 0.2,
+              ("fit", "q_exponents", "beta_y_thin"), figure="q_thin"),
+        Claim("thin.fluid_normal_equal", "thin", "median |sigma^f_xx/sigma^f_yy - 1| (flowing steps)", 0.0, 0.1,
+              ("derived", "thin_fluid_normal_anisotropy"), figure="diagonal_stress"),
+    ]
+    for P in (20, 30, 40):
+        c.append(Claim(f"thin.mu_f_P{P}", "thin", f"mu_f = -sigma^f_yx/gamma_dot at small gamma_dot (P = {P})",
+                       paper.MU_F, 2.0, ("fit", "viscosity", f"mu_f_P{P}"), figure="viscosity_thin"))
+    c += [
+        Claim("thin.full_stress_finite", "thin", "|sigma_yx|/P at the slowest flowing step (finite as gamma_dot -> 0)",
+              0.235, 0.05, ("derived", "thin_full_stress_at_stop"), figure="viscosity_thin"),
+        Claim("thin.gnu_cs", "thin", "rms of ln(G/G_CS) for nu < 0.67", 0.0, 0.2,
+              ("fit", "gnu", "rms_log_cs_thin"), figure="gnu_thin"),
+        Claim("thin.gnu_luding", "thin", "rms of ln(G/G_L) (Luding) over all nu", 0.0, 0.3,
+              ("fit", "gnu", "rms_log_luding_thin"), figure="gnu_thin"),
+        Claim("thin.kinetic_collapse", "thin", "slope of -sigma^f_yx/mu_kin vs gamma_dot", 1.0, 0.2,
+              ("fit", "viscosity", "kinetic_collapse_slope"), figure="viscosity_thin"),
+        Claim("thin.savage", "thin", "exponent of T^1/2 vs gamma_dot (Savage: 1)", 1.0, 0.2,
+              ("fit", "temperature", "savage_exponent"), figure="temperature"),
+    ]
+    return c
+
+
+def _deep_claims():
+    c = [Claim(f"deep.sigma_yx_{run}", "deep", f"-sigma_yx of run {run} (Table 1) [mg/d]", value,
+               round(0.15 * value, 3), ("fit", "deep_stress", f"sigma_yx_{run}"), figure="deep_stress")
+         for run, value in paper.SIGMA_YX_TABLE1.items()]
+    c += [
+        Claim("deep.nu_bulk", "deep", "median nu in the lower half of the bed (near random close packing)",
+              paper.NU_C, 0.03, ("derived", "deep_nu_bulk"), figure="deep_profiles"),
+        Claim("deep.top_layer_P10V50", "deep", "thin dilute top layer, strongest for P10V50", None, 0.0, None,
+              kind="qualitative", figure="deep_profiles"),
+        Claim("deep.velocity_exponential", "deep", "u decays roughly exponentially with depth", None, 0.0, None,
+              kind="qualitative", figure="deep_profiles"),
+        Claim("deep.rho_saturates", "deep", "rho fluid at the top, solid below, saturating slightly below 1",
+              None, 0.0, None, kind="qualitative", figure="deep_profiles"),
+        Claim("deep.interface_widens", "deep", "fluid-solid interface widens with P", None, 0.0, None,
+              kind="qualitative", figure="deep_profiles"),
+        Claim("deep.q_alpha", "deep", "exponent of q = (1 - rho)^alpha, sigma_yx profiles", paper.Q_EXP, 0.4,
+              ("fit", "q_exponents", "alpha_deep"), figure="q_deep"),
+        Claim("deep.q_y_alpha", "deep", "alpha of q_y for sigma_xx and sigma_yy profiles", paper.QY_EXP, 0.4,
+              ("fit", "q_exponents", "alpha_y_deep"), figure="q_deep"),
+        Claim("deep.q_y_beta", "deep", "beta of q_y for sigma_xx and sigma_yy profiles", paper.QY_BETA, 0.3,
+              ("fit", "q_exponents", "beta_y_deep"), figure="q_deep"),
+        Claim("deep.normal_isotropic", "deep", "median |sigma_xx/sigma_yy - 1| in the bed", 0.0, 0.1,
+              ("derived", "deep_normal_anisotropy"), figure="deep_stress"),
+        Claim("deep.mu_f", "deep", "mu_f at small local gamma_dot (deep profiles)", paper.MU_F, 3.0,
+              ("fit", "viscosity", "mu_f_deep"), figure="deep_rates"),
+        Claim("deep.full_viscosity_diverges", "deep", "full viscosity diverges as nu -> nu_c, mu_f stays finite",
+              None, 0.0, None, kind="qualitative", figure="deep_viscosity"),
+        Claim("deep.bagnold", "deep", "exponent of the Reynolds stress vs gamma_dot (Bagnold: 2)", 2.0, 0.3,
+              ("fit", "deep_stress", "bagnold_exponent"), figure="deep_rates"),
+        Claim("deep.gnu_luding", "deep", "rms of ln(G/G_L) along the profiles", 0.0, 0.3,
+              ("fit", "gnu", "rms_log_luding_deep"), figure="gnu_deep"),
+    ]
+    for run, D in paper.D_PAPER.items():
+        c.append(Claim(f"deep.D_{run}", "deep", f"fitted diffusion constant D of [GL1], run {run}", D,
+                       0.5 * D, ("continuum", run, "D_fit"), figure="continuum_profiles"))
+    for run in paper.D_PAPER:
+        c.append(Claim(f"deep.rho_rms_{run}", "deep", f"rms(rho_continuum - rho_MD), run {run}, at our D", 0.0,
+                       0.1, ("continuum", run, "rho_rms_fit"), figure="continuum_profiles"))
+    return c
+
+
+#: every claim of SPEC.md section 8, in report order; ids are stable between versions
+CLAIMS = tuple(_thin_claims() + _deep_claims())
+
+
+def _finite(x):
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+def verdict(kind, ours, unc, paper_value, tolerance):
+    """'pass', 'fail' or 'not-run' by the rule in the module docstring."""
+    if kind not in KINDS:
+        raise ValueError(f"claim kind {kind!r} is not one of {KINDS}")
+    ours = _finite(ours)
+    if kind == "qualitative" or ours is None or _finite(paper_value) is None:
+        return "not-run"
+    s = _finite(unc) or 0.0
+    p = float(paper_value)
+    if kind == "equal":
+        ok = abs(ours - p) <= float(tolerance) + 2.0 * s
+    elif kind == "at_least":
+        ok = ours + 2.0 * s >= p
+    else:
+        ok = ours - 2.0 * s <= p
+    return "pass" if ok else "fail"
+
+
+def lookup(claim, fits, continuum, derived):
+    """(value, uncertainty) for a claim from the loaded files, or None if absent.
+
+    fits: fit key -> JSON dict; continuum: run -> Dataset; derived: name -> (value, unc).
+    """
+    from grainflow.plots.data import fit_constant
+
+    src = claim.source
+    if src is None:
+        return None
+    if src[0] == "fit":
+        return fit_constant(fits, src[1], src[2])
+    if src[0] == "continuum":
+        ds = continuum.get(src[1])
+        if ds is None or _finite(ds.attrs.get(src[2])) is None:
+            return None
+        unc = _finite(ds.attrs.get(src[2] + "_se"))
+        return float(ds.attrs[src[2]]), unc
+    if src[0] == "derived":
+        got = derived.get(src[1])
+        if got is None or _finite(got[0]) is None:
+            return None
+        return float(got[0]), _finite(got[1])
+    raise ValueError(f"claim {claim.id}: source kind {src[0]!r} is not fit, continuum or derived")
+
+
+def _tolerance_text(claim):
+    if claim.kind == "qualitative":
+        return ""
+    if claim.kind == "at_least":
+        return f">= {claim.paper:g}"
+    if claim.kind == "at_most":
+        return f"<= {claim.paper:g}"
+    return f"{claim.tolerance:g}"
+
+
+def evaluate(fits, continuum, derived, claims=CLAIMS):
+    """One row per claim: dict with COLUMNS plus ``kind``, ``figure``, ``source``."""
+    rows = []
+    for claim in claims:
+        got = lookup(claim, fits, continuum, derived)
+        ours, unc = got if got is not None else (None, None)
+        rows.append({
+            "id": claim.id, "section": claim.section, "quantity": claim.quantity,
+            "paper": "" if claim.paper is None else claim.paper,
+            "reproduced": "" if ours is None else ours,
+            "uncertainty": "" if unc is None else unc,
+            "tolerance": _tolerance_text(claim),
+            "status": verdict(claim.kind, ours, unc, claim.paper, claim.tolerance),
+            "kind": claim.kind, "figure": claim.figure,
+            "source": "" if claim.source is None else ":".join(map(str, claim.source)),
+        })
+    return rows
+
+
+def write_claims_csv(rows, path):
+    """Write the claims table (COLUMNS) to ``path``, whole or not at all."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".part")
+    try:
+        with open(tmp, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=COLUMNS, extrasaction="ignore")
+            w.writeheader()
+            for row in rows:
+                w.writerow({k: (f"{row[k]:.6g}" if isinstance(row[k], float) else row[k]) for k in COLUMNS})
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path

@@ -1,0 +1,37 @@
+"""``grainflow report ...``: the claims table and the self-contained HTML report."""
+
+import sys
+
+
+def register(subparsers):
+    """Add the ``report`` subcommand."""
+    p = subparsers.add_parser(
+        "report", help="claims table and HTML report",
+        description="Evaluate every claim of the paper against our fits and files; write the claims CSV and "
+        "one self-contained HTML report with the figures embedded.",
+    )
+    p.add_argument("--figures", nargs="*", default=[], help="figure PNGs (from grainflow plot)")
+    p.add_argument("--fits", nargs="*", default=[], help="fit JSON files")
+    p.add_argument("--continuum", nargs="*", default=[], help="continuum netCDF files")
+    p.add_argument("--reduced", nargs="*", default=[], help="reduced netCDF files")
+    p.add_argument("--trajectories", nargs="*", default=[], help="trajectory files (provenance only)")
+    p.add_argument("--study", nargs="*", default=[], help="speed-accuracy study CSVs (optional)")
+    p.add_argument("--preset", default="", help="the resolved preset and config as JSON (provenance)")
+    p.add_argument("--params", default="{}", help='JSON: {"pressures": [...], "runs": [...]}')
+    p.add_argument("--out", required=True, help="output report.html")
+    p.add_argument("--claims", required=True, help="output claims.csv")
+    p.set_defaults(func=run)
+
+
+def run(args):
+    """Handler of ``grainflow report``; returns 0 on success."""
+    from grainflow.plots.cli import parse_params
+    from grainflow.report import build_report
+
+    params = parse_params(args.params)
+    expected = {k: params[k] for k in ("pressures", "runs") if k in params}
+    rows = build_report(args.out, args.claims, args.figures, args.fits, args.continuum, args.reduced,
+                        args.trajectories, args.study, args.preset, expected)
+    counts = {s: sum(r["status"] == s for r in rows) for s in ("pass", "fail", "not-run")}
+    print(f"report: {len(rows)} claims: {counts}; wrote {args.out} and {args.claims}", file=sys.stderr)
+    return 0

@@ -1,0 +1,135 @@
+"""Claim metrics that no fit file holds, computed directly from the reduced files.
+
+Each returns (value, standard error or None), or is absent when its data are
+missing; :func:`derived_metrics` collects those that can be computed.
+"""
+
+import numpy as np
+
+from grainflow.plots.data import var
+from grainflow.plots.thin import _directions, _flowing, relaxation_times
+
+
+def thin_nu_spread(thin):
+    """Largest over P of std(nu)/mean(nu) on the flowing ramp-down steps with rho > 0.1."""
+    spreads = []
+    for ds in thin.values():
+        _, down = _directions(ds)
+        nu, _ = var(ds, "nu")
+        rho, _ = var(ds, "rho")
+        sel = down & _flowing(ds) & (rho > 0.1)
+        if np.count_nonzero(sel) >= 2:
+            spreads.append(float(np.std(nu[sel]) / np.mean(nu[sel])))
+    return (max(spreads), None) if spreads else None
+
+
+def thin_T_over_P_spread(thin, n_grid=20):
+    """rms over a common rho grid of the spread (std over P) of ln(T/P) on flowing steps.
+
+    Each pressure's ln(T/P)(rho) is interpolated linearly on the rho range that all
+    pressures cover; needs at least two pressures.
+    """
+    curves = []
+    for P, ds in thin.items():
+        rho, _ = var(ds, "rho")
+        T, _ = var(ds, "T")
+        sel = _flowing(ds) & (T > 0) & np.isfinite(rho)
+        if np.count_nonzero(sel) >= 2:
+            order = np.argsort(rho[sel])
+            curves.append((rho[sel][order], np.log(T[sel][order] / P)))
+    if len(curves) < 2:
+        return None
+    lo = max(c[0][0] for c in curves)
+    hi = min(c[0][-1] for c in curves)
+    if not hi > lo:
+        return None
+    grid = np.linspace(lo, hi, n_grid)
+    stack = np.array([np.interp(grid, r, lt) for r, lt in curves])
+    return float(np.sqrt(np.mean(np.var(stack, axis=0)))), None
+
+
+def relaxation_ratio(relax):
+    """t_1/2 of the branch that goes to flow over t_1/2 of the branch that jams."""
+    times = relaxation_times(relax)
+    flow = [t for t in times if t["rho_final"] is not None and t["rho_final"] < 0.5 and t["t_half"]]
+    jam = [t for t in times if t["rho_final"] is not None and t["rho_final"] >= 0.5 and t["t_half"]]
+    if not flow or not jam:
+        return None
+    return flow[0]["t_half"] / jam[0]["t_half"], None
+
+
+def thin_fluid_normal_anisotropy(thin):
+    """Median over flowing steps (all P) of |sigma^f_xx/sigma^f_yy - 1|."""
+    vals = []
+    for ds in thin.values():
+        fxx, _ = var(ds, "sigma_f_xx")
+        fyy, _ = var(ds, "sigma_f_yy")
+        if fxx is None or fyy is None:
+            continue
+        sel = _flowing(ds) & (np.abs(fyy) > 0)
+        vals.extend(np.abs(fxx[sel] / fyy[sel] - 1.0))
+    return (float(np.median(vals)), None) if vals else None
+
+
+def thin_full_stress_at_stop(thin):
+    """|sigma_yx|/P at the slowest flowing step, averaged over P (with the spread over P as se)."""
+    vals = []
+    for P, ds in thin.items():
+        g, _ = var(ds, "gamma_dot")
+        s, _ = var(ds, "sigma_yx")
+        sel = _flowing(ds) & (g > 0)
+        if np.any(sel):
+            i = np.nonzero(sel)[0][np.argmin(g[sel])]
+            vals.append(abs(s[i]) / P)
+    if not vals:
+        return None
+    se = float(np.std(vals) / np.sqrt(len(vals))) if len(vals) > 1 else None
+    return float(np.mean(vals)), se
+
+
+def _lower_half(ds):
+    y = np.asarray(ds["y"].values, dtype=float)
+    nu, _ = var(ds, "nu")
+    return (y < 0.5 * np.nanmax(y)) & (nu > 0.05)
+
+
+def deep_nu_bulk(deep):
+    """Mean over runs of the median nu in the lower half of the bed (se: spread over runs)."""
+    vals = [float(np.median(ds["nu"].values[_lower_half(ds)])) for ds in deep.values() if np.any(_lower_half(ds))]
+    if not vals:
+        return None
+    return float(np.mean(vals)), (float(np.std(vals) / np.sqrt(len(vals))) if len(vals) > 1 else None)
+
+
+def deep_normal_anisotropy(deep):
+    """Median over the lower half of every run of |sigma_xx/sigma_yy - 1|."""
+    vals = []
+    for ds in deep.values():
+        sxx, _ = var(ds, "sigma_xx")
+        syy, _ = var(ds, "sigma_yy")
+        if sxx is None or syy is None:
+            continue
+        sel = _lower_half(ds) & (np.abs(syy) > 0)
+        vals.extend(np.abs(sxx[sel] / syy[sel] - 1.0))
+    return (float(np.median(vals)), None) if vals else None
+
+
+def derived_metrics(inp):
+    """name -> (value, se) for every metric whose data exist in the FigureInputs ``inp``."""
+    out = {}
+    candidates = {
+        "thin_nu_spread": (thin_nu_spread, inp.thin),
+        "thin_T_over_P_spread": (thin_T_over_P_spread, inp.thin),
+        "thin_fluid_normal_anisotropy": (thin_fluid_normal_anisotropy, inp.thin),
+        "thin_full_stress_at_stop": (thin_full_stress_at_stop, inp.thin),
+        "relaxation_ratio": (relaxation_ratio, inp.relax),
+        "deep_nu_bulk": (deep_nu_bulk, inp.deep),
+        "deep_normal_anisotropy": (deep_normal_anisotropy, inp.deep),
+    }
+    for name, (fn, data) in candidates.items():
+        if data is None or (isinstance(data, dict) and not data):
+            continue
+        got = fn(data)
+        if got is not None:
+            out[name] = got
+    return out

@@ -1,0 +1,261 @@
+"""Assemble the report: claims table, figures with captions, decisions, provenance.
+
+One self-contained HTML file (PNGs embedded as base64 data URIs, inline CSS, no
+external src/href), plus the claims CSV.
+"""
+
+import base64
+import csv
+import datetime
+import html
+import json
+import os
+from pathlib import Path
+
+import netCDF4
+
+from grainflow.plots.data import load_inputs
+from grainflow.plots.style import read_png_info
+from grainflow.report.captions import DECISIONS, PAPER_FINDINGS, VERDICT_RULE
+from grainflow.report.claims import COLUMNS, evaluate, write_claims_csv
+from grainflow.report.derived import derived_metrics
+
+STATUS_COLOUR = {"pass": "#c8ecc8", "fail": "#f6c4c4", "not-run": "#e6e6e6"}
+#: attributes that record decisions or deviations, collected from every input file
+DECISION_ATTRS = ("deviations", "decisions", "warnings")
+TIMING_HINTS = ("wall", "cpu", "elapsed", "runtime", "run_time", "seconds")
+
+CSS = """
+body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222;line-height:1.35}
+table{border-collapse:collapse;font-size:0.85em;margin:0.5em 0}
+td,th{border:1px solid #bbb;padding:2px 6px;vertical-align:top}
+th{background:#eee}
+td.num{text-align:right;font-family:monospace}
+figure{margin:1.5em 0;border-top:1px solid #ddd;padding-top:0.5em}
+figure img{max-width:100%}
+figcaption{font-size:0.9em}
+pre{background:#f6f6f6;padding:0.5em;overflow-x:auto;font-size:0.8em;max-height:30em}
+.summary span{display:inline-block;padding:2px 8px;margin-right:6px;border-radius:3px}
+"""
+
+
+def _esc(x):
+    return html.escape(str(x), quote=True)
+
+
+def _fmt(x):
+    if x == "" or x is None:
+        return ""
+    if isinstance(x, float):
+        return f"{x:.4g}"
+    return str(x)
+
+
+def claims_table(rows):
+    """HTML of the claims table, one colour per status."""
+    head = "".join(f"<th>{_esc(c)}</th>" for c in COLUMNS)
+    body = []
+    for r in rows:
+        cells = []
+        for c in COLUMNS:
+            cls = ' class="num"' if c in ("paper", "reproduced", "uncertainty", "tolerance") else ""
+            cells.append(f"<td{cls}>{_esc(_fmt(r[c]))}</td>")
+        body.append(f'<tr id="claim-{_esc(r["id"])}" style="background:{STATUS_COLOUR[r["status"]]}">'
+                    + "".join(cells) + "</tr>")
+    return f"<table><tr>{head}</tr>{''.join(body)}</table>"
+
+
+def summary(rows):
+    """Counts per status, coloured."""
+    parts = []
+    for status in ("pass", "fail", "not-run"):
+        n = sum(r["status"] == status for r in rows)
+        parts.append(f'<span style="background:{STATUS_COLOUR[status]}">{status}: {n}</span>')
+    return f'<p class="summary">{"".join(parts)} of {len(rows)} claims</p>'
+
+
+def _claim_sentence(r):
+    if r["reproduced"] == "":
+        return f"{r['quantity']}: not computed in this preset (paper: {_fmt(r['paper']) or 'qualitative'})."
+    unc = f" ± {_fmt(r['uncertainty'])}" if r["uncertainty"] != "" else ""
+    return (f"{r['quantity']}: ours {_fmt(r['reproduced'])}{unc}, paper {_fmt(r['paper'])} "
+            f"(tolerance {r['tolerance']}) — {r['status']}.")
+
+
+def _flat_facts(facts, prefix=""):
+    out = []
+    for k, v in facts.items():
+        if isinstance(v, dict):
+            out += _flat_facts(v, f"{prefix}{k}.")
+        elif isinstance(v, (int, float)) and not isinstance(v, bool):
+            out.append(f"{prefix}{k} = {v:.4g}")
+    return out
+
+
+def figure_block(png, rows):
+    """<figure> with the embedded PNG and a caption: the paper's finding, then ours."""
+    png = Path(png)
+    name = png.stem
+    title, finding = PAPER_FINDINGS.get(name, (name, ""))
+    info = read_png_info(png)
+    data = base64.b64encode(png.read_bytes()).decode("ascii")
+    ours = [_claim_sentence(r) for r in rows if r["figure"] == name]
+    facts = _flat_facts(info.get("facts", {}))
+    parts = [f"<b>{_esc(title)}.</b> <i>Paper:</i> {_esc(finding)}"]
+    if ours:
+        parts.append("<i>We find:</i> " + " ".join(_esc(s) for s in ours))
+    if facts:
+        parts.append("<i>Read from the data:</i> " + _esc("; ".join(facts)) + ".")
+    if info.get("notes"):
+        parts.append("<i>Missing:</i> " + _esc(" ".join(info["notes"])))
+    return (f'<figure id="fig-{_esc(name)}"><img alt="{_esc(name)}" src="data:image/png;base64,{data}">'
+            f"<figcaption>{'<br>'.join(parts)}</figcaption></figure>")
+
+
+def _nc_attrs(path):
+    with netCDF4.Dataset(path) as nc:
+        return {k: nc.getncattr(k) for k in nc.ncattrs()}
+
+
+def _json_or_text(v):
+    if isinstance(v, str):
+        try:
+            return json.loads(v)
+        except json.JSONDecodeError:
+            return v
+    if hasattr(v, "tolist"):
+        return v.tolist()
+    return v
+
+
+def provenance(paths_by_kind, fits, preset_text):
+    """Provenance section: versions, preset, then every input file's recorded attributes.
+
+    paths_by_kind: {"trajectory": [...], "reduced": [...], "continuum": [...]};
+    fits: fit key -> JSON.  Returns (html, recorded decisions as (file, text) pairs).
+    """
+    from grainflow.io.provenance import versions
+
+    vers = versions()
+    try:
+        import matplotlib
+
+        vers["matplotlib"] = matplotlib.__version__
+    except ImportError:  # pragma: no cover - matplotlib is a dependency
+        pass
+    recorded = []
+    out = ["<h2 id='provenance'>Provenance</h2>",
+           f"<p>Report built {datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds')}.</p>",
+           "<h3>Versions (report step)</h3><table>"
+           + "".join(f"<tr><td>{_esc(k)}</td><td>{_esc(v)}</td></tr>" for k, v in vers.items()) + "</table>"]
+    try:
+        preset = json.loads(preset_text) if preset_text else None
+    except json.JSONDecodeError:
+        preset = preset_text
+    out.append("<h3>Preset and configuration</h3><pre>" + _esc(json.dumps(preset, indent=1, sort_keys=True)) + "</pre>")
+    for kind, paths in paths_by_kind.items():
+        if not paths:
+            continue
+        out.append(f"<h3>{_esc(kind.capitalize())} files</h3><table><tr><th>file</th><th>seed</th><th>code hash</th>"
+                   "<th>version</th><th>timing</th><th>configuration</th></tr>")
+        for p in paths:
+            a = _nc_attrs(p)
+            for key in DECISION_ATTRS:
+                if key in a:
+                    recorded.append((str(p), str(a[key])))
+            timing = "; ".join(f"{k} = {a[k]}" for k in a if any(h in k.lower() for h in TIMING_HINTS))
+            cfg = {k: _json_or_text(a[k]) for k in ("scene", "material", "engine", "config", "params") if k in a}
+            out.append(f"<tr><td>{_esc(p)}</td><td>{_esc(a.get('seed', ''))}</td>"
+                       f"<td>{_esc(str(a.get('code_hash', ''))[:16])}</td>"
+                       f"<td>{_esc(a.get('programVersion', a.get('grainflow_version', '')))}</td>"
+                       f"<td>{_esc(timing)}</td>"
+                       f"<td><details><summary>config</summary><pre>{_esc(json.dumps(cfg, indent=1, default=str))}"
+                       "</pre></details></td></tr>")
+        out.append("</table>")
+    if fits:
+        out.append("<h3>Fit files</h3><table><tr><th>fit</th><th>method</th><th>code hash</th><th>points</th>"
+                   "<th>inputs</th></tr>")
+        for key, fit in fits.items():
+            for dkey in DECISION_ATTRS:
+                if fit.get(dkey):
+                    recorded.append((f"fits/{key}", json.dumps(fit[dkey])))
+            out.append(f"<tr><td>{_esc(key)}</td><td>{_esc(fit.get('method', ''))}</td>"
+                       f"<td>{_esc(str(fit.get('code_hash', ''))[:16])}</td><td>{_esc(fit.get('n_points', ''))}</td>"
+                       f"<td>{_esc(', '.join(map(str, fit.get('inputs', []))))}</td></tr>")
+        out.append("</table>")
+    return "\n".join(out), recorded
+
+
+def _material_choices(trajectories):
+    """Sentences on how each deep trajectory's material was configured (e or gamma_n)."""
+    out = []
+    for p in trajectories:
+        mat = _json_or_text(_nc_attrs(p).get("material", ""))
+        if isinstance(mat, dict):
+            given = "e = {}".format(mat["e"]) if mat.get("e") is not None else f"gamma_n = {mat.get('gamma_n')}"
+            out.append(f"{Path(p).name}: configured by {given}" +
+                       (f" (gamma_n = {mat['gamma_n']:.4g})" if mat.get("e") is not None and
+                        isinstance(mat.get("gamma_n"), (int, float)) else ""))
+    return out
+
+
+def study_tables(paths):
+    """The speed-accuracy study CSVs as HTML tables."""
+    out = []
+    for p in paths:
+        with open(p, newline="") as fh:
+            rows = list(csv.reader(fh))
+        if not rows:
+            continue
+        head = "".join(f"<th>{_esc(c)}</th>" for c in rows[0])
+        body = "".join("<tr>" + "".join(f"<td>{_esc(c)}</td>" for c in r) + "</tr>" for r in rows[1:])
+        out.append(f"<h3>{_esc(Path(p).stem)}</h3><table><tr>{head}</tr>{body}</table>")
+    return "\n".join(out)
+
+
+def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(), trajectories=(), study=(),
+                 preset_text="", expected=None):
+    """Evaluate the claims and write ``out_csv`` and the self-contained ``out_html``.
+
+    figures: PNG paths written by ``grainflow plot``; fits, continuum, reduced,
+    trajectories, study: input paths; preset_text: the resolved preset as JSON.
+    Returns the claims rows.
+    """
+    inp = load_inputs(reduced, fits, continuum, (), expected)
+    for p in list(figures) + list(trajectories) + list(study):
+        if not Path(p).exists():
+            raise FileNotFoundError(f"report input {p} does not exist")
+    rows = evaluate(inp.fits, inp.continuum, derived_metrics(inp))
+    write_claims_csv(rows, out_csv)
+    title = "grainflow: Volfson, Tsimring &amp; Aranson, PRE 68, 021301 (2003), reproduced"
+    prov, recorded = provenance({"trajectory": list(map(str, trajectories)), "reduced": list(map(str, reduced)),
+                                 "continuum": list(map(str, continuum))}, inp.fits, preset_text)
+    deep_traj = [t for t in trajectories if "/deep/" in str(t).replace(os.sep, "/")]
+    decisions = [f"<li><b>{_esc(k)}.</b> {_esc(v)}</li>" for k, v in DECISIONS]
+    decisions += [f"<li><b>Material as run.</b> {_esc(s)}.</li>" for s in _material_choices(deep_traj)]
+    decisions += [f"<li><b>Recorded in {_esc(f)}.</b> {_esc(t)}</li>" for f, t in recorded]
+    body = [
+        f"<h1>{title}</h1>",
+        "<h2 id='claims'>Claims: paper vs ours</h2>",
+        summary(rows),
+        f"<p>{_esc(VERDICT_RULE)}</p>",
+        claims_table(rows),
+        "<h2 id='figures'>Figures</h2>",
+        *[figure_block(p, rows) for p in figures],
+        "<h2 id='decisions'>Deviations and decisions</h2><ul>" + "".join(decisions) + "</ul>",
+    ]
+    if study:
+        body += ["<h2 id='study'>Speed-accuracy study</h2>", study_tables(study)]
+    body.append(prov)
+    doc = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>grainflow report</title>"
+           f"<style>{CSS}</style></head><body>" + "\n".join(body) + "</body></html>")
+    out_html = Path(out_html)
+    out_html.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out_html.with_name(out_html.name + ".part")
+    try:
+        tmp.write_text(doc, encoding="utf-8")
+        os.replace(tmp, out_html)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return rows
