@@ -194,7 +194,7 @@ def mass_above(y_bins, nu, y_eval, y_top):
     """Mass per length of grains above each y_eval: int_y^y_top (4/pi) nu dy' [d^2 per d].
 
     y_bins: bin centres (uniform spacing, ascending); nu: area fraction per bin (NaN -> 0);
-    y_eval: evaluation heights; y_top: upper edge of the last bin used.  The
+    y_eval: evaluation heights; y_top: top of the bed (need not be a bin edge).  The
     piecewise-constant density is integrated exactly at bin edges and
     interpolated monotonically (PCHIP) between them, so sigma_yy is C^1.
     """
@@ -202,12 +202,9 @@ def mass_above(y_bins, nu, y_eval, y_top):
     nu = np.nan_to_num(np.asarray(nu, dtype=float), nan=0.0)
     h = _bin_width(y_bins)
     edges = np.concatenate([y_bins - h / 2, [y_bins[-1] + h / 2]])
-    keep = edges <= y_top + 1e-9 * h
-    per_bin = 4.0 / np.pi * nu * h
-    above = np.concatenate([np.cumsum(per_bin[::-1])[::-1], [0.0]])
-    above = above - above[keep][-1]
-    interp = PchipInterpolator(edges[keep], above[keep], extrapolate=True)
-    return interp(np.asarray(y_eval, dtype=float))
+    below = np.concatenate([[0.0], np.cumsum(4.0 / np.pi * nu * h)])
+    interp = PchipInterpolator(edges, below, extrapolate=True)
+    return float(interp(float(y_top))) - interp(np.asarray(y_eval, dtype=float))
 
 
 def _bin_width(y):
@@ -300,29 +297,40 @@ def _var(ds, name, index):
 
 
 def deep_profile_from_dataset(ds, nu_min=0.05):
-    """Cut a reduced deep dataset (interfaces.md 3) to the bed: the bins from the first
-    to the last with nu >= nu_min.  Raises ValueError naming what is missing."""
+    """Cut a reduced deep dataset (interfaces.md 3) to the granular bed.
+
+    The bed is [y_bottom_surface, y_top_surface] (the plate surfaces, attributes of
+    the reduced file) when the file has them, else the bins from the first to the
+    last with nu >= nu_min.  MD bins whose centres lie in the bed are compared.
+    Raises ValueError naming what is missing.
+    """
     for name in ("nu", "rho", "u"):
         if name not in ds:
             raise ValueError(f"reduced deep file lacks the variable {name!r}")
     y = np.asarray(ds["y"].values, dtype=float)
     h = _bin_width(y)
     nu = np.nan_to_num(np.asarray(ds["nu"].values, dtype=float), nan=0.0)
-    dense = np.flatnonzero(nu >= nu_min)
-    if dense.size < 4:
-        raise ValueError(f"only {dense.size} bin(s) have nu >= nu_min = {nu_min}: no bed to solve on")
-    idx = np.arange(dense[0], dense[-1] + 1)
-    y_lo = y[idx[0]] - h / 2
+    attrs = ds.attrs
+    lo_s, hi_s = attrs.get("y_bottom_surface"), attrs.get("y_top_surface")
+    if lo_s is not None and hi_s is not None and np.isfinite(lo_s) and np.isfinite(hi_s) and hi_s > lo_s:
+        y_lo, y_hi = float(lo_s), float(hi_s)
+    else:
+        dense = np.flatnonzero(nu >= nu_min)
+        if dense.size < 4:
+            raise ValueError(f"only {dense.size} bin(s) have nu >= nu_min = {nu_min}: no bed to solve on")
+        y_lo, y_hi = y[dense[0]] - h / 2, y[dense[-1]] + h / 2
+    idx = np.flatnonzero((y > y_lo) & (y < y_hi))
+    if idx.size < 4:
+        raise ValueError(f"only {idx.size} bin(s) between y = {y_lo:.4g} and {y_hi:.4g}: no bed to solve on")
     zeros = np.zeros(idx.size)
     rho_se = _var(ds, "rho_se", idx)
     u_se = _var(ds, "u_se", idx)
-    attrs = ds.attrs
     return DeepProfile(
-        run=str(attrs.get("run", "")), y_lo=y_lo, H=idx.size * h, y=y[idx] - y_lo,
+        run=str(attrs.get("run", "")), y_lo=y_lo, H=y_hi - y_lo, y=y[idx] - y_lo,
         nu=nu[idx], rho=_var(ds, "rho", idx), rho_se=zeros if rho_se is None else rho_se,
         u=_var(ds, "u", idx), u_se=zeros if u_se is None else u_se,
         sigma_yy_md=_var(ds, "sigma_yy", idx),
-        P_e=float(attrs["P_e"]) if "P_e" in attrs else None,
+        P_e=float(attrs["P_e"]) if "P_e" in attrs and np.isfinite(attrs["P_e"]) else None,
         sigma_yx_plate=float(attrs["sigma_yx_plate"]) if "sigma_yx_plate" in attrs else None,
     )
 
