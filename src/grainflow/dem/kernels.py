@@ -1,0 +1,484 @@
+"""Compiled time stepping: predict/drift, contact forces, correct/kick.
+
+``advance`` (one thread) and ``advance_threads`` (several) run ``nsteps``
+steps inside one compiled loop and return only when the neighbour list needs
+a rebuild, on a blow-up, or when done.  A rebuild return happens after the
+positions of a step have been advanced and before its forces: the caller
+rebuilds and calls again with ``mid_step=True``.
+
+Velocity Verlet (per step): v += dt/2 a; x += dt v; forces; v += dt/2 a.
+Gear (fifth order, unscaled derivatives r_k = d^k x/dt^k): Taylor predictor;
+forces at the predicted state; corrector r_k += c_k (k!/2) dt^(2-k) (a - a_p)
+with c = (3/16, 251/360, 1, 11/18, 1/6, 1/60).
+Plates are rigid bodies that only translate; their grains follow them.
+The threaded loop gives each thread a fixed range of rows of the pair list
+and its own force buffer, summed in a fixed order, so a run is bitwise
+deterministic for a given thread count.
+"""
+
+import math
+
+import numpy as np
+from numba import prange
+
+from grainflow._numba import jit, pjit
+from grainflow.dem.contact import normal_force, tangential_force
+from grainflow.dem.layout import (
+    BLOWUP_NAN, BLOWUP_OVERLAP, FX, FY, GEAR, GEAR_C, INVI, INVM, MASS, OFFX, OFFY, OK, RAD,
+    REBUILD, T0, T1, TQ, X0, X1, X2, X_FORCE, X_FREE, X_VELOCITY, XREF, Y0, Y1, Y2, Y_LOAD, YREF,
+)
+
+# parameter vector slots (float64 prm, int64 iprm)
+P_DT, P_KN, P_KT, P_GN, P_MU, P_G, P_MAXOV, P_HSKIN2, P_LX = range(9)
+I_INTEG, I_CLAMP = range(2)
+
+
+@jit
+def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
+                Lx, k_n, k_t, gamma_n, mu, clamp, h, t_eval, maxov):
+    """Contact forces of the pairs in rows lo..hi-1, added into fx, fy, tq.
+
+    Updates the history (delta_t, start time, last F_n, state) of each pair;
+    h is the history time increment (dt, or 0 for an evaluation that does not
+    advance it).  Returns the number of overlaps above maxov * (R_i + R_j).
+    """
+    x = pa[X0]
+    y = pa[Y0]
+    vx = pa[X1]
+    vy = pa[Y1]
+    w = pa[T1]
+    rad = pa[RAD]
+    mass = pa[MASS]
+    hLx = 0.5 * Lx
+    nbad = 0
+    for i in range(lo, hi):
+        k0 = start[i]
+        k1 = start[i + 1]
+        if k0 == k1:
+            continue
+        xi = x[i]
+        yi = y[i]
+        vxi = vx[i]
+        vyi = vy[i]
+        wi = w[i]
+        ri = rad[i]
+        mi = mass[i]
+        fxi = 0.0
+        fyi = 0.0
+        tqi = 0.0
+        for k in range(k0, k1):
+            j = nbr[k]
+            dx = xi - x[j]
+            if dx > hLx:
+                dx -= Lx
+            elif dx < -hLx:
+                dx += Lx
+            dy = yi - y[j]
+            rj = rad[j]
+            rsum = ri + rj
+            r2 = dx * dx + dy * dy
+            if r2 >= rsum * rsum:
+                if cst[k] != 0:
+                    cst[k] = 0
+                    cdt[k] = 0.0
+                    cfn[k] = 0.0
+                continue
+            r = math.sqrt(r2)
+            nx = dx / r
+            ny = dy / r
+            delta = rsum - r
+            if delta > maxov * rsum:
+                nbad += 1
+            dvx = vxi - vx[j]
+            dvy = vyi - vy[j]
+            vn = dvx * nx + dvy * ny
+            vt = dvx * ny - dvy * nx + ri * wi + rj * w[j]
+            mj = mass[j]
+            fn = normal_force(delta, vn, mi * mj / (mi + mj), k_n, gamma_n, clamp)
+            if cst[k] == 0:
+                ct0[k] = t_eval
+                d0 = 0.0
+            else:
+                d0 = cdt[k]
+            d, ft, sliding = tangential_force(d0, vt, h, k_t, mu, fn)
+            cdt[k] = d
+            cfn[k] = fn
+            cst[k] = 2 if sliding else 1
+            fxk = fn * nx + ft * ny
+            fyk = fn * ny - ft * nx
+            fxi += fxk
+            fyi += fyk
+            tqi += ri * ft
+            fx[j] -= fxk
+            fy[j] -= fyk
+            tq[j] += rj * ft
+        fx[i] += fxi
+        fy[i] += fyi
+        tq[i] += tqi
+    return nbad
+
+
+@jit
+def _wrap(v, Lx):
+    if v >= Lx:
+        v -= Lx
+    elif v < 0.0:
+        v += Lx
+    return v
+
+
+@jit
+def _disp2(pa, i, Lx):
+    dx = pa[X0, i] - pa[XREF, i]
+    if dx > 0.5 * Lx:
+        dx -= Lx
+    elif dx < -0.5 * Lx:
+        dx += Lx
+    dy = pa[Y0, i] - pa[YREF, i]
+    return dx * dx + dy * dy
+
+
+@jit
+def drift_verlet(lo, hi, pa, body, dt, g, Lx):
+    """First Verlet half: v += dt/2 a, x += dt v for free grains lo..hi-1; zeroes
+    their forces.  Returns (largest squared displacement since the build, bad)."""
+    hdt = 0.5 * dt
+    d2max = 0.0
+    bad = False
+    for i in range(lo, hi):
+        if body[i] != 0:
+            continue
+        im = pa[INVM, i]
+        vx = pa[X1, i] + hdt * pa[FX, i] * im
+        vy = pa[Y1, i] + hdt * (pa[FY, i] * im - g)
+        w = pa[T1, i] + hdt * pa[TQ, i] * pa[INVI, i]
+        pa[FX, i] = 0.0
+        pa[FY, i] = 0.0
+        pa[TQ, i] = 0.0
+        pa[X1, i] = vx
+        pa[Y1, i] = vy
+        pa[T1, i] = w
+        pa[X0, i] = _wrap(pa[X0, i] + dt * vx, Lx)
+        pa[Y0, i] += dt * vy
+        pa[T0, i] += dt * w
+        d2 = _disp2(pa, i, Lx)
+        if d2 > d2max:
+            d2max = d2
+        if not d2 < 1e300:
+            bad = True
+    return d2max, bad
+
+
+@jit
+def kick_verlet(lo, hi, pa, body, dt, g):
+    """Second Verlet half: v += dt/2 a for free grains lo..hi-1."""
+    hdt = 0.5 * dt
+    for i in range(lo, hi):
+        if body[i] != 0:
+            continue
+        im = pa[INVM, i]
+        pa[X1, i] += hdt * pa[FX, i] * im
+        pa[Y1, i] += hdt * (pa[FY, i] * im - g)
+        pa[T1, i] += hdt * pa[TQ, i] * pa[INVI, i]
+
+
+@jit
+def predict_gear(lo, hi, pa, body, dt, Lx):
+    """Gear predictor (Taylor series of the derivatives) for free grains
+    lo..hi-1; zeroes their forces.  Returns (largest squared displacement, bad)."""
+    c2 = dt * dt / 2.0
+    c3 = c2 * dt / 3.0
+    c4 = c3 * dt / 4.0
+    c5 = c4 * dt / 5.0
+    d2max = 0.0
+    bad = False
+    for i in range(lo, hi):
+        if body[i] != 0:
+            continue
+        for r in (X0, Y0, T0):
+            a1 = pa[r + 1, i]
+            a2 = pa[r + 2, i]
+            a3 = pa[r + 3, i]
+            a4 = pa[r + 4, i]
+            a5 = pa[r + 5, i]
+            pa[r, i] += dt * a1 + c2 * a2 + c3 * a3 + c4 * a4 + c5 * a5
+            pa[r + 1, i] = a1 + dt * a2 + c2 * a3 + c3 * a4 + c4 * a5
+            pa[r + 2, i] = a2 + dt * a3 + c2 * a4 + c3 * a5
+            pa[r + 3, i] = a3 + dt * a4 + c2 * a5
+            pa[r + 4, i] = a4 + dt * a5
+        pa[X0, i] = _wrap(pa[X0, i], Lx)
+        pa[FX, i] = 0.0
+        pa[FY, i] = 0.0
+        pa[TQ, i] = 0.0
+        d2 = _disp2(pa, i, Lx)
+        if d2 > d2max:
+            d2max = d2
+        if not d2 < 1e300:
+            bad = True
+    return d2max, bad
+
+
+@jit
+def _gear_coefficients(dt):
+    """g_k = c_k k!/2 dt^(2-k): corrections of the unscaled derivatives per unit
+    acceleration error."""
+    g = np.empty(6)
+    fact = (1.0, 1.0, 2.0, 6.0, 24.0, 120.0)
+    for k in range(6):
+        g[k] = GEAR_C[k] * fact[k] / 2.0 * dt ** (2 - k)
+    return g
+
+
+@jit
+def correct_gear(lo, hi, pa, body, gc, g):
+    """Gear corrector for free grains lo..hi-1 with the new accelerations
+    (F/m - g along y, torque/I)."""
+    for i in range(lo, hi):
+        if body[i] != 0:
+            continue
+        im = pa[INVM, i]
+        for r in (X0, Y0, T0):
+            if r == X0:
+                acc = pa[FX, i] * im
+            elif r == Y0:
+                acc = pa[FY, i] * im - g
+            else:
+                acc = pa[TQ, i] * pa[INVI, i]
+            da = acc - pa[r + 2, i]
+            pa[r, i] += gc[0] * da
+            pa[r + 1, i] += gc[1] * da
+            pa[r + 2, i] = acc
+            pa[r + 3, i] += gc[3] * da
+            pa[r + 4, i] += gc[4] * da
+            pa[r + 5, i] += gc[5] * da
+
+
+@jit
+def _plate_integrated(pmode, p, a):
+    m = pmode[p, a]
+    if a == 0:
+        return m == X_FREE or m == X_FORCE
+    return m == Y_LOAD
+
+
+@jit
+def plates_drift(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, Lx):
+    """Advance the plates to the force evaluation point (Verlet: half kick and
+    drift; Gear: predictor) and place their grains.  Returns (largest squared
+    displacement of a plate grain since the build, bad)."""
+    d2max = 0.0
+    bad = False
+    hdt = 0.5 * dt
+    c2 = dt * dt / 2.0
+    c3 = c2 * dt / 3.0
+    c4 = c3 * dt / 4.0
+    c5 = c4 * dt / 5.0
+    for p in range(2):
+        if pptr[p + 1] == pptr[p]:
+            continue
+        for a in range(2):
+            q = pq[p, a]
+            if _plate_integrated(pmode, p, a):
+                if integ == GEAR:
+                    q[0] += dt * q[1] + c2 * q[2] + c3 * q[3] + c4 * q[4] + c5 * q[5]
+                    q[1] = q[1] + dt * q[2] + c2 * q[3] + c3 * q[4] + c4 * q[5]
+                    q[2] = q[2] + dt * q[3] + c2 * q[4] + c3 * q[5]
+                    q[3] = q[3] + dt * q[4] + c2 * q[5]
+                    q[4] = q[4] + dt * q[5]
+                else:
+                    q[1] += hdt * (pf[p, a] + pext[p, a]) * pinvm[p]
+                    q[0] += dt * q[1]
+            elif a == 0 and pmode[p, 0] == X_VELOCITY:
+                q[0] += dt * q[1]
+        px = pq[p, 0, 0]
+        py = pq[p, 1, 0]
+        vx = pq[p, 0, 1]
+        vy = pq[p, 1, 1]
+        for k in range(pptr[p], pptr[p + 1]):
+            i = pidx[k]
+            xi = px + pa[OFFX, i]
+            pa[X0, i] = xi - Lx * math.floor(xi / Lx)
+            pa[Y0, i] = py + pa[OFFY, i]
+            pa[X1, i] = vx
+            pa[Y1, i] = vy
+            pa[T1, i] = 0.0
+            pa[FX, i] = 0.0
+            pa[FY, i] = 0.0
+            pa[TQ, i] = 0.0
+            d2 = _disp2(pa, i, Lx)
+            if d2 > d2max:
+                d2max = d2
+            if not d2 < 1e300:
+                bad = True
+    return d2max, bad
+
+
+@jit
+def plates_finish(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, gc):
+    """Sum the contact forces on each plate into pf and finish the step of the
+    plates (Verlet: second half kick; Gear: corrector); sets the grains' velocity."""
+    hdt = 0.5 * dt
+    for p in range(2):
+        if pptr[p + 1] == pptr[p]:
+            continue
+        sx = 0.0
+        sy = 0.0
+        for k in range(pptr[p], pptr[p + 1]):
+            i = pidx[k]
+            sx += pa[FX, i]
+            sy += pa[FY, i]
+        pf[p, 0] = sx
+        pf[p, 1] = sy
+        for a in range(2):
+            if not _plate_integrated(pmode, p, a):
+                continue
+            q = pq[p, a]
+            acc = (pf[p, a] + pext[p, a]) * pinvm[p]
+            if integ == GEAR:
+                da = acc - q[2]
+                q[0] += gc[0] * da
+                q[1] += gc[1] * da
+                q[2] = acc
+                q[3] += gc[3] * da
+                q[4] += gc[4] * da
+                q[5] += gc[5] * da
+            else:
+                q[1] += hdt * acc
+        for k in range(pptr[p], pptr[p + 1]):
+            i = pidx[k]
+            pa[X1, i] = pq[p, 0, 1]
+            pa[Y1, i] = pq[p, 1, 1]
+
+
+@jit
+def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf, pidx,
+            pptr, prm, iprm, clock, stepc, nsteps, mid_step):
+    """Run up to nsteps steps on one thread (see module docstring).
+
+    pa: (NROW, N) rows; body int8 (N); start/nbr: CSR half list; cdt/ct0/cfn/cst:
+    per-pair history; pq (2, 2, 6) plate derivatives; pinvm (2) inverse plate
+    masses; pmode (2, 2) control codes; pext (2, 2) external forces; pf (2, 2)
+    contact forces on the plates; pidx/pptr: plate grains per plate; prm/iprm:
+    parameters; clock[0]: time; stepc[0]: step.
+    Returns (status, steps done, number of bad overlaps).
+    """
+    N = pa.shape[1]
+    dt = prm[P_DT]
+    g = prm[P_G]
+    Lx = prm[P_LX]
+    integ = iprm[I_INTEG]
+    clamp = iprm[I_CLAMP] != 0
+    gc = _gear_coefficients(dt)
+    done = 0
+    while done < nsteps:
+        if not mid_step:
+            if integ == GEAR:
+                d2, bad = predict_gear(0, N, pa, body, dt, Lx)
+            else:
+                d2, bad = drift_verlet(0, N, pa, body, dt, g, Lx)
+            d2p, badp = plates_drift(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, Lx)
+            if bad or badp:
+                return BLOWUP_NAN, done, 0
+            if d2 > prm[P_HSKIN2] or d2p > prm[P_HSKIN2]:
+                return REBUILD, done, 0
+        mid_step = False
+        t_eval = clock[0] + dt
+        nbad = pair_forces(0, N, pa, start, nbr, cdt, ct0, cfn, cst, pa[FX], pa[FY], pa[TQ],
+                           Lx, prm[P_KN], prm[P_KT], prm[P_GN], prm[P_MU], clamp, dt,
+                           t_eval, prm[P_MAXOV])
+        if nbad > 0:
+            return BLOWUP_OVERLAP, done, nbad
+        if integ == GEAR:
+            correct_gear(0, N, pa, body, gc, g)
+        else:
+            kick_verlet(0, N, pa, body, dt, g)
+        plates_finish(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, gc)
+        clock[0] = t_eval
+        stepc[0] += 1
+        done += 1
+    return OK, done, 0
+
+
+@pjit
+def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf,
+                    pidx, pptr, prm, iprm, clock, stepc, nsteps, mid_step, bounds, buf):
+    """``advance`` with the particle and pair loops split over threads.
+
+    bounds (T+1): row ranges of the pair list per thread; buf (T, 3, N):
+    per-thread force buffers, summed in thread order (deterministic).
+    """
+    N = pa.shape[1]
+    T = bounds.shape[0] - 1
+    dt = prm[P_DT]
+    g = prm[P_G]
+    Lx = prm[P_LX]
+    integ = iprm[I_INTEG]
+    clamp = iprm[I_CLAMP] != 0
+    gc = _gear_coefficients(dt)
+    pl = np.empty(T + 1, np.int64)
+    for c in range(T + 1):
+        pl[c] = (N * c) // T
+    d2c = np.zeros(T)
+    badc = np.zeros(T, np.bool_)
+    nbadc = np.zeros(T, np.int64)
+    done = 0
+    while done < nsteps:
+        if not mid_step:
+            for c in prange(T):
+                if integ == GEAR:
+                    d2, bad = predict_gear(pl[c], pl[c + 1], pa, body, dt, Lx)
+                else:
+                    d2, bad = drift_verlet(pl[c], pl[c + 1], pa, body, dt, g, Lx)
+                d2c[c] = d2
+                badc[c] = bad
+            d2p, badp = plates_drift(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, Lx)
+            if badc.any() or badp:
+                return BLOWUP_NAN, done, 0
+            if d2c.max() > prm[P_HSKIN2] or d2p > prm[P_HSKIN2]:
+                return REBUILD, done, 0
+        mid_step = False
+        t_eval = clock[0] + dt
+        for c in prange(T):
+            b = buf[c]
+            b[:, :] = 0.0
+            nbadc[c] = pair_forces(bounds[c], bounds[c + 1], pa, start, nbr, cdt, ct0, cfn, cst,
+                                   b[0], b[1], b[2], Lx, prm[P_KN], prm[P_KT], prm[P_GN],
+                                   prm[P_MU], clamp, dt, t_eval, prm[P_MAXOV])
+        nbad = nbadc.sum()
+        if nbad > 0:
+            return BLOWUP_OVERLAP, done, nbad
+        for c in prange(T):
+            for i in range(pl[c], pl[c + 1]):
+                sx = 0.0
+                sy = 0.0
+                st = 0.0
+                for t in range(T):
+                    sx += buf[t, 0, i]
+                    sy += buf[t, 1, i]
+                    st += buf[t, 2, i]
+                pa[FX, i] = sx
+                pa[FY, i] = sy
+                pa[TQ, i] = st
+            if integ == GEAR:
+                correct_gear(pl[c], pl[c + 1], pa, body, gc, g)
+            else:
+                kick_verlet(pl[c], pl[c + 1], pa, body, dt, g)
+        plates_finish(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, gc)
+        clock[0] = t_eval
+        stepc[0] += 1
+        done += 1
+    return OK, done, 0
+
+
+@jit
+def evaluate_forces(pa, start, nbr, cdt, ct0, cfn, cst, prm, iprm, t_eval):
+    """Contact forces at the current state without advancing the tangential
+    history (initial forces of a run); fills the FX, FY, TQ rows."""
+    N = pa.shape[1]
+    for i in range(N):
+        pa[FX, i] = 0.0
+        pa[FY, i] = 0.0
+        pa[TQ, i] = 0.0
+    return pair_forces(0, N, pa, start, nbr, cdt, ct0, cfn, cst, pa[FX], pa[FY], pa[TQ],
+                       prm[P_LX], prm[P_KN], prm[P_KT], prm[P_GN], prm[P_MU],
+                       iprm[I_CLAMP] != 0, 0.0, t_eval, prm[P_MAXOV])

@@ -1,0 +1,219 @@
+"""Neighbour search: cell lists with a Verlet skin, half list in CSR form.
+
+``rebuild`` sorts the particles by cell (cache locality), builds the list of
+pairs closer than R_i + R_j + skin (minimum image in x) and carries the
+contact history over from the previous list.  Free-free pairs appear once
+(row i, j > i); plate-grain rows list their free neighbours; pairs of two
+plate grains never appear.  The list stays valid while no particle has moved
+more than skin/2 since the build.
+"""
+
+import math
+
+import numpy as np
+
+from grainflow._numba import jit
+from grainflow.dem.layout import NROW, RAD, X0, XREF, Y0, YREF
+
+
+@jit
+def _old_history(pid, start, nbr, cdt, ct0, cfn, cst):
+    """Active contacts of the old list keyed by (min pid, max pid), sorted;
+    delta_t is stored for the orientation min pid -> max pid."""
+    n = start.shape[0] - 1
+    big = np.int64(pid.shape[0])
+    nact = 0
+    for k in range(start[n]):
+        if cst[k] != 0:
+            nact += 1
+    keys = np.empty(nact, np.int64)
+    vd = np.empty(nact)
+    vt0 = np.empty(nact)
+    vfn = np.empty(nact)
+    vst = np.empty(nact, np.uint8)
+    m = 0
+    for i in range(n):
+        a = pid[i]
+        for k in range(start[i], start[i + 1]):
+            if cst[k] != 0:
+                b = pid[nbr[k]]
+                if a < b:
+                    keys[m] = a * big + b
+                    vd[m] = cdt[k]
+                else:
+                    keys[m] = b * big + a
+                    vd[m] = -cdt[k]
+                vt0[m] = ct0[k]
+                vfn[m] = cfn[k]
+                vst[m] = cst[k]
+                m += 1
+    order = np.argsort(keys)
+    return keys[order], vd[order], vt0[order], vfn[order], vst[order]
+
+
+@jit
+def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
+    """Cell-sort the particles and build a new half neighbour list.
+
+    pa: (NROW, N) particle rows; body (int8, N); pid (int64, N) original index;
+    start/nbr/cdt/ct0/cfn/cst: the old list and its contact history; Lx: period;
+    skin: Verlet skin (d); rmax_free: largest free-grain radius.
+    Returns (pa, body, pid, start, nbr, cdt, ct0, cfn, cst) in the new order.
+    """
+    N = pa.shape[1]
+    keys, vd, vt0, vfn, vst = _old_history(pid, start, nbr, cdt, ct0, cfn, cst)
+    nact = keys.shape[0]
+
+    cs = 2.0 * rmax_free + skin
+    ncx = int(Lx // cs)
+    if ncx < 1:
+        ncx = 1
+    wx = Lx / ncx
+    x = pa[X0]
+    y = pa[Y0]
+    ymin = y.min()
+    ymax = y.max()
+    ncy = int((ymax - ymin) // cs) + 1
+    ncell = ncx * ncy
+    cell = np.empty(N, np.int64)
+    count = np.zeros(ncell + 1, np.int64)
+    for i in range(N):
+        cx = int(x[i] / wx)
+        if cx >= ncx:
+            cx = ncx - 1
+        elif cx < 0:
+            cx = 0
+        cy = int((y[i] - ymin) / cs)
+        if cy >= ncy:
+            cy = ncy - 1
+        elif cy < 0:
+            cy = 0
+        c = cy * ncx + cx
+        cell[i] = c
+        count[c + 1] += 1
+    for c in range(ncell):
+        count[c + 1] += count[c]
+    cstart = count.copy()
+    perm = np.empty(N, np.int64)
+    fill = count[:ncell].copy()
+    for i in range(N):
+        c = cell[i]
+        perm[fill[c]] = i
+        fill[c] += 1
+
+    pa2 = np.empty_like(pa)
+    for r in range(NROW):
+        src = pa[r]
+        dst = pa2[r]
+        for k in range(N):
+            dst[k] = src[perm[k]]
+    body2 = np.empty_like(body)
+    pid2 = np.empty_like(pid)
+    cell2 = np.empty(N, np.int64)
+    for k in range(N):
+        body2[k] = body[perm[k]]
+        pid2[k] = pid[perm[k]]
+        cell2[k] = cell[perm[k]]
+    x = pa2[X0]
+    y = pa2[Y0]
+    rad = pa2[RAD]
+    for k in range(N):
+        pa2[XREF, k] = x[k]
+        pa2[YREF, k] = y[k]
+
+    hLx = 0.5 * Lx
+    cap = max(64, start[start.shape[0] - 1] + N)
+    nb = np.empty(cap, np.int32)
+    st = np.empty(N + 1, np.int64)
+    n = 0
+    for i in range(N):
+        st[i] = n
+        ci = cell2[i]
+        cx = ci % ncx
+        cy = ci // ncx
+        xi = x[i]
+        yi = y[i]
+        ri = rad[i]
+        free_i = body2[i] == 0
+        if free_i:
+            rx = 1
+            ry = 1
+        else:
+            cut = ri + rmax_free + skin
+            rx = int(math.ceil(cut / wx))
+            ry = int(math.ceil(cut / cs))
+        y0 = max(0, cy - ry)
+        y1 = min(ncy - 1, cy + ry)
+        allx = 2 * rx + 1 >= ncx
+        nxs = ncx if allx else 2 * rx + 1
+        for yy in range(y0, y1 + 1):
+            for ox in range(nxs):
+                if allx:
+                    xx = ox
+                else:
+                    xx = (cx - rx + ox) % ncx
+                c = yy * ncx + xx
+                for j in range(cstart[c], cstart[c + 1]):
+                    if body2[j] != 0:
+                        continue
+                    if free_i and j <= i:
+                        continue
+                    dx = xi - x[j]
+                    if dx > hLx:
+                        dx -= Lx
+                    elif dx < -hLx:
+                        dx += Lx
+                    dy = yi - y[j]
+                    cut = ri + rad[j] + skin
+                    if dx * dx + dy * dy < cut * cut:
+                        if n == cap:
+                            cap *= 2
+                            tmp = np.empty(cap, np.int32)
+                            tmp[:n] = nb[:n]
+                            nb = tmp
+                        nb[n] = j
+                        n += 1
+    st[N] = n
+    nb = nb[:n].copy()
+
+    ndt = np.zeros(n)
+    nt0 = np.zeros(n)
+    nfn = np.zeros(n)
+    nst = np.zeros(n, np.uint8)
+    if nact > 0:
+        big = np.int64(N)
+        for i in range(N):
+            a = pid2[i]
+            for k in range(st[i], st[i + 1]):
+                b = pid2[nb[k]]
+                if a < b:
+                    key = a * big + b
+                    s = 1.0
+                else:
+                    key = b * big + a
+                    s = -1.0
+                p = np.searchsorted(keys, key)
+                if p < nact and keys[p] == key:
+                    ndt[k] = s * vd[p]
+                    nt0[k] = vt0[p]
+                    nfn[k] = vfn[p]
+                    nst[k] = vst[p]
+    return pa2, body2, pid2, st, nb, ndt, nt0, nfn, nst
+
+
+def max_cutoff(radius, body, skin):
+    """Largest interaction range R_i + R_j + skin over pairs that can interact
+    (free-free and free-plate), and the largest free-grain radius."""
+    free = body == 0
+    rmax_free = float(radius[free].max()) if free.any() else float(radius.max())
+    rmax_plate = float(radius[~free].max()) if (~free).any() else 0.0
+    return max(2 * rmax_free, rmax_free + rmax_plate) + skin, rmax_free
+
+
+def chunk_bounds(start, nchunks):
+    """Row ranges that split the pair list into ``nchunks`` pieces of nearly equal
+    pair counts (for the threaded force loop); int64 array of nchunks + 1."""
+    n = start.shape[0] - 1
+    targets = (np.arange(1, nchunks) * (start[-1] / nchunks)).astype(np.int64)
+    inner = np.searchsorted(start[:-1], targets, side="left")
+    return np.concatenate(([0], np.minimum(inner, n), [n])).astype(np.int64)
