@@ -121,7 +121,7 @@ def test_lammps_input_uses_disc_integrator(omp):
     assert any(line.startswith("fix body plate rigid single force * off on off torque * off off off")
                for line in lines)
     assert "neigh_modify delay 0 every 1 check yes exclude type 2 2 exclude type 3 3" in lines
-    assert "fix grav all gravity 1 vector 0 -1 0" in lines
+    assert "fix grav mobile gravity 1 vector 0 -1 0" in lines  # plates feel no gravity
 
 
 def test_lammps_env_makes_mpi_shim(tmp_path, monkeypatch):

@@ -43,7 +43,7 @@ SCENE = {
     "gravity": 1.0,
     "P": 10.0,
     "V": 5.0,
-    "plate_gravity": True,
+    "plate_gravity": False,  # the engine applies gravity to free grains only
 }
 
 #: LAMMPS atom type -> grainflow body (1 mobile -> 0 free, 2 frozen row -> 1, 3 plate -> 2)
