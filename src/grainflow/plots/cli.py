@@ -22,6 +22,7 @@ def register(subparsers):
     p.add_argument("--params", default="{}",
                    help='JSON: {"pressures": [...], "runs": [...], "preset": str, "code": str}')
     p.add_argument("--out", required=True, help="output PNG; the PDF is written beside it")
+    p.add_argument("--code", default="", help="hash of the code that drew it (recorded in the output)")
     p.set_defaults(func=run)
 
 
@@ -42,7 +43,9 @@ def run(args):
 
     params = parse_params(args.params)
     expected = {k: params[k] for k in ("pressures", "runs") if k in params}
-    meta = {k: params[k] for k in ("preset", "code") if k in params}
+    meta = {k: params[k] for k in ("preset",) if k in params}
+    if args.code:
+        meta["code_hash"] = args.code
     result = render(args.name, args.out, args.reduced, args.fits, args.continuum, args.trajectories,
                     expected=expected, metadata=meta)
     for note in result.notes:

@@ -19,6 +19,7 @@ def register(subparsers):
     p.add_argument("--preset", default="", help="the resolved preset and config as JSON (provenance)")
     p.add_argument("--params", default="{}", help='JSON: {"pressures": [...], "runs": [...]}')
     p.add_argument("--out", required=True, help="output report.html")
+    p.add_argument("--code", default="", help="hash of the code that drew it (recorded in the output)")
     p.add_argument("--claims", required=True, help="output claims.csv")
     p.set_defaults(func=run)
 

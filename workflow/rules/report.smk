@@ -1,0 +1,39 @@
+# The report: the claims table (paper vs ours) first, then every figure with its
+# caption, the deviations and decisions, and the provenance of every run.
+
+
+rule render_report:
+    """Claims table (claims.csv) and one self-contained HTML report with the figures embedded."""
+    input:
+        figures=FIGURE_FILES,
+        fits=list(dict.fromkeys(FITS.values())),
+        continuum=CONTINUUM,
+        thin=THIN_REDUCED,
+        relax=RELAX_REDUCED,
+        deep=DEEP_REDUCED,
+        thin_traj=THIN_TRAJ,
+        relax_traj=RELAX_TRAJ,
+        deep_traj=DEEP_TRAJ,
+    output:
+        html=report(f"{RES}/report/report.html", caption="../report/report.rst", category="Report"),
+        claims=report(f"{RES}/report/claims.csv", caption="../report/claims.rst", category="Report"),
+    log:
+        f"{RES}/logs/report/report.log",
+    params:
+        code=code_hash("plots", "report"),
+        preset=preset_json(),
+        figure=FIGURE_PARAMS,
+    threads: 1
+    resources:
+        runtime=RUNTIME["plot"],
+        mem_mb=2000,
+    conda:
+        ENV
+    message:
+        "Rendering the report and the claims table"
+    shell:
+        "grainflow report --figures {input.figures} --fits {input.fits} --continuum {input.continuum} "
+        "--reduced {input.thin} {input.relax} {input.deep} "
+        "--trajectories {input.thin_traj} {input.relax_traj} {input.deep_traj} "
+        "--preset {params.preset:q} --params {params.figure:q} --code {params.code} "
+        "--out {output.html} --claims {output.claims} 2> {log}"
