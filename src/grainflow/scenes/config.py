@@ -1,0 +1,247 @@
+"""Validation of resolved scene configs (the JSON the workflow rules pass).
+
+A scene is ``{"kind", "seed", "geometry", "material", "engine", "protocol"}``
+(docs/interfaces.md, section 6).  :func:`validate_scene` checks every key
+against the tables below: unknown keys, wrong types and values out of range
+raise ``ValueError`` naming the field, the value and what is allowed; optional
+protocol keys get their defaults, so the returned dict is the fully resolved
+scene that goes into the trajectory's ``scene`` attribute.
+"""
+
+import copy
+import json
+import math
+from dataclasses import dataclass
+
+KINDS = ("thin_prep", "thin_ramp", "relax", "deep_prep", "deep")
+THIN_KINDS = ("thin_prep", "thin_ramp", "relax")
+DEEP_KINDS = ("deep_prep", "deep")
+INTEGRATORS = ("verlet", "gear")
+DRIVES = ("velocity", "force")
+TRAJECTORY_FORMATS = ("netcdf4", "amber")
+_REQUIRED = object()
+
+
+@dataclass(frozen=True)
+class Key:
+    """One allowed key: type ("int", "float", "bool", "str", "floats"),
+    bounds ``lo``/``hi`` (``open_lo``/``open_hi`` exclude them), choices, default."""
+    type: str
+    lo: float = None
+    hi: float = None
+    open_lo: bool = False
+    open_hi: bool = False
+    choices: tuple = None
+    default: object = _REQUIRED
+
+    def describe(self):
+        if self.choices:
+            return f"one of {list(self.choices)}"
+        lo = "" if self.lo is None else f"{self.lo} {'<' if self.open_lo else '<='} "
+        hi = "" if self.hi is None else f" {'<' if self.open_hi else '<='} {self.hi}"
+        what = {"int": "an integer", "float": "a number", "bool": "true or false",
+                "str": "a string", "floats": "a non-empty list of numbers"}[self.type]
+        return f"{what}" + (f" with {lo}value{hi}" if (lo or hi) else "")
+
+
+def _pos(hi, default=_REQUIRED):
+    return Key("float", 0.0, hi, open_lo=True, default=default)
+
+
+GEOMETRY_COMMON = {
+    "n_grains": Key("int", 1, 1_000_000),
+    "Lx": Key("float", 4.0, 10_000.0),
+    "Ly": _pos(100_000.0),
+    "polydispersity": Key("float", 0.0, 1.0, open_hi=True),
+}
+GEOMETRY = {
+    "thin": {**GEOMETRY_COMMON, "P": _pos(1e6)},
+    "deep_prep": {**GEOMETRY_COMMON, "P_e": _pos(1e6), "run": Key("str", default="")},
+    "deep": {**GEOMETRY_COMMON, "P_e": _pos(1e6), "run": Key("str", default=""),
+             "drive": Key("str", choices=DRIVES),
+             "V": Key("float", -1e4, 1e4, default=None),
+             "F_t": Key("float", -1e9, 1e9, default=None)},
+}
+MATERIAL = {
+    "mu": Key("float", 0.0, 100.0),
+    "e": Key("float", 0.0, 1.0, open_lo=True, default=None),
+    "gamma_n": Key("float", 0.0, 1e6, default=None),
+    "k_n": _pos(1e10),
+    "kt_over_kn": Key("float", 0.0, 10.0),
+    "clamp_fn": Key("bool", default=True),
+}
+ENGINE = {
+    "integrator": Key("str", choices=INTEGRATORS),
+    "dt": Key("float", 0.0, 0.01, open_lo=True),
+    "skin": _pos(10.0),
+    "max_overlap": Key("float", 0.0, 0.5, open_lo=True),
+}
+_CKPT = Key("float", 0.0, 1e7, open_lo=True, default=50.0)
+_FORMAT = Key("str", choices=TRAJECTORY_FORMATS, default="netcdf4")
+PROTOCOL = {
+    "thin_prep": {"time": _pos(1e7), "checkpoint_interval": _CKPT,
+                  "place_fraction": Key("float", 0.05, 0.5, default=0.35)},
+    "deep_prep": {"time": _pos(1e7), "checkpoint_interval": _CKPT,
+                  "place_fraction": Key("float", 0.05, 0.5, default=0.35),
+                  "settle_fraction": Key("float", 0.0, 1.0, open_lo=True, open_hi=True, default=0.5)},
+    "thin_ramp": {"delta_start": Key("float", 0.0, 100.0), "delta_max": Key("float", 0.0, 100.0),
+                  "delta_step": _pos(100.0), "delta_min": Key("float", 0.0, 100.0),
+                  "settle_time": Key("float", 0.0, 1e6), "sample_time": _pos(1e6),
+                  "sample_interval": _pos(1e6), "checkpoint_interval": _CKPT, "format": _FORMAT},
+    "relax": {"sigma_target": _pos(1e6), "approach_steps": Key("int", 1, 100_000),
+              "approach_time": _pos(1e6), "kick_fraction": Key("float", 0.0, 1.0, open_lo=True),
+              "kick_amplitudes": Key("floats", 0.0, 1e4, open_lo=True),
+              "record_time": _pos(1e6), "sample_interval": _pos(1e6),
+              "pre_kick_time": Key("float", 0.0, 1e6, default=1.0),
+              "checkpoint_interval": _CKPT, "format": _FORMAT},
+    "deep": {"block_time": _pos(1e6), "max_time": _pos(1e7), "window": _pos(1e7),
+             "sample_interval": _pos(1e6), "steady_tolerance": _pos(1e3),
+             "steady_blocks": Key("int", 2, 1000, default=4),
+             "bin_height": Key("float", 0.1, 100.0, default=1.0),
+             "checkpoint_interval": _CKPT, "format": _FORMAT},
+}
+
+
+def _check_value(where, key, spec, value):
+    if spec.type == "bool":
+        ok = isinstance(value, bool)
+    elif spec.type == "int":
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    elif spec.type == "float":
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    elif spec.type == "str":
+        ok = isinstance(value, str)
+    else:  # floats
+        ok = (isinstance(value, list) and len(value) > 0 and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value))
+    if not ok:
+        raise ValueError(f"scene {where}.{key} = {value!r}: must be {spec.describe()}")
+    if spec.choices and value not in spec.choices:
+        raise ValueError(f"scene {where}.{key} = {value!r} is not known to the engine: "
+                         f"allowed {spec.describe()}")
+    values = value if spec.type == "floats" else [value] if spec.type in ("int", "float") else []
+    for v in values:
+        if ((spec.lo is not None and (v < spec.lo or (spec.open_lo and v == spec.lo)))
+                or (spec.hi is not None and (v > spec.hi or (spec.open_hi and v == spec.hi)))):
+            raise ValueError(f"scene {where}.{key} = {value!r} out of range: allowed {spec.describe()}")
+    return float(value) if spec.type == "float" else [float(v) for v in value] \
+        if spec.type == "floats" else value
+
+
+def _check_section(where, table, section):
+    if not isinstance(section, dict):
+        raise ValueError(f"scene {where} = {section!r}: must be a mapping with keys {sorted(table)}")
+    unknown = sorted(set(section) - set(table))
+    if unknown:
+        raise ValueError(f"scene {where} has unknown keys {unknown}: allowed {sorted(table)}")
+    out = {}
+    for key, spec in table.items():
+        if key not in section or section[key] is None:
+            if spec.default is _REQUIRED:
+                raise ValueError(f"scene {where}.{key} is missing: it must be {spec.describe()}")
+            out[key] = copy.deepcopy(spec.default)
+        else:
+            out[key] = _check_value(where, key, spec, section[key])
+    return out
+
+
+def validate_scene(scene):
+    """Check a scene dict (or its JSON text) and return it fully resolved.
+
+    Raises ValueError naming the field, the value and the allowed range for any
+    unknown key, missing key, wrong type or value out of range, and for
+    inconsistent combinations (both or neither of ``e``/``gamma_n``; a velocity
+    drive without ``V``; a ramp whose ``delta_start`` exceeds ``delta_max``;
+    an ``Lx`` that is not a multiple of the plate grain diameter 2; more grain
+    area than the nominal ``Lx * Ly`` box holds at random close packing).
+    """
+    if isinstance(scene, (str, bytes)):
+        try:
+            scene = json.loads(scene)
+        except json.JSONDecodeError as err:
+            raise ValueError(f"scene is not valid JSON: {err}") from err
+    if not isinstance(scene, dict):
+        raise ValueError(f"scene must be a JSON object, got {type(scene).__name__}")
+    top = {"kind", "seed", "geometry", "material", "engine", "protocol"}
+    unknown = sorted(set(scene) - top)
+    if unknown:
+        raise ValueError(f"scene has unknown keys {unknown}: allowed {sorted(top)}")
+    missing = sorted(top - set(scene))
+    if missing:
+        raise ValueError(f"scene lacks the keys {missing}")
+    kind = scene["kind"]
+    if kind not in KINDS:
+        raise ValueError(f"scene kind = {kind!r} is not known to the engine: allowed {list(KINDS)}")
+    seed = scene["seed"]
+    if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2 ** 63:
+        raise ValueError(f"scene seed = {seed!r} out of range: allowed an integer 0 <= seed < 2^63")
+    gtable = GEOMETRY["thin"] if kind in THIN_KINDS else GEOMETRY[kind]
+    out = {"kind": kind, "seed": seed,
+           "geometry": _check_section("geometry", gtable, scene["geometry"]),
+           "material": _check_section("material", MATERIAL, scene["material"]),
+           "engine": _check_section("engine", ENGINE, scene["engine"]),
+           "protocol": _check_section("protocol", PROTOCOL[kind], scene["protocol"])}
+    _check_combinations(out)
+    return out
+
+
+def _check_combinations(s):
+    g, m, p = s["geometry"], s["material"], s["protocol"]
+    if (m["e"] is None) == (m["gamma_n"] is None):
+        raise ValueError(f"scene material: give exactly one of e (restitution) and gamma_n "
+                         f"(got e = {m['e']}, gamma_n = {m['gamma_n']})")
+    for key in ("e", "gamma_n"):
+        if m[key] is None:
+            del m[key]
+    if abs(g["Lx"] / 2.0 - round(g["Lx"] / 2.0)) > 1e-9:
+        raise ValueError(f"scene geometry.Lx = {g['Lx']} must be a multiple of 2 "
+                         "(the plates are chains of diameter-2 grains)")
+    # mean grain area for diameters uniform in [1 - D/2, 1 + D/2]: pi/4 (1 + D^2/12)
+    area = g["n_grains"] * math.pi / 4.0 * (1.0 + g["polydispersity"] ** 2 / 12.0)
+    nu = area / (g["Lx"] * g["Ly"])
+    if nu > 0.9:
+        raise ValueError(f"scene geometry: n_grains = {g['n_grains']} grains fill "
+                         f"{nu:.2f} of Lx * Ly = {g['Lx']} * {g['Ly']}: allowed <= 0.9 (denser than "
+                         "any packing of disks); raise Ly")
+    if s["kind"] == "deep":
+        need = "V" if g["drive"] == "velocity" else "F_t"
+        other = "F_t" if need == "V" else "V"
+        if g[need] is None or g[other] is not None:
+            raise ValueError(f"scene geometry: drive = {g['drive']!r} needs {need} and no {other} "
+                             f"(got V = {g['V']}, F_t = {g['F_t']})")
+        del g[other]
+    dt = s["engine"]["dt"]
+    for key, value in p.items():
+        if key.endswith(("_time", "_interval")) or key in ("time", "window", "max_time"):
+            if 0 < value < dt:
+                raise ValueError(f"scene protocol.{key} = {value} is shorter than one time step "
+                                 f"dt = {dt}: allowed 0 or >= dt")
+    if s["kind"] == "thin_ramp":
+        if not p["delta_start"] <= p["delta_max"]:
+            raise ValueError(f"scene protocol.delta_start = {p['delta_start']} exceeds "
+                             f"delta_max = {p['delta_max']}: allowed delta_start <= delta_max")
+        if not p["delta_min"] <= p["delta_max"]:
+            raise ValueError(f"scene protocol.delta_min = {p['delta_min']} exceeds "
+                             f"delta_max = {p['delta_max']}: allowed delta_min <= delta_max")
+    if s["kind"] in ("thin_ramp", "relax", "deep"):
+        span = {"thin_ramp": "sample_time", "relax": "record_time", "deep": "window"}[s["kind"]]
+        if p["sample_interval"] > p[span]:
+            raise ValueError(f"scene protocol.sample_interval = {p['sample_interval']} exceeds "
+                             f"{span} = {p[span]}: allowed sample_interval <= {span}")
+    if s["kind"] == "deep":
+        if p["steady_blocks"] % 2:
+            raise ValueError(f"scene protocol.steady_blocks = {p['steady_blocks']}: allowed an even "
+                             "number >= 2 (the last blocks are compared half against half)")
+        if p["sample_interval"] > p["block_time"]:
+            raise ValueError(f"scene protocol.sample_interval = {p['sample_interval']} exceeds "
+                             f"block_time = {p['block_time']}: allowed sample_interval <= block_time")
+    if s["kind"] == "relax":
+        delta = p["sigma_target"] / g["P"]
+        if delta >= 10:
+            raise ValueError(f"scene protocol.sigma_target = {p['sigma_target']} gives delta = "
+                             f"sigma_target / P = {delta}: allowed delta < 10")
+
+
+def steps(time, dt):
+    """Number of steps of length ``dt`` in ``time`` (rounded; times are multiples of dt)."""
+    return int(round(time / dt))

@@ -1,0 +1,134 @@
+"""The resumable run loop shared by every scene.
+
+A protocol (:mod:`grainflow.scenes.protocols`) advances a simulation in small
+deterministic units (a settle, one sample interval, one block); after a unit
+the runner checkpoints when ``checkpoint_interval`` of simulated time has passed
+since the last one.  A checkpoint is committed in this order, each piece whole
+or not at all:
+
+1. the trajectory's buffered frames (a complete new ``out + ".part"``),
+2. the engine checkpoint into the other of two slots ``out + ".ckpt0.npz"`` /
+   ``out + ".ckpt1.npz"`` (the slot the last commit names is never overwritten),
+3. ``out + ".ckpt.json``: the slot, the number of committed frames, the
+   protocol's position and the scene hash -- the commit point.
+
+A killed job (SIGTERM, SIGKILL, node loss) rerun with the same scene resumes
+from ``.ckpt.json``: the engine is restored bitwise, the trajectory keeps the
+frames committed with that checkpoint and the protocol continues where it
+stood, so the final file equals that of an uninterrupted run.  A sidecar whose
+scene hash differs from the new scene is discarded (the run starts afresh).
+"""
+
+import json
+import os
+import sys
+
+from tqdm import tqdm
+
+from grainflow.io.provenance import config_hash
+
+#: suffixes of the files a run keeps next to its output until it completes
+SIDECAR = ".ckpt.json"
+SLOTS = (".ckpt0.npz", ".ckpt1.npz")
+
+
+def log(msg):
+    """One log line on stderr that does not break the progress bar."""
+    tqdm.write(msg, file=sys.stderr)
+    sys.stderr.flush()
+
+
+def _write_json(path, obj):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump(obj, f, sort_keys=True)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def read_sidecar(out, scene):
+    """The committed checkpoint record of output ``out`` for this scene, or None."""
+    path = out + SIDECAR
+    if not os.path.exists(path):
+        return None
+    try:
+        with open(path) as f:
+            record = json.load(f)
+    except (OSError, json.JSONDecodeError):
+        log(f"resume: {path} is unreadable; starting afresh")
+        return None
+    if record.get("scene_hash") != config_hash(scene):
+        log(f"resume: {path} belongs to another scene; starting afresh")
+        return None
+    if not os.path.exists(record.get("slot", "")):
+        log(f"resume: engine checkpoint {record.get('slot')} is missing; starting afresh")
+        return None
+    return record
+
+
+def cleanup(out):
+    """Remove the checkpoint files of output ``out`` (after it is complete)."""
+    for suffix in (SIDECAR, SIDECAR + ".tmp") + SLOTS:
+        if os.path.exists(out + suffix):
+            os.remove(out + suffix)
+
+
+class Runner:
+    """Drives a protocol to completion with checkpoints, progress bar and logs.
+
+    Args:
+        protocol: a :class:`grainflow.scenes.protocols.Protocol`.
+        out: output path (trajectory ``.nc`` or preparation ``.npz``).
+        checkpoint_interval: simulated time between checkpoints.
+    """
+
+    def __init__(self, protocol, out, checkpoint_interval):
+        self.protocol = protocol
+        self.out = os.fspath(out)
+        self.interval = float(checkpoint_interval)
+
+    def run(self):
+        p = self.protocol
+        record = read_sidecar(self.out, p.scene)
+        if record is None:
+            cleanup(self.out)
+            p.start()
+            self.last_checkpoint = p.sim.time
+            self.slot = 0
+            log(f"start: {p.describe()}")
+        else:
+            p.resume(record["slot"], record["frames"], record["protocol"])
+            self.last_checkpoint = record["time"]
+            self.slot = 1 - SLOTS.index(record["slot"][len(self.out):])
+            log(f"resume: from {record['slot']} at t = {p.sim.time:.4f} "
+                f"(step {p.sim.step}, {record['frames']} frames committed)")
+        bar = tqdm(total=p.total_steps(), initial=p.steps_done(), unit="step", file=sys.stderr,
+                   mininterval=2.0, dynamic_ncols=False, ncols=100, disable=None)
+        try:
+            while True:
+                before = p.steps_done()
+                done = p.advance()
+                bar.update(max(0, p.steps_done() - before))
+                if done:
+                    break
+                if p.sim.time - self.last_checkpoint >= self.interval - 0.5 * p.dt:
+                    self.checkpoint()
+        finally:
+            bar.close()
+        p.finish(self.out)
+        cleanup(self.out)
+        log(f"done: {self.out}")
+
+    def checkpoint(self):
+        """Commit frames, engine state and protocol position (in that order)."""
+        p = self.protocol
+        frames = p.writer.flush() if p.writer is not None else 0
+        slot = self.out + SLOTS[self.slot]
+        p.sim.checkpoint(slot)
+        _write_json(self.out + SIDECAR, {"scene_hash": config_hash(p.scene), "slot": slot,
+                                         "frames": frames, "protocol": p.position(),
+                                         "time": p.sim.time, "step": p.sim.step})
+        self.slot = 1 - self.slot
+        self.last_checkpoint = p.sim.time
+        log(f"checkpoint: t = {p.sim.time:.4f}, step {p.sim.step}, {frames} frames -> {slot}")
