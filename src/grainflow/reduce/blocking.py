@@ -18,6 +18,7 @@ is never smaller than the spread of block means, over the number of blocks that
 do fit), and ``reliable`` is False.
 """
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,8 +31,8 @@ def autocorr_time(x, c=SOKAL_C):
     """Integrated autocorrelation time (in samples) of each column of ``x``.
 
     ``x`` has shape (n,) or (n, ...); the time axis is 0.  Returns an array of
-    the trailing shape (a float for 1-D input): tau >= 1, 1 for constant or
-    too short (n < 4) series.
+    the trailing shape (a float for 1-D input): tau >= 1, 1 for constant (spread below 1e-10 of
+    the largest value: round-off) or too short (n < 4) series.
     """
     x = np.asarray(x, dtype=np.float64)
     scalar = x.ndim == 1
@@ -41,7 +42,9 @@ def autocorr_time(x, c=SOKAL_C):
     if n >= 4:
         d = x2 - x2.mean(axis=0)
         var = (d * d).mean(axis=0)
-        good = np.isfinite(var) & (var > 1e-300 * np.maximum(1.0, np.abs(x2).max(axis=0) ** 2))
+        # a series whose spread is at round-off level counts as constant (tau = 1)
+        scale = np.abs(x2).max(axis=0)
+        good = np.isfinite(var) & (np.sqrt(var) > 1e-10 * scale) & (var > 0)
         if np.any(good):
             d = d[:, good]
             nfft = 1 << int(np.ceil(np.log2(2 * n)))
@@ -105,11 +108,13 @@ def block_se(values, plan, frame_values=None):
     values = np.asarray(values, dtype=np.float64)
     if plan.count < 2:
         return np.full(values.shape[1:], np.nan)
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns stay NaN
         se = np.nanstd(values, axis=0, ddof=1) / np.sqrt(plan.count)
     if not plan.reliable and frame_values is not None:
         fv = np.asarray(frame_values, dtype=np.float64)
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
             cons = np.nanstd(fv, axis=0, ddof=1) / np.sqrt(max(1, plan.fit))
         se = np.fmax(se, cons)
     return se
@@ -161,9 +166,10 @@ class SeriesStore:
                 continue
             room = self.capacity - self.nrows
             nfull = min((k - pos) // self.m, room)
-            block = frames[pos:pos + nfull * self.m]
+            used = nfull * self.m
+            block = frames[pos:pos + used]
+            pos += used  # before _append, which may double m
             self._append(block.reshape((nfull, self.m) + self.shape).mean(axis=1))
-            pos += nfull * self.m
 
     def _append(self, rows):
         n = rows.shape[0]

@@ -1,0 +1,132 @@
+"""Profiles with known answers: lattice stress and nu = pi/4, a resting pile, rigid
+translation, contact classes, plate shear stress and a linear velocity profile."""
+
+import numpy as np
+import pytest
+
+from grainflow.reduce import reduce_deep
+
+P0 = {"bulk_margin": 0.0, "min_blocks": 4}
+
+
+def lattice_file(synth, path, nframes=4, fx=2.0, ft_h=0.3, fy=5.0, ft_v=-0.4, nx=6, ny=6,
+                 vx=None, vy=None):
+    x, y, horiz, vert = synth.lattice(nx, ny)
+    ci = np.concatenate([horiz[:, 0], vert[:, 0]])
+    cj = np.concatenate([horiz[:, 1], vert[:, 1]])
+    fn = np.concatenate([np.full(len(horiz), fx), np.full(len(vert), fy)])
+    ft = np.concatenate([np.full(len(horiz), ft_h), np.full(len(vert), ft_v)])
+    solid = np.concatenate([np.ones(len(horiz), bool), np.zeros(len(vert), bool)])
+    frames = [synth.frame(x, y, vx, vy, time=0.01 * k, contacts=(ci, cj, fn, ft, solid))
+              for k in range(nframes)]
+    labels = [{"phase": 1} for _ in range(nframes)]
+    return synth.write(path, np.full(len(x), 0.5), np.zeros(len(x)), nx, frames, labels)
+
+
+@pytest.mark.parametrize("h", [1.0, 0.5])
+def test_static_square_lattice_stress_and_packing_fraction(synth, tmp_path, h):
+    path = lattice_file(synth, tmp_path / "lattice.nc")
+    ds = reduce_deep(path, {**P0, "bin_height": h})
+    assert np.allclose(ds["nu"], np.pi / 4, rtol=1e-6)
+    inner = (ds["y"] > 1.0) & (ds["y"] < 5.0)
+    d = ds.sel(y=inner)
+    # one horizontal contact (solid) and one vertical contact (fluid) per unit cell
+    assert np.allclose(d["sigma_xx"], 2.0, rtol=1e-6)
+    assert np.allclose(d["sigma_yy"], 5.0, rtol=1e-6)
+    # xy and yx apart: horizontal ft gives sigma_xy = -ft (t = (0, -1)), vertical gives sigma_yx = +ft
+    assert np.allclose(d["sigma_xy"], -0.3, rtol=1e-6)
+    assert np.allclose(d["sigma_yx"], -0.4, rtol=1e-6)
+    assert np.allclose(d["sigma_s_xx"], 2.0, rtol=1e-6) and np.allclose(d["sigma_s_yy"], 0.0)
+    assert np.allclose(d["sigma_f_yy"], 5.0, rtol=1e-6) and np.allclose(d["sigma_f_xy"], 0.0)
+    assert np.allclose(d["sigma_k_xx"], 0.0) and np.allclose(d["T"], 0.0)
+    # known classes: Z = 4, Z_s = 2 inside, rho = 1/2
+    assert np.allclose(d["Z"], 4.0) and np.allclose(d["Z_s"], 2.0) and np.allclose(d["rho"], 0.5)
+    assert np.allclose(d["sigma_yy_se"], 0.0, atol=1e-9)
+
+
+def test_rho_is_a_ratio_of_time_averages(synth, tmp_path):
+    x, y, horiz, vert = synth.lattice(4, 4)
+    pairs = np.concatenate([horiz, vert])
+    frames = []
+    # frame 0: all 28 contacts solid; frame 1: only the 16 horizontal ones, none solid
+    for k, (sel, solid) in enumerate([(slice(None), True), (slice(0, 16), False)]):
+        p = pairs[sel]
+        frames.append(synth.frame(x, y, time=0.01 * k, contacts=(
+            p[:, 0], p[:, 1], np.ones(len(p)), np.zeros(len(p)), np.full(len(p), solid))))
+    path = synth.write(tmp_path / "rho.nc", np.full(16, 0.5), np.zeros(16), 4, frames,
+                       [{"phase": 1}, {"phase": 1}])
+    ds = reduce_deep(path, {**P0, "min_blocks": 2})
+    inner = ds.sel(y=[1.5, 2.5])
+    # per grain inside: frame 0 Z = 4 (all solid), frame 1 Z = 2 (none): rho = 4 / (4 + 2)
+    assert np.allclose(inner["rho"], 4 / 6)
+    assert np.allclose(inner["Z"], 3.0) and np.allclose(inner["Z_s"], 2.0)
+    assert np.allclose(inner["rho_blocks"], [[1.0, 1.0], [0.0, 0.0]])
+
+
+def test_resting_pile_carries_the_weight_above(synth, tmp_path):
+    nx, ny, nf = 3, 8, 200
+    rng = np.random.default_rng(11)
+    x, y, _, vert = synth.lattice(nx, ny)
+    row_j = vert[:, 1] // nx  # j below i: the contact carries the weight of rows above j
+    weight = (ny - 1 - row_j).astype(float)  # m = 1, g = 1 per grain
+    frames = []
+    for k in range(nf):
+        fn = weight + rng.normal(0, 0.3, len(weight))
+        frames.append(synth.frame(x, y, time=0.01 * k, contacts=(
+            vert[:, 0], vert[:, 1], fn, np.zeros(len(fn)), np.ones(len(fn), bool))))
+    path = synth.write(tmp_path / "pile.nc", np.full(nx * ny, 0.5), np.zeros(nx * ny), nx, frames,
+                       [{"phase": 1}] * nf)
+    ds = reduce_deep(path, P0)
+    d = ds.isel(y=slice(1, None))  # the bottom row stands on a floor that is not in the file
+    above = ny - d["y"].values  # rows (grains per column, weight m g each) above the bin centre
+    dev = np.abs(d["sigma_yy"].values - above)
+    assert np.all(dev < 4 * d["sigma_yy_se"].values)
+    assert np.all(d["sigma_yy_se"] > 0) and np.all(d["sigma_yy_se"] < 0.1)
+    assert np.allclose(d["sigma_xx"], 0.0) and np.allclose(d["sigma_s_yy"], d["sigma_yy"])
+
+
+def test_uniform_translation_has_no_kinetic_stress(synth, tmp_path):
+    n = 6 * 6
+    vx, vy = np.full(n, 1.5), np.full(n, -0.7)
+    ds = reduce_deep(lattice_file(synth, tmp_path / "t.nc", vx=vx, vy=vy), P0)
+    for c in ("xx", "xy", "yx", "yy"):
+        assert np.allclose(ds[f"sigma_k_{c}"], 0.0, atol=1e-9)
+    assert np.allclose(ds["T"], 0.0, atol=1e-9) and np.allclose(ds["u"], 1.5)
+    # alternate +-a on top of the translation: sigma_k_xx = n m a^2 / A = a^2, T = a^2/2
+    a = 0.4
+    vx2 = vx + a * (-1.0) ** np.arange(n)
+    ds = reduce_deep(lattice_file(synth, tmp_path / "t2.nc", vx=vx2, vy=vy), P0)
+    assert np.allclose(ds["u"], 1.5) and np.allclose(ds["sigma_k_xx"], a * a)
+    assert np.allclose(ds["sigma_k_yy"], 0.0, atol=1e-9) and np.allclose(ds["T"], a * a / 2)
+
+
+def sheared_plate_file(synth, path, gd=0.3, sigma=-12.0, nf=120, Lx=10, H=10.0, seed=0):
+    rng = np.random.default_rng(seed)
+    rows = np.arange(2.5, H - 1.0, 1.0)
+    x, y, r, body, _ = synth.plate_layer(Lx, H, rows)
+    frames, labels = [], []
+    for k in range(nf):
+        vx = gd * (y - 2.0) + rng.normal(0, 0.05, len(y))
+        vx[body == 1] = 0.0
+        vx[body == 2] = gd * (H - 2.0)
+        plate = {"plate_y": [1.0, H], "plate_fx": [-sigma * Lx, sigma * Lx + rng.normal(0, 5.0)],
+                 "plate_vx": [0.0, gd * (H - 2.0)]}
+        frames.append(synth.frame(x, y, vx, None, time=0.05 * k, plate=plate))
+        labels.append({"phase": int(k >= 20)})
+    scene = {"run": "P10V5", "deep": {"P_e": 10.0, "V": 5.0}}
+    return synth.write(path, r, body, Lx, frames, labels, scene=scene)
+
+
+def test_plate_shear_stress_and_linear_profile(synth, tmp_path):
+    ds = reduce_deep(sheared_plate_file(synth, tmp_path / "deep.nc"), {"bulk_margin": 1.5})
+    assert ds.attrs["sigma_yx_plate"] == pytest.approx(-12.0, abs=4 * ds.attrs["sigma_yx_plate_se"])
+    assert 0 < ds.attrs["sigma_yx_plate_se"] < 0.2
+    bulk = ds["bulk"].values == 1
+    assert bulk.sum() == 3  # bins inside [3.5, 7.5]: surfaces 2 and 9, margin 1.5
+    assert np.allclose(ds["gamma_dot"].values[bulk], 0.3, atol=4 * ds["gamma_dot_se"].values[bulk].max())
+    assert np.all(np.isnan(ds["gamma_dot"].values[~bulk]))
+    assert ds.attrs["run"] == "P10V5" and ds.attrs["P_e"] == 10.0 and ds.attrs["V"] == 5.0
+    assert ds.attrs["steady_start"] == pytest.approx(1.0) and ds.attrs["n_frames"] == 100
+    assert ds["nu_blocks"].dims == ("block", "y")
+    assert ds.attrs["y_bottom_surface"] == pytest.approx(2.0)
+    assert np.allclose(ds["height"], ds["y"] - 2.0)
