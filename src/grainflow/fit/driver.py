@@ -1,0 +1,100 @@
+"""Running a fit: load the reduced files, estimate, bootstrap, write the JSON record.
+
+A fit is a *core* function ``core(thin, deep, params) -> Core`` over lists of
+reduced datasets (each with its path in ``attrs["_path"]``).  The driver calls
+it once on the data (values and standard errors) and ``n_boot`` times on
+block-resampled data (:func:`grainflow.fit.common.bootstrap`), and writes the
+file of interfaces.md 4 whole or not at all.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from grainflow.fit.common import bootstrap, constant, record
+from grainflow.fit.io import code_hash, open_reduced, write_json_atomic
+
+__all__ = ["Core", "Value", "load_group", "run_fit", "FIT_PARAM_DEFAULTS"]
+
+#: options every fit takes from --params (plus fit-specific ones)
+FIT_PARAM_DEFAULTS = {"n_boot": 200, "seed": 12345}
+
+
+@dataclass
+class Value:
+    """One constant: value, stderr, units, description; ``boot`` False when a block
+    bootstrap has no meaning for it (a threshold read from categorical flow states)."""
+    value: float
+    stderr: float
+    units: str
+    description: str
+    boot: bool = True
+
+
+@dataclass
+class Core:
+    """What a core returns: constants (name -> Value), data_range, residuals, n_points,
+    and extra JSON entries."""
+    values: dict
+    data_range: dict
+    residuals: dict
+    n_points: object
+    extra: dict = field(default_factory=dict)
+
+
+def load_group(paths):
+    """Reduced datasets for ``paths``, each remembering its path in attrs["_path"]."""
+    out = []
+    for p in paths or []:
+        ds = open_reduced(p)
+        ds.attrs["_path"] = str(p)
+        out.append(ds)
+    return out
+
+
+def check_params(params, allowed):
+    """Fill FIT_PARAM_DEFAULTS and ``allowed`` (name -> default); unknown keys are an error."""
+    defaults = {**FIT_PARAM_DEFAULTS, **allowed}
+    unknown = sorted(set(params) - set(defaults))
+    if unknown:
+        raise ValueError(f"fit params: unknown key(s) {unknown}; allowed {sorted(defaults)}")
+    p = {**defaults, **params}
+    n_boot = p["n_boot"]
+    if isinstance(n_boot, bool) or int(n_boot) != n_boot or not 0 <= int(n_boot) <= 100000:
+        raise ValueError(f"n_boot = {n_boot!r} out of range: an integer in [0, 100000]")
+    p["n_boot"] = int(n_boot)
+    p["seed"] = int(p["seed"])
+    return p
+
+
+def run_fit(name, core, thin_paths, deep_paths, params, method, out, log=None):
+    """Fit, bootstrap and write ``out``; returns the record (dict)."""
+    thin = load_group(thin_paths)
+    deep = load_group(deep_paths)
+    base = core(thin, deep, params)
+    n_boot = params["n_boot"]
+
+    def values_of(groups):
+        return {k: v.value for k, v in core(groups[0], groups[1], params).values.items() if v.boot}
+
+    boot, good = bootstrap(values_of, [thin, deep], n_boot, params["seed"]) if n_boot else ({}, 0)
+    constants = {k: constant(v.value, v.stderr, boot.get(k) if v.boot else None, v.units, v.description)
+                 for k, v in base.values.items()}
+    absent = [g for g, data in (("thin", thin), ("deep", deep)) if not data]
+    rec = record(name, list(thin_paths or []) + list(deep_paths or []), code_hash("fit", "theory"), method,
+                 constants, base.data_range, base.residuals, base.n_points,
+                 bootstrap={"n_boot": n_boot, "good_replicates": good, "seed": params["seed"],
+                            "scheme": "time blocks resampled with replacement (per ramp step for thin "
+                                      "files, shared by all bins for deep files); categorical selections fixed"},
+                 absent=absent, params=params, **base.extra)
+    write_json_atomic(out, rec)
+    if log:
+        log(f"fit {name}: {len(constants)} constant(s), {good}/{n_boot} bootstrap replicates -> {out}")
+    return rec
+
+
+def finite_range(a):
+    """[min, max] of the finite values of a (None if none)."""
+    a = np.asarray(a, dtype=float)
+    a = a[np.isfinite(a)]
+    return [float(a.min()), float(a.max())] if a.size else None

@@ -1,0 +1,78 @@
+"""Savage's scaling T^(1/2) = A_T gamma_dot: ``temperature.json``.
+
+- A_T_P{P}: slope of sqrt(T) = A_T gamma_dot through the origin (errors in both)
+  over the flowing steps of that pressure; A_T: all pressures together.
+- savage_exponent: slope of ln sqrt(T) vs ln gamma_dot (thin, all flowing steps); 1
+  is Savage's scaling.
+- A_T_deep: as A_T over the deep bed bins with gamma_dot > 3 se.
+"""
+
+import numpy as np
+
+from grainflow.fit.common import fit_through_origin, pressure_key, weighted_fit
+from grainflow.fit.data import arr, deep_bins, se, thin_steps
+from grainflow.fit.driver import Core, Value, finite_range
+
+__all__ = ["core", "METHOD", "PARAMS", "sqrt_T"]
+
+PARAMS = {}
+
+METHOD = ("sqrt(T) = A_T gamma_dot through the origin (errors in both coordinates) over the flowing thin "
+          "steps (per P and pooled) and significant-gamma_dot deep bed bins; log-log slope for the exponent")
+A_UNITS = "d (sqrt(T) per strain rate)"
+
+
+def sqrt_T(ds):
+    """(sqrt(T), its se) of a reduced file; NaN where T < 0."""
+    T, T_se = arr(ds, "T"), se(ds, "T")
+    with np.errstate(all="ignore"):
+        r = np.sqrt(np.where(T >= 0, T, np.nan))
+        return r, T_se / (2 * r)
+
+
+def core(thin, deep, params):
+    """A_T fits for the given data."""
+    if not thin and not deep:
+        raise ValueError("fit temperature needs --thin and/or --deep files")
+    values, residuals, ranges, n_points = {}, {}, {}, {}
+    pool = []
+    for ds in thin:
+        lab = thin_steps(ds)
+        key = pressure_key(lab["P"])
+        gd, gd_se = arr(ds, "gamma_dot"), se(ds, "gamma_dot")
+        y, sy = sqrt_T(ds)
+        m = (lab["state"] == "flowing") & (gd > 0) & np.isfinite(y)
+        if m.sum() >= 2:
+            fit = fit_through_origin(gd[m], y[m], sy[m], gd_se[m])
+            values[f"A_T_P{key}"] = Value(fit.params[0], fit.stderr[0], A_UNITS, f"A_T at P = {key}")
+            n_points[f"A_T_P{key}"] = fit.n
+            residuals[f"A_T_P{key}"] = {"gamma_dot": gd[m].tolist(), "sqrt_T": y[m].tolist(),
+                                        "data_minus_fit": (-fit.residuals).tolist(), "birge_ratio": fit.birge}
+        pool.append((gd[m], gd_se[m], y[m], sy[m]))
+    if pool and sum(p[0].size for p in pool) >= 2:
+        x, sx, y, sy = (np.concatenate([p[i] for p in pool]) for i in range(4))
+        fit = fit_through_origin(x, y, sy, sx)
+        values["A_T"] = Value(fit.params[0], fit.stderr[0], A_UNITS, "A_T, flowing steps of all pressures")
+        n_points["A_T"] = fit.n
+        ranges["A_T"] = {"gamma_dot": finite_range(x), "sqrt_T": finite_range(y)}
+        if x.size >= 3:
+            with np.errstate(all="ignore"):
+                lx, ly, slx, sly = np.log(x), np.log(y), sx / x, sy / y
+            lin = weighted_fit(lambda v, a, b: a + b * v, lx, ly, sly, [0.0, 1.0], sx=slx)
+            values["savage_exponent"] = Value(lin.params[1], lin.stderr[1], "1",
+                                              "slope of ln sqrt(T) vs ln gamma_dot (thin, all flowing steps)")
+            n_points["savage_exponent"] = lin.n
+    if deep:
+        parts = []
+        for ds in deep:
+            gd, gd_se = arr(ds, "gamma_dot"), se(ds, "gamma_dot")
+            y, sy = sqrt_T(ds)
+            m = deep_bins(ds) & (gd > 3 * gd_se) & (gd > 0) & np.isfinite(y)
+            parts.append((gd[m], gd_se[m], y[m], sy[m]))
+        x, sx, y, sy = (np.concatenate([p[i] for p in parts]) for i in range(4))
+        if x.size >= 2:
+            fit = fit_through_origin(x, y, sy, sx)
+            values["A_T_deep"] = Value(fit.params[0], fit.stderr[0], A_UNITS, "A_T, deep bed bins")
+            n_points["A_T_deep"] = fit.n
+            ranges["A_T_deep"] = {"gamma_dot": finite_range(x)}
+    return Core(values, ranges, residuals, n_points)

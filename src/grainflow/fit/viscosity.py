@@ -1,0 +1,164 @@
+"""Fluid viscosity, kinetic-viscosity collapse, full vs fluid viscosity: ``viscosity.json``.
+
+- mu_f_P{P}: slope of -sigma^f_yx = mu_f gamma_dot through the origin (errors in
+  both coordinates) over the flowing steps of that pressure with the smallest
+  gamma_dot (the lowest ``small_fraction`` of them, at least 3); mu_f_thin: the
+  same points of all pressures together.
+- full_stress_intercept_P{P}: intercept a of -sigma_yx = a + b gamma_dot on the
+  same points: the full stress stays finite as gamma_dot -> 0 (yield stress).
+- kinetic_collapse_slope: slope of -sigma^f_yx / mu_kin vs gamma_dot over all
+  flowing steps, mu_kin the kinetic shear viscosity [shear] with Luding's
+  G_L(nu; e_thin) and the measured nu, T (1 means the collapse onto
+  mu_kin^-1 sigma^f = gamma_dot); kinetic_collapse_spread and unscaled_spread
+  are the relative spread (std/mean) over pressures of the per-pressure slopes
+  with and without the kinetic scaling.
+- mu_f_deep: as mu_f over the bed bins of all deep runs with a significant
+  strain rate (gamma_dot > 3 se); full_over_fluid_dense / _dilute: mean of
+  mu/mu_f = sigma_yx/sigma^f_yx over the densest / most dilute quarter of those
+  bins (the full viscosity diverges as nu -> nu_c, mu_f stays finite).
+"""
+
+import numpy as np
+
+from grainflow.fit.common import fit_through_origin, pressure_key, weighted_fit
+from grainflow.fit.data import STRESS_UNITS, arr, deep_bins, deep_run, se, thin_steps
+from grainflow.fit.driver import Core, Value, finite_range
+from grainflow.theory.kinetic import g_luding, shear_viscosity
+
+__all__ = ["core", "METHOD", "PARAMS", "small_points"]
+
+METHOD = ("-sigma^f_yx = mu_f gamma_dot through the origin over the smallest-gamma_dot flowing steps "
+          "(thin, per P and pooled) or significant-gamma_dot bed bins (deep); kinetic collapse with "
+          "mu_kin(nu, T, G_L); full/fluid viscosity ratio in the densest and most dilute bed bins")
+PARAMS = {"e_thin": 0.92, "small_fraction": 0.5}
+VISC_UNITS = "m / (d sqrt(g d)) (stress per strain rate)"
+
+
+def small_points(gamma_dot, mask, fraction):
+    """Mask of the ``fraction`` of points of ``mask`` with the smallest gamma_dot (at least 3)."""
+    idx = np.flatnonzero(mask)
+    if idx.size == 0:
+        return mask
+    n = max(min(3, idx.size), int(np.ceil(fraction * idx.size)))
+    keep = idx[np.argsort(gamma_dot[idx])[:n]]
+    out = np.zeros_like(mask)
+    out[keep] = True
+    return out
+
+
+def _thin(thin, params, values, residuals, ranges, n_points):
+    frac = float(params["small_fraction"])
+    if not 0 < frac <= 1:
+        raise ValueError(f"small_fraction = {frac!r} out of range: allowed 0 < small_fraction <= 1")
+    pool = {k: [] for k in ("x", "sx", "y", "sy")}
+    scaled = {k: [] for k in ("x", "sx", "y", "sy", "P")}
+    per_P_scaled, per_P_raw = [], []
+    for ds in thin:
+        lab = thin_steps(ds)
+        key = pressure_key(lab["P"])
+        gd, gd_se = arr(ds, "gamma_dot"), se(ds, "gamma_dot")
+        sf, sf_se = -arr(ds, "sigma_f_yx"), se(ds, "sigma_f_yx")
+        s, s_se = -arr(ds, "sigma_yx"), se(ds, "sigma_yx")
+        flowing = (lab["state"] == "flowing") & (gd > 0)
+        small = small_points(gd, flowing, frac)
+        if small.sum() >= 2:
+            fit = fit_through_origin(gd[small], sf[small], sf_se[small], gd_se[small])
+            values[f"mu_f_P{key}"] = Value(fit.params[0], fit.stderr[0], VISC_UNITS,
+                                           f"-sigma^f_yx / gamma_dot at small gamma_dot, P = {key}")
+            residuals[f"mu_f_P{key}"] = {"gamma_dot": gd[small].tolist(), "minus_sigma_f_yx": sf[small].tolist(),
+                                         "data_minus_fit": (-fit.residuals).tolist(), "birge_ratio": fit.birge}
+            ranges[f"mu_f_P{key}"] = {"gamma_dot": finite_range(gd[small])}
+            n_points[f"mu_f_P{key}"] = fit.n
+            for k, v in (("x", gd), ("sx", gd_se), ("y", sf), ("sy", sf_se)):
+                pool[k].append(v[small])
+        if small.sum() >= 3:
+            lin = weighted_fit(lambda x, a, b: a + b * x, gd[small], s[small], s_se[small],
+                               [float(np.median(s[small])), 1.0], sx=gd_se[small])
+            values[f"full_stress_intercept_P{key}"] = Value(
+                lin.params[0], lin.stderr[0], STRESS_UNITS,
+                f"-sigma_yx at gamma_dot -> 0 (linear fit on the small-gamma_dot points), P = {key}")
+        nu, T, T_se = arr(ds, "nu"), arr(ds, "T"), se(ds, "T")
+        with np.errstate(all="ignore"):
+            mu_kin = shear_viscosity(np.clip(nu, 0, None), np.clip(T, 0, None),
+                                     g_luding(np.clip(nu, 0, None), params["e_thin"]))
+            y = sf / mu_kin
+            sy = np.abs(y) * np.sqrt((sf_se / sf) ** 2 + (T_se / (2 * T)) ** 2)
+        ok = flowing & np.isfinite(y) & np.isfinite(sy) & (mu_kin > 0)
+        for k, v in (("x", gd), ("sx", gd_se), ("y", y), ("sy", sy)):
+            scaled[k].append(v[ok])
+        scaled["P"].append(np.full(int(ok.sum()), lab["P"]))
+        if ok.sum() >= 2:
+            per_P_scaled.append(fit_through_origin(gd[ok], y[ok], sy[ok], gd_se[ok]).params[0])
+            per_P_raw.append(fit_through_origin(gd[ok], sf[ok], sf_se[ok], gd_se[ok]).params[0])
+    if pool["x"] and sum(a.size for a in pool["x"]) >= 2:
+        x, sx, y, sy = (np.concatenate(pool[k]) for k in ("x", "sx", "y", "sy"))
+        fit = fit_through_origin(x, y, sy, sx)
+        values["mu_f_thin"] = Value(fit.params[0], fit.stderr[0], VISC_UNITS,
+                                    "-sigma^f_yx / gamma_dot at small gamma_dot, all pressures")
+        n_points["mu_f_thin"] = fit.n
+    if scaled["x"] and sum(a.size for a in scaled["x"]) >= 2:
+        x, sx, y, sy, P = (np.concatenate(scaled[k]) for k in ("x", "sx", "y", "sy", "P"))
+        fit = fit_through_origin(x, y, sy, sx)
+        values["kinetic_collapse_slope"] = Value(
+            fit.params[0], fit.stderr[0], "1",
+            "slope of -sigma^f_yx / mu_kin(nu, T, G_L) vs gamma_dot, all flowing steps (1 = collapse)")
+        residuals["kinetic_collapse"] = {"gamma_dot": x[fit.mask].tolist(), "scaled": y[fit.mask].tolist(),
+                                         "P": P[fit.mask].tolist(), "birge_ratio": fit.birge}
+        ranges["kinetic_collapse"] = {"gamma_dot": finite_range(x)}
+        n_points["kinetic_collapse"] = fit.n
+    if len(per_P_scaled) >= 2:
+        a, b = np.asarray(per_P_scaled), np.asarray(per_P_raw)
+        values["kinetic_collapse_spread"] = Value(float(np.std(a, ddof=1) / np.mean(a)), None, "1",
+                                                  "std/mean over pressures of the scaled slopes")
+        values["unscaled_spread"] = Value(float(np.std(b, ddof=1) / np.mean(b)), None, "1",
+                                          "std/mean over pressures of -sigma^f_yx/gamma_dot slopes (all flowing)")
+
+
+def _deep(deep, params, values, residuals, ranges, n_points):
+    cols = {k: [] for k in ("gd", "gd_se", "sf", "sf_se", "s", "nu", "rho")}
+    for ds in deep:
+        gd, gd_se = arr(ds, "gamma_dot"), se(ds, "gamma_dot")
+        ok = deep_bins(ds) & (gd > 3 * gd_se) & (gd > 0)
+        cols["gd"].append(gd[ok])
+        cols["gd_se"].append(gd_se[ok])
+        cols["sf"].append(-arr(ds, "sigma_f_yx")[ok])
+        cols["sf_se"].append(se(ds, "sigma_f_yx")[ok])
+        cols["s"].append(-arr(ds, "sigma_yx")[ok])
+        cols["nu"].append(arr(ds, "nu")[ok])
+        cols["rho"].append(arr(ds, "rho")[ok])
+        residuals[f"profile_{deep_run(ds)}"] = {
+            "nu": arr(ds, "nu")[ok].tolist(), "rho": arr(ds, "rho")[ok].tolist(),
+            "mu_full": (-arr(ds, "sigma_yx")[ok] / gd[ok]).tolist(),
+            "mu_fluid": (-arr(ds, "sigma_f_yx")[ok] / gd[ok]).tolist()}
+    c = {k: np.concatenate(v) for k, v in cols.items()}
+    if c["gd"].size < 2:
+        return
+    small = small_points(c["gd"], np.ones(c["gd"].size, bool), float(params["small_fraction"]))
+    fit = fit_through_origin(c["gd"][small], c["sf"][small], c["sf_se"][small], c["gd_se"][small])
+    values["mu_f_deep"] = Value(fit.params[0], fit.stderr[0], VISC_UNITS,
+                                "-sigma^f_yx / gamma_dot at small gamma_dot, bed bins of all deep runs")
+    ranges["mu_f_deep"] = {"gamma_dot": finite_range(c["gd"][small]), "nu": finite_range(c["nu"])}
+    n_points["mu_f_deep"] = fit.n
+    with np.errstate(all="ignore"):
+        ratio = c["s"] / c["sf"]
+    ok = np.isfinite(ratio) & np.isfinite(c["nu"])
+    if ok.sum() >= 8:
+        order = np.argsort(c["nu"][ok])
+        r = ratio[ok][order]
+        q = max(2, r.size // 4)
+        for key, part, what in (("full_over_fluid_dense", r[-q:], "densest"),
+                                ("full_over_fluid_dilute", r[:q], "most dilute")):
+            values[key] = Value(float(np.mean(part)), float(np.std(part, ddof=1) / np.sqrt(part.size)), "1",
+                                f"mean sigma_yx/sigma^f_yx (= mu/mu_f) over the {what} quarter of bed bins")
+
+
+def core(thin, deep, params):
+    """Viscosity constants that the given data allow."""
+    if not thin and not deep:
+        raise ValueError("fit viscosity needs --thin and/or --deep files")
+    values, residuals, ranges, n_points = {}, {}, {}, {}
+    if thin:
+        _thin(thin, params, values, residuals, ranges, n_points)
+    if deep:
+        _deep(deep, params, values, residuals, ranges, n_points)
+    return Core(values, ranges, residuals, n_points)
