@@ -2,8 +2,8 @@
 
 A protocol (:mod:`grainflow.scenes.protocols`) advances a simulation in small
 deterministic units (a settle, one sample interval, one block); after a unit
-the runner checkpoints when ``checkpoint_interval`` of simulated time has passed
-since the last one.  A checkpoint is committed in this order, each piece whole
+the runner checkpoints when the protocol has advanced by ``checkpoint_interval``
+of simulated time since the last one.  A checkpoint is committed in this order, each piece whole
 or not at all:
 
 1. the trajectory's buffered frames (a complete new ``out + ".part"``),
@@ -21,6 +21,7 @@ scene hash differs from the new scene is discarded (the run starts afresh).
 
 import json
 import os
+import signal
 import sys
 
 from tqdm import tqdm
@@ -30,6 +31,19 @@ from grainflow.io.provenance import config_hash
 #: suffixes of the files a run keeps next to its output until it completes
 SIDECAR = ".ckpt.json"
 SLOTS = (".ckpt0.npz", ".ckpt1.npz")
+
+
+#: fault injection for the kill-and-resume tests: "STAGE:K" kills this process
+#: with SIGKILL at STAGE ("flush": frames committed, engine not yet; "commit":
+#: after the commit point) of the K-th checkpoint
+FAULT_ENV = "GRAINFLOW_FAULT"
+
+
+def _fault(stage, count):
+    spec = os.environ.get(FAULT_ENV, "")
+    if spec and spec == f"{stage}:{count}":
+        sys.stderr.flush()
+        os.kill(os.getpid(), signal.SIGKILL)
 
 
 def log(msg):
@@ -87,6 +101,7 @@ class Runner:
         self.protocol = protocol
         self.out = os.fspath(out)
         self.interval = float(checkpoint_interval)
+        self.n_checkpoints = 0
 
     def run(self):
         p = self.protocol
@@ -94,12 +109,12 @@ class Runner:
         if record is None:
             cleanup(self.out)
             p.start()
-            self.last_checkpoint = p.sim.time
+            self.last_checkpoint = 0.0
             self.slot = 0
             log(f"start: {p.describe()}")
         else:
             p.resume(record["slot"], record["frames"], record["protocol"])
-            self.last_checkpoint = record["time"]
+            self.last_checkpoint = record["progress"]
             self.slot = 1 - SLOTS.index(record["slot"][len(self.out):])
             log(f"resume: from {record['slot']} at t = {p.sim.time:.4f} "
                 f"(step {p.sim.step}, {record['frames']} frames committed)")
@@ -112,7 +127,8 @@ class Runner:
                 bar.update(max(0, p.steps_done() - before))
                 if done:
                     break
-                if p.sim.time - self.last_checkpoint >= self.interval - 0.5 * p.dt:
+                # protocol progress, not sim.time: relaxation branches restart the clock
+                if p.steps_done() * p.dt - self.last_checkpoint >= self.interval - 0.5 * p.dt:
                     self.checkpoint()
         finally:
             bar.close()
@@ -123,12 +139,16 @@ class Runner:
     def checkpoint(self):
         """Commit frames, engine state and protocol position (in that order)."""
         p = self.protocol
+        self.n_checkpoints += 1
         frames = p.writer.flush() if p.writer is not None else 0
+        _fault("flush", self.n_checkpoints)
         slot = self.out + SLOTS[self.slot]
         p.sim.checkpoint(slot)
         _write_json(self.out + SIDECAR, {"scene_hash": config_hash(p.scene), "slot": slot,
                                          "frames": frames, "protocol": p.position(),
-                                         "time": p.sim.time, "step": p.sim.step})
+                                         "time": p.sim.time, "step": p.sim.step,
+                                         "progress": p.steps_done() * p.dt})
         self.slot = 1 - self.slot
-        self.last_checkpoint = p.sim.time
+        self.last_checkpoint = p.steps_done() * p.dt
+        _fault("commit", self.n_checkpoints)
         log(f"checkpoint: t = {p.sim.time:.4f}, step {p.sim.step}, {frames} frames -> {slot}")
