@@ -7,6 +7,12 @@ from grainflow.plots import synthetic
 EXPECTED = {"pressures": ["20", "30", "40"], "runs": ["P10V5", "P10V50", "P50V5", "P50V50", "P20F10"]}
 
 
+@pytest.fixture
+def expected():
+    """What the synthetic preset asked for (as the workflow passes it)."""
+    return dict(EXPECTED)
+
+
 @pytest.fixture(scope="session")
 def synth(tmp_path_factory):
     """Paths of a full synthetic results tree (three pressures, five deep runs)."""

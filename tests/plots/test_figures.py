@@ -4,8 +4,6 @@ import pytest
 
 from grainflow.plots import FIGURES, read_png_info, render
 
-from conftest import EXPECTED
-
 
 def _inputs(paths, name):
     traj = {"geometry_thin": paths["thin_traj"], "geometry_deep": paths["deep_traj"]}.get(name, [])
@@ -14,9 +12,9 @@ def _inputs(paths, name):
 
 
 @pytest.mark.parametrize("name", sorted(FIGURES))
-def test_figure_renders_png_and_pdf(synth, tmp_path, name):
+def test_figure_renders_png_and_pdf(synth, tmp_path, name, expected):
     out = tmp_path / f"{name}.png"
-    render(name, out, expected=EXPECTED, metadata={"code_hash": "abc"}, **_inputs(synth, name))
+    render(name, out, expected=expected, metadata={"code_hash": "abc"}, **_inputs(synth, name))
     pdf = out.with_suffix(".pdf")
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert pdf.read_bytes()[:5] == b"%PDF-"
@@ -25,8 +23,8 @@ def test_figure_renders_png_and_pdf(synth, tmp_path, name):
     assert not list(tmp_path.glob("*.part"))
 
 
-def test_figures_read_values_from_the_data(synth, tmp_path):
-    res = render("rho_vs_delta", tmp_path / "r.png", expected=EXPECTED, **_inputs(synth, "rho_vs_delta"))
+def test_figures_read_values_from_the_data(synth, tmp_path, expected):
+    res = render("rho_vs_delta", tmp_path / "r.png", expected=expected, **_inputs(synth, "rho_vs_delta"))
     assert res.facts["rho_star"] == pytest.approx(0.61)  # synthetic order_parameter.json
     res = render("relaxation", tmp_path / "x.png", **_inputs(synth, "relaxation"))
     jam, flow = res.facts["branch0"], res.facts["branch1"]
@@ -37,8 +35,8 @@ def test_figures_read_values_from_the_data(synth, tmp_path):
 
 @pytest.mark.parametrize("name", ["hysteresis", "q_thin", "continuum_profiles", "deep_profiles", "relaxation",
                                   "deep_stress", "rho_vs_delta"])
-def test_partial_preset_names_what_is_missing(synth_partial, tmp_path, name):
-    res = render(name, tmp_path / f"{name}.png", expected=EXPECTED, **_inputs(synth_partial, name))
+def test_partial_preset_names_what_is_missing(synth_partial, tmp_path, name, expected):
+    res = render(name, tmp_path / f"{name}.png", expected=expected, **_inputs(synth_partial, name))
     text = " ".join(res.notes)
     assert text, f"{name} drew a partial preset without saying what is missing"
     if name == "hysteresis":
@@ -51,10 +49,10 @@ def test_partial_preset_names_what_is_missing(synth_partial, tmp_path, name):
         assert "P20F10" in text
 
 
-def test_empty_inputs_draw_empty_panels(tmp_path):
+def test_empty_inputs_draw_empty_panels(tmp_path, expected):
     for name in ("hysteresis", "q_deep", "continuum_profiles", "geometry_thin", "gnu_thin"):
         out = tmp_path / f"{name}.png"
-        render(name, out, expected=EXPECTED)
+        render(name, out, expected=expected)
         assert out.exists() and out.with_suffix(".pdf").exists()
 
 

@@ -1,0 +1,81 @@
+"""Claims as data, the verdict rule, and not-run for every claim without a number."""
+
+import csv
+
+import pytest
+
+from grainflow.plots import FIGURES
+from grainflow.plots.paper import SIGMA_YX_TABLE1
+from grainflow.report.claims import CLAIMS, COLUMNS, KINDS, evaluate, verdict, write_claims_csv
+
+
+def test_claim_ids_are_unique_and_well_formed():
+    ids = [c.id for c in CLAIMS]
+    assert len(ids) == len(set(ids))
+    for c in CLAIMS:
+        assert c.section in ("thin", "deep") and c.id.startswith(c.section + ".")
+        assert c.kind in KINDS
+        assert c.figure in FIGURES
+        assert (c.paper is None) == (c.kind == "qualitative") == (c.source is None)
+    assert {f"deep.sigma_yx_{r}" for r in SIGMA_YX_TABLE1} <= set(ids)
+
+
+@pytest.mark.parametrize("kind, ours, unc, paper, tol, status", [
+    ("equal", 12.0, 0.1, 12.6, 1.0, "pass"),
+    ("equal", 11.0, 0.1, 12.6, 1.0, "fail"),       # 1.6 > 1.0 + 0.2
+    ("equal", 11.0, 0.35, 12.6, 1.0, "pass"),      # 1.6 <= 1.0 + 0.7
+    ("equal", 11.0, None, 12.6, 1.0, "fail"),      # no uncertainty counts as 0
+    ("equal", float("nan"), 0.1, 12.6, 1.0, "not-run"),
+    ("equal", None, None, 12.6, 1.0, "not-run"),
+    ("at_least", 1.5, None, 1.0, 0.0, "pass"),
+    ("at_least", 0.5, 0.1, 1.0, 0.0, "fail"),
+    ("at_least", 0.9, 0.1, 1.0, 0.0, "pass"),      # within 2 se of the bound
+    ("at_most", 0.5, None, 1.0, 0.0, "pass"),
+    ("at_most", 1.5, 0.1, 1.0, 0.0, "fail"),
+    ("qualitative", 1.0, 0.0, None, 0.0, "not-run"),
+])
+def test_verdict_rule(kind, ours, unc, paper, tol, status):
+    assert verdict(kind, ours, unc, paper, tol) == status
+
+
+def test_unknown_kind_is_an_error():
+    with pytest.raises(ValueError, match="kind"):
+        verdict("roughly", 1.0, 0.0, 1.0, 0.1)
+
+
+def test_no_data_means_not_run_never_pass():
+    rows = evaluate({}, {}, {})
+    assert len(rows) == len(CLAIMS)
+    assert {r["status"] for r in rows} == {"not-run"}
+    assert all(r["reproduced"] == "" for r in rows)
+
+
+def test_values_come_from_fits_continuum_and_derived(tree):
+    import xarray as xr
+
+    from grainflow.plots.data import load_fit
+
+    fits = dict(load_fit(p) for p in tree["fits"])
+    cont = {}
+    for p in tree["continuum"]:
+        with xr.open_dataset(p) as ds:
+            cont[ds.attrs["run"]] = ds.load()
+    rows = {r["id"]: r for r in evaluate(fits, cont, {"relaxation_ratio": (0.5, None)})}
+    assert rows["thin.rho_star"]["reproduced"] == pytest.approx(0.61)
+    assert rows["thin.rho_star"]["uncertainty"] == pytest.approx(0.022)  # larger of stderr, bootstrap
+    assert rows["thin.rho_star"]["status"] == "pass"
+    assert rows["deep.D_P50V50"]["reproduced"] == pytest.approx(12.0)
+    assert rows["thin.relaxation_ratio"]["status"] == "fail"  # jamming slower than flowing: fails the bound
+    assert rows["deep.sigma_yx_P50V5L"]["status"] == "not-run"  # run not in the synthetic preset
+    assert rows["deep.top_layer_P10V50"]["status"] == "not-run"  # qualitative
+
+
+def test_csv_has_the_designed_columns(tmp_path):
+    rows = evaluate({}, {}, {"deep_nu_bulk": (0.81, 0.01)})
+    path = write_claims_csv(rows, tmp_path / "claims.csv")
+    with open(path, newline="") as fh:
+        read = list(csv.DictReader(fh))
+    assert tuple(read[0]) == COLUMNS
+    nu = next(r for r in read if r["id"] == "deep.nu_bulk")
+    assert nu["status"] == "pass" and float(nu["reproduced"]) == pytest.approx(0.81)
+    assert not list(tmp_path.glob("*.part"))

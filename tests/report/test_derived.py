@@ -1,0 +1,44 @@
+"""Metrics computed from the reduced files, against the synthetic model's known values."""
+
+import numpy as np
+import pytest
+
+from grainflow.plots import synthetic
+from grainflow.report import derived
+
+
+def test_relaxation_ratio_of_two_exponentials():
+    # rho_jam = 1 - 0.5 exp(-t/0.8), rho_flow = 0.15 + 0.7 exp(-t/12): t_1/2 ratio ~ 12/0.8 = 15
+    ratio, _ = derived.relaxation_ratio(synthetic.relaxation())
+    assert ratio == pytest.approx(15.0, rel=0.1)
+
+
+def test_full_stress_at_stop_is_the_last_flowing_delta():
+    thin = {P: synthetic.thin_ramp(P) for P in (20, 40)}
+    value, _ = derived.thin_full_stress_at_stop(thin)
+    # synthetic ramp: the slowest flowing step is the smallest delta above delta_* + 0.01 = 0.27
+    assert value == pytest.approx(0.275)
+
+
+def test_deep_metrics():
+    deep = {r: synthetic.deep_profile(r) for r in ("P10V5", "P50V50")}
+    nu, se = derived.deep_nu_bulk(deep)
+    assert nu == pytest.approx(0.81, abs=0.005) and se is not None
+    aniso, _ = derived.deep_normal_anisotropy(deep)
+    assert aniso == pytest.approx(0.0, abs=1e-12)  # synthetic sigma_xx = sigma_yy
+
+
+def test_T_over_P_collapse_is_zero_for_identical_scaled_curves():
+    base = synthetic.thin_ramp(20)
+    other = base.copy(deep=True)
+    other["T"] = base["T"] * 2.0  # T/P identical at P = 40
+    spread, _ = derived.thin_T_over_P_spread({20: base, 40: other})
+    assert spread == pytest.approx(0.0, abs=1e-12)
+    third = base.copy(deep=True)
+    third["T"] = base["T"] * 1.5 * np.e  # ln(T/P) at P = 30 is ln(T/20) + 1: std of the two = 0.5
+    assert derived.thin_T_over_P_spread({20: base, 30: third})[0] == pytest.approx(0.5, abs=1e-9)
+
+
+def test_missing_data_gives_no_metric():
+    assert derived.thin_T_over_P_spread({20: synthetic.thin_ramp(20)}) is None
+    assert derived.deep_nu_bulk({}) is None

@@ -1,0 +1,35 @@
+"""The HTML report is one self-contained file with the claims table first."""
+
+import re
+
+from grainflow.report import build_report
+
+
+def test_report_is_self_contained(tree, tmp_path):
+    html_path, csv_path = tmp_path / "report.html", tmp_path / "claims.csv"
+    rows = build_report(html_path, csv_path, tree["figures"], tree["fits"], tree["continuum"],
+                        tree["thin"] + tree["relax"] + tree["deep"], tree["thin_traj"] + tree["deep_traj"],
+                        preset_text='{"preset": {"name": "synthetic"}}')
+    text = html_path.read_text()
+    refs = re.findall(r'(?:src|href)\s*=\s*["\']([^"\']*)', text, flags=re.I)
+    assert refs and all(r.startswith("data:") or r.startswith("#") for r in refs), refs
+    assert "<link" not in text.lower() and "<script" not in text.lower() and "@import" not in text
+    assert text.count("data:image/png;base64,") == len(tree["figures"])
+    # claims table before the figures, decisions and provenance after
+    order = [text.index(s) for s in ("id='claims'", "id='figures'", "id='decisions'", "id='provenance'")]
+    assert order == sorted(order)
+    for row in rows:
+        assert f'id="claim-{row["id"]}"' in text
+    assert "v_t" in text and "gamma_n = 16.7" in text and "F_t = 20 L_x" in text
+    assert "configured by e = 0.92" in text  # the synthetic deep trajectories' material attribute
+    assert "synthetic" in text  # preset and code hashes in the provenance
+    # numbers inserted from the data into the captions: synthetic sigma_1 = 0.315 P, alpha_thin = 2.4
+    assert "ours 12.6 ± 0.33" in text and "ours 2.4 ± 0.11" in text
+    assert csv_path.exists()
+
+
+def test_missing_figure_is_named(tree, tmp_path):
+    import pytest
+
+    with pytest.raises(FileNotFoundError, match="nowhere.png"):
+        build_report(tmp_path / "r.html", tmp_path / "c.csv", [tmp_path / "nowhere.png"])
