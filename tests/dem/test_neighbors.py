@@ -1,0 +1,106 @@
+"""Neighbour search: completeness against brute force, history carried over
+rebuilds, skin independence of the trajectory."""
+
+import numpy as np
+import pytest
+
+from grainflow.dem import EngineSettings, Material, PlateControl, Simulation, make_state, plate_chain
+from grainflow.dem.neighbors import chunk_bounds
+
+
+def random_bed(Lx=12.0, rows=6, seed=3, jitter=0.05, spacing=1.02):
+    """Free grains on a perturbed lattice (row spacing ``spacing``) between a
+    bottom and a top plate; spacing < 1 makes a compressed, contact-rich bed."""
+    rng = np.random.default_rng(seed)
+    bx, by, br, bb = plate_chain(Lx, 0.0, 1)
+    ncol = int(Lx / spacing)
+    fx = np.tile((np.arange(ncol) + 0.5) * (Lx / ncol), rows) + rng.uniform(-jitter, jitter, ncol * rows)
+    fy = np.repeat(1.55 + spacing * np.arange(rows), ncol) + rng.uniform(-jitter, jitter, ncol * rows)
+    fr = rng.uniform(0.45, 0.5, fx.size)
+    tx, ty, tr, tb = plate_chain(Lx, fy.max() + 1.55, 2)
+    state = make_state(np.concatenate([bx, fx, tx]), np.concatenate([by, fy, ty]),
+                       np.concatenate([br, fr, tr]), Lx,
+                       body=np.concatenate([bb, np.zeros(fx.size, np.int8), tb]),
+                       vx=np.concatenate([np.zeros(bx.size), rng.normal(0, 1, fx.size), np.zeros(tx.size)]),
+                       vy=np.concatenate([np.zeros(bx.size), rng.normal(0, 1, fx.size), np.zeros(tx.size)]))
+    top = PlateControl("velocity", 2.0, "load", 10 * Lx) if spacing >= 1 else PlateControl("velocity", 2.0)
+    plates = {1: PlateControl("fixed"), 2: top}
+    return state, plates
+
+
+def listed_pairs(sim):
+    rows = np.repeat(np.arange(sim.n), np.diff(sim._start))
+    a, b = sim._pid[rows], sim._pid[sim._nbr]
+    return {(min(p, q), max(p, q)) for p, q in zip(a.tolist(), b.tolist())}, len(a)
+
+
+def brute_pairs(state, skin):
+    out = set()
+    for i in range(state.n):
+        for j in range(i + 1, state.n):
+            if state.body[i] != 0 and state.body[j] != 0:
+                continue
+            dx = state.x[i] - state.x[j]
+            dx -= state.Lx * round(dx / state.Lx)
+            dy = state.y[i] - state.y[j]
+            if dx * dx + dy * dy < (state.radius[i] + state.radius[j] + skin) ** 2:
+                out.add((i, j))
+    return out
+
+
+@pytest.mark.parametrize("skin", [0.05, 0.3, 1.0])
+def test_list_matches_brute_force(skin):
+    state, plates = random_bed()
+    sim = Simulation(state, Material(), EngineSettings(skin=skin), plates)
+    pairs, count = listed_pairs(sim)
+    assert count == len(pairs), "a pair is listed twice"
+    assert pairs == brute_pairs(state, skin)
+    sim.run(500)
+    sim._rebuild()
+    pairs, count = listed_pairs(sim)
+    assert count == len(pairs) and pairs == brute_pairs(sim.state, skin)
+
+
+def test_small_period_uses_every_column():
+    state, plates = random_bed(Lx=6.0, rows=3)
+    sim = Simulation(state, Material(), EngineSettings(skin=0.3), plates)
+    assert listed_pairs(sim)[0] == brute_pairs(state, 0.3)
+
+
+def test_rebuild_keeps_contact_history():
+    state, plates = random_bed(spacing=0.93, jitter=0.02)
+    sim = Simulation(state, Material(mu=0.5), EngineSettings(skin=0.3), plates)
+    sim.run(800)
+    before = sim.sample()
+    assert before.ci.size > 15 and before.stuck.any()
+    order_before = sim._pid.copy()
+    sim._rebuild()
+    after = sim.sample()
+    for name in ("ci", "cj", "fn", "ft", "stuck", "age"):
+        np.testing.assert_array_equal(getattr(before, name), getattr(after, name), err_msg=name)
+    assert not np.array_equal(order_before, sim._pid), "the rebuild should have re-sorted the grains"
+
+
+
+def test_skin_does_not_change_results():
+    """Different skins rebuild at different times and sum forces in different
+    orders; the trajectories agree to round-off over a short run."""
+    finals = []
+    for skin in (0.1, 0.4):
+        state, plates = random_bed(seed=5, spacing=0.93, jitter=0.02)
+        sim = Simulation(state, Material(mu=0.5), EngineSettings(skin=skin), plates)
+        sim.run(1500)
+        finals.append(sim.sample())
+    a, b = finals
+    assert a.ci.size > 8
+    for name in ("x", "y", "vx", "vy", "omega"):
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=0, atol=1e-8, err_msg=name)
+    np.testing.assert_array_equal(a.ci, b.ci)
+    np.testing.assert_allclose(a.ft, b.ft, atol=1e-6)
+
+
+def test_chunk_bounds_balance_pairs():
+    start = np.concatenate(([0], np.cumsum(np.full(100, 3))))
+    b = chunk_bounds(start, 2)
+    assert b[0] == 0 and b[-1] == 100 and b[1] == 50
+    assert chunk_bounds(start, 1).tolist() == [0, 100]
