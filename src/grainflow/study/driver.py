@@ -1,0 +1,65 @@
+"""Run one knob end to end: scale, work dir, table, CSV + JSON + Pareto plot."""
+
+import importlib
+import os
+import shutil
+import tempfile
+import time
+
+from grainflow.study.common import log, parse_params
+from grainflow.study.plot import pareto_plot
+from grainflow.study.scales import scale
+
+#: knob name -> (module, colour column of its Pareto plot)
+KNOBS = {
+    "timestep": ("grainflow.study.timestep", "integrator"),
+    "skin": ("grainflow.study.skin", None),
+    "window": ("grainflow.study.window", "settle"),
+    "size": ("grainflow.study.size", None),
+    "protocol": ("grainflow.study.protocol", "variant"),
+    "deep_length": ("grainflow.study.deep_length", None),
+    "contact_model": ("grainflow.study.contact_model", "clamp_fn"),
+}
+
+
+def run_knob(knob, params, out, plot=None, keep_workdir=False):
+    """Measure ``knob`` with ``params`` (dict or JSON text, see common.parse_params).
+
+    out: CSV path (``KNOB.json`` with the column descriptions is written beside
+    it); plot: PNG path of the Pareto plot (None: none).  Simulations run in a
+    temporary directory beside ``out``, removed afterwards unless
+    ``keep_workdir``.  Returns the table as a pandas DataFrame.
+    """
+    if knob not in KNOBS:
+        raise ValueError(f"knob = {knob!r}: allowed {list(KNOBS)}")
+    params = parse_params(params)
+    module_name, group = KNOBS[knob]
+    module = importlib.import_module(module_name)
+    sc = scale(params["preset"], knob)
+    directory = os.path.dirname(os.path.abspath(out))
+    os.makedirs(directory, exist_ok=True)
+    workdir = tempfile.mkdtemp(prefix=f".{knob}.work.", dir=directory)
+    from grainflow.dem import warm_cache
+
+    warm_cache()  # compile/load every kernel before timing anything
+    t0, c0 = time.perf_counter(), time.process_time()
+    log(f"{knob}: preset {params['preset']}, scale {sc}")
+    try:
+        table = module.run(params, sc, workdir)
+    finally:
+        if not keep_workdir:
+            shutil.rmtree(workdir, ignore_errors=True)
+    meta = {"preset": params["preset"], "scale": sc, "params": params,
+            "total_cpu_s": time.process_time() - c0, "total_wall_s": time.perf_counter() - t0,
+            "code_hash": _code_hash()}
+    frame = table.write(out, meta)
+    if plot:
+        pareto_plot(frame, plot, f"{knob} ({params['preset']}): cost vs error", group=group)
+    log(f"{knob}: {len(frame)} rows -> {out} ({meta['total_wall_s']:.1f} s wall)")
+    return frame
+
+
+def _code_hash():
+    from grainflow.io.provenance import code_hash
+
+    return code_hash(("dem", "scenes", "reduce", "fit", "study"))

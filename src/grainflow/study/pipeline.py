@@ -1,0 +1,229 @@
+"""Run the project's own steps (simulate, reduce, fit) for the study, in a work dir.
+
+The study measures the real pipeline, not a copy of it: each setting builds a
+resolved scene in the shape of docs/interfaces.md section 2 / the scenes
+package, and calls the same ``grainflow simulate | reduce | fit`` commands the
+workflow rules call, in this process (so CPU time is measured with
+``time.process_time``).  The cost of a step is its CPU/wall time and its
+particle-steps (all grains, plate grains included, times the steps taken).
+"""
+
+import json
+import math
+import os
+import warnings
+
+import numpy as np
+
+from grainflow.study.common import Cost, contact_material, log, measure
+
+#: reduction parameters of the study (reduce package keys); min_blocks is small
+#: because study runs are short -- the reduction then reports a conservative se
+REDUCE = {"bin_height": 1.0, "bulk_margin": 1.5, "min_blocks": 4, "chunk_frames": 64}
+#: checkpoints only matter for resuming long jobs; study runs are short
+CHECKPOINT_INTERVAL = 1e6
+
+
+def cli(argv):
+    """Run ``grainflow ARGV`` in this process, letting its errors propagate
+    (ValueError from a refused setting keeps its message); RuntimeError on a
+    non-zero status."""
+    from grainflow.cli import build_parser
+
+    argv = [str(a) for a in argv]
+    args = build_parser().parse_args(argv)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # dt > t_c/20 notes: the study measures that
+        rc = args.func(args) or 0
+    if rc:
+        raise RuntimeError(f"grainflow {' '.join(argv[:2])} failed with status {rc}")
+
+
+def thin_geometry(n_grains, Lx, Ly, P, polydispersity):
+    """Thin-layer scene geometry (scenes package keys)."""
+    return {"n_grains": int(n_grains), "Lx": float(Lx), "Ly": float(Ly),
+            "polydispersity": float(polydispersity), "P": float(P)}
+
+
+def engine_section(engine, **override):
+    """Scene engine section: the preset's engine with ``override`` applied."""
+    out = {k: engine[k] for k in ("integrator", "dt", "skin", "max_overlap") if k in engine}
+    out.update(override)
+    out.setdefault("skin", 0.3)
+    out.setdefault("max_overlap", 0.1)
+    return out
+
+
+def steps_of(time, dt):
+    """Whole steps in ``time``."""
+    return int(round(time / dt))
+
+
+def prepare_thin(workdir, name, geometry, material, engine, prep_time, seed):
+    """Compact a thin layer (``grainflow simulate thin-prep``); returns (path, Cost)."""
+    scene = {"kind": "thin_prep", "seed": int(seed), "geometry": geometry,
+             "material": contact_material(material), "engine": engine,
+             "protocol": {"time": float(prep_time), "checkpoint_interval": CHECKPOINT_INTERVAL}}
+    out = os.path.join(workdir, f"{name}_prep.npz")
+    cost = Cost()
+    n = geometry["n_grains"] + int(geometry["Lx"])  # two plates of Lx/2 grains
+    with measure(cost, n * steps_of(prep_time, engine["dt"])):
+        cli(["simulate", "thin-prep", "--scene", json.dumps(scene), "--threads", 1, "--out", out])
+    log(f"prepared {out} ({cost.cpu_s:.1f} CPU s)")
+    return out, cost
+
+
+def ramp_protocol(ramp):
+    """Scene protocol of a thin ramp from a study ramp dict."""
+    keys = ("delta_start", "delta_max", "delta_step", "delta_min", "settle_time", "sample_time",
+            "sample_interval")
+    out = {k: float(ramp[k]) for k in keys}
+    out["checkpoint_interval"] = CHECKPOINT_INTERVAL
+    return out
+
+
+def ramp_thin(workdir, name, prep, geometry, material, engine, protocol, seed):
+    """Run a thin ramp from preparation ``prep`` (``grainflow simulate thin-ramp``).
+
+    Returns (trajectory path, Cost).  The number of ramp steps follows the
+    scenes package's rule (up by delta_step to delta_max, down to delta_min).
+    """
+    from grainflow.scenes.protocols import ramp_deltas
+
+    scene = {"kind": "thin_ramp", "seed": int(seed), "geometry": geometry,
+             "material": contact_material(material), "engine": engine, "protocol": protocol}
+    out = os.path.join(workdir, f"{name}_ramp.nc")
+    nsteps = len(ramp_deltas(protocol)) * (steps_of(protocol["settle_time"], engine["dt"])
+                                           + steps_of(protocol["sample_time"], engine["dt"]))
+    n = geometry["n_grains"] + int(geometry["Lx"])
+    cost = Cost()
+    with measure(cost, n * nsteps):
+        cli(["simulate", "thin-ramp", "--scene", json.dumps(scene), "--threads", 1, "--prep", prep,
+             "--out", out])
+    log(f"ramp {out}: {cost.cpu_s:.1f} CPU s, {cost.particle_steps:.3g} particle-steps")
+    return out, cost
+
+
+def reduce_thin(traj, out=None, **params):
+    """``grainflow reduce thin`` of a ramp trajectory; returns the reduced path."""
+    out = out or traj.replace("_ramp.nc", "_reduced.nc")
+    cli(["reduce", "thin", "--params", json.dumps({**REDUCE, **params}), "--traj", traj,
+         "--out", out])
+    return out
+
+
+def fit(kind, thin_files, out, extra=()):
+    """``grainflow fit KIND --thin FILES --out OUT``; returns the JSON's constants."""
+    cli(["fit", kind, "--thin", *thin_files, *extra, "--out", out])
+    with open(out) as fh:
+        return json.load(fh)["constants"]
+
+
+def constant(constants, key):
+    """(value, stderr) of a fit constant; (NaN, NaN) when the fit did not give it."""
+    c = constants.get(key)
+    if not c:
+        return math.nan, math.nan
+    v = c.get("value")
+    se = c.get("stderr")
+    return (math.nan if v is None else float(v)), (math.nan if se is None else float(se))
+
+
+def layer_probe(reduced):
+    """Layer averages of the last ramp step of a reduced thin file.
+
+    Returns {name: (value, se)} for rho, gamma_dot, nu, T and -sigma_f_yx
+    (the fluid shear stress, positive), and the step's flow_state.
+    """
+    import xarray as xr
+
+    with xr.open_dataset(reduced) as ds:
+        k = ds.sizes["step"] - 1
+        out = {}
+        for name, sign in (("rho", 1), ("gamma_dot", 1), ("nu", 1), ("T", 1), ("sigma_f_yx", -1)):
+            v = float(ds[name].isel(step=k)) * sign
+            se = float(ds[name + "_se"].isel(step=k)) if name + "_se" in ds else math.nan
+            out[name] = (v, se)
+        out["flow_state"] = str(ds["flow_state"].isel(step=k).values)
+    return out
+
+
+def probe_protocol(probe):
+    """Ramp protocol of a single step at ``probe['delta']``."""
+    d = float(probe["delta"])
+    return {"delta_start": d, "delta_max": d, "delta_step": 1.0, "delta_min": d,
+            "settle_time": float(probe["settle_time"]), "sample_time": float(probe["sample_time"]),
+            "sample_interval": float(probe["sample_interval"]),
+            "checkpoint_interval": CHECKPOINT_INTERVAL}
+
+
+def run_probe(workdir, name, prep, probe, material, engine, seed, polydispersity):
+    """Short thin-layer measurement at one delta: simulate one ramp step, reduce it.
+
+    Returns (layer_probe dict, Cost of the simulation).
+    """
+    geometry = thin_geometry(probe["n_grains"], probe["Lx"], probe["Ly"], probe["P"], polydispersity)
+    traj, cost = ramp_thin(workdir, name, prep, geometry, material, engine, probe_protocol(probe), seed)
+    reduced = reduce_thin(traj)
+    return layer_probe(reduced), cost
+
+
+def subset_trajectory(src, dst, keep):
+    """Copy trajectory ``src`` to ``dst`` keeping only frames where ``keep`` is True.
+
+    keep: bool array of shape (frames,).  Per-frame variables are sliced, the
+    ragged contacts re-packed (contact_start/contact_count rebuilt); global and
+    variable attributes are kept.  Written whole (temporary name + os.replace).
+    Used to emulate shorter averaging windows from one long run.
+    """
+    import netCDF4
+
+    keep = np.asarray(keep, bool)
+    tmp = dst + ".part.tmp"
+    with netCDF4.Dataset(src) as a, netCDF4.Dataset(tmp, "w", format=a.data_model) as b:
+        nf = a.dimensions["frame"].size
+        if keep.shape != (nf,):
+            raise ValueError(f"keep has shape {keep.shape}, expected ({nf},) frames of {src}")
+        frames = np.flatnonzero(keep)
+        has_contacts = "contact_start" in a.variables
+        if has_contacts:
+            start = a["contact_start"][:].astype(np.int64)
+            count = a["contact_count"][:].astype(np.int64)
+            rows = np.concatenate([np.arange(start[f], start[f] + count[f]) for f in frames]) \
+                if frames.size else np.zeros(0, np.int64)
+            new_count = count[frames]
+            new_start = np.concatenate([[0], np.cumsum(new_count)[:-1]]) if frames.size else new_count
+        b.setncatts({k: a.getncattr(k) for k in a.ncattrs()})
+        for name, dim in a.dimensions.items():
+            unlimited = dim.isunlimited()
+            size = None if unlimited else dim.size
+            b.createDimension(name, size)
+        for name, var in a.variables.items():
+            fill = var.getncattr("_FillValue") if "_FillValue" in var.ncattrs() else None
+            filters = var.filters() or {}
+            w = b.createVariable(name, var.datatype, var.dimensions, fill_value=fill,
+                                 zlib=bool(filters.get("zlib")), complevel=filters.get("complevel", 4))
+            w.setncatts({k: var.getncattr(k) for k in var.ncattrs() if k != "_FillValue"})
+            dims = var.dimensions
+            if name == "contact_start":
+                w[:] = new_start.astype(var.datatype)
+            elif name == "contact_count":
+                w[:] = new_count.astype(var.datatype)
+            elif dims and dims[0] == "frame":
+                if frames.size:
+                    w[0:frames.size] = var[frames]
+            elif dims and dims[0] == "contact":
+                if has_contacts and rows.size:
+                    w[0:rows.size] = var[rows]
+            else:
+                w[...] = var[...]
+    os.replace(tmp, dst)
+    return dst
+
+
+def frame_labels(traj, names):
+    """Per-frame label arrays of a trajectory (e.g. time, ramp_step, phase)."""
+    import netCDF4
+
+    with netCDF4.Dataset(traj) as ds:
+        return {n: np.asarray(ds[n][:]) for n in names}

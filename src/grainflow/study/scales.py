@@ -1,0 +1,104 @@
+"""How big and how long each knob of the study runs, per fidelity preset.
+
+One table, :data:`SCALES`: ``SCALES[preset][knob]`` is a dict of sizes and
+times (dimensionless units of SPEC.md).  smoke runs each knob in seconds on tiny
+systems (it checks that the study runs, its numbers say little); quick takes a
+few minutes per knob on 2 cores; paper uses the paper's thin-layer size and
+long averages.  ``tiny`` is the scale of the unit tests (smaller than smoke).
+"""
+
+import copy
+
+#: dt = t_c / ratio for the collision, drift and thin-layer parts of the timestep knob
+DT_RATIOS = (10, 20, 50, 100, 200)
+
+
+def _thin(n_grains, Lx, prep, settle, sample, interval, delta_step=0.1, P=40.0):
+    """A thin-layer size and ramp (Ly = n_grains / Lx, the paper's density of one grain
+    per unit area; delta ramped 0.1 -> 0.5 -> 0.1 in steps of delta_step)."""
+    return {"n_grains": n_grains, "Lx": float(Lx), "Ly": n_grains / Lx, "P": P, "prep_time": prep,
+            "delta_start": 0.1, "delta_max": 0.5, "delta_min": 0.1, "delta_step": delta_step,
+            "settle_time": settle, "sample_time": sample, "sample_interval": interval}
+
+
+def _probe(n_grains, Lx, prep, settle, sample, interval, delta=0.4, P=40.0):
+    """A short thin-layer measurement at one delta above yield (delta_1 ~ 0.315 at P = 40)."""
+    return {"n_grains": n_grains, "Lx": float(Lx), "Ly": n_grains / Lx, "P": P, "prep_time": prep,
+            "delta": delta, "settle_time": settle, "sample_time": sample,
+            "sample_interval": interval}
+
+
+SCALES = {
+    "tiny": {
+        "timestep": {"ratios": (10, 20, 50), "integrators": ("verlet", "gear"),
+                     "drift": {"n_grains": 12, "Lx": 8.0, "Ly": 5.0, "time": 0.3, "v_rms": 1.0},
+                     "probe": _probe(24, 6, 0.3, 0.05, 0.05, 0.01), "probe_ratios": (10, 20)},
+        "skin": {"skins": (0.1, 0.4), "n_grains": 24, "Lx": 6.0, "prep_time": 0.3, "steps": 300},
+        "window": {"thin": _thin(24, 6, 0.3, 0.05, 0.2, 0.01, delta_step=0.2),
+                   "windows": (0.1, 0.2), "settles": (0.0, 0.05)},
+        "size": {"Lxs": (6, 8), "thin": _thin(24, 6, 0.3, 0.05, 0.1, 0.01, delta_step=0.2)},
+        "protocol": {"thin": _thin(24, 6, 0.3, 0.05, 0.1, 0.01, delta_step=0.2),
+                     "delta_steps": (0.2, 0.4), "settle_factors": (1.0, 2.0), "seeds": 2},
+        "deep_length": {"run": "P10V5", "size_scale": 0.01, "prep_time": 0.2, "transient": 0.1,
+                        "window": 0.2, "sample_interval": 0.02, "fractions": (0.5, 1.0)},
+        "contact_model": {"probe": _probe(24, 6, 0.3, 0.05, 0.05, 0.01)},
+    },
+    "smoke": {
+        "timestep": {"ratios": DT_RATIOS, "integrators": ("verlet", "gear"),
+                     "drift": {"n_grains": 30, "Lx": 10.0, "Ly": 6.0, "time": 0.5, "v_rms": 0.5},
+                     "probe": _probe(100, 10, 2.0, 0.3, 0.3, 0.02), "probe_ratios": (10, 20, 50)},
+        "skin": {"skins": (0.1, 0.3, 0.6), "n_grains": 100, "Lx": 10.0, "prep_time": 1.0,
+                 "steps": 5000},
+        "window": {"thin": _thin(100, 10, 2.0, 0.5, 2.0, 0.05, delta_step=0.1),
+                   "windows": (0.5, 1.0, 2.0), "settles": (0.0, 0.25, 0.5)},
+        "size": {"Lxs": (10, 20), "thin": _thin(100, 10, 2.0, 0.5, 1.0, 0.05)},
+        "protocol": {"thin": _thin(100, 10, 2.0, 0.5, 1.0, 0.05),
+                     "delta_steps": (0.1, 0.05), "settle_factors": (1.0, 2.0), "seeds": 2},
+        "deep_length": {"run": "P10V5", "size_scale": 0.04, "prep_time": 2.0, "transient": 1.0,
+                        "window": 4.0, "sample_interval": 0.1, "fractions": (0.125, 0.25, 0.5, 1.0)},
+        "contact_model": {"probe": _probe(100, 10, 2.0, 0.3, 0.5, 0.02)},
+    },
+    "quick": {
+        "timestep": {"ratios": DT_RATIOS, "integrators": ("verlet", "gear"),
+                     "drift": {"n_grains": 120, "Lx": 20.0, "Ly": 10.0, "time": 5.0, "v_rms": 0.5},
+                     "probe": _probe(250, 24, 10.0, 2.0, 3.0, 0.05), "probe_ratios": DT_RATIOS[:4]},
+        "skin": {"skins": (0.1, 0.2, 0.3, 0.5, 0.8), "n_grains": 500, "Lx": 50.0, "prep_time": 10.0,
+                 "steps": 20000},
+        "window": {"thin": _thin(250, 24, 10.0, 3.0, 12.0, 0.1, delta_step=0.05),
+                   "windows": (1.5, 3.0, 6.0, 12.0), "settles": (0.0, 1.0, 3.0)},
+        "size": {"Lxs": (24, 50, 100), "thin": _thin(240, 24, 10.0, 2.0, 4.0, 0.1, delta_step=0.05)},
+        "protocol": {"thin": _thin(240, 24, 10.0, 2.0, 4.0, 0.1, delta_step=0.05),
+                     "delta_steps": (0.05, 0.025), "settle_factors": (1.0, 2.0), "seeds": 3},
+        "deep_length": {"run": "P10V5", "size_scale": 0.25, "prep_time": 20.0, "transient": 20.0,
+                        "window": 80.0, "sample_interval": 0.5,
+                        "fractions": (0.0625, 0.125, 0.25, 0.5, 1.0)},
+        "contact_model": {"probe": _probe(250, 24, 10.0, 2.0, 4.0, 0.05)},
+    },
+    "paper": {
+        "timestep": {"ratios": DT_RATIOS, "integrators": ("verlet", "gear"),
+                     "drift": {"n_grains": 500, "Lx": 50.0, "Ly": 10.0, "time": 50.0, "v_rms": 0.5},
+                     "probe": _probe(500, 50, 100.0, 20.0, 50.0, 0.1), "probe_ratios": DT_RATIOS},
+        "skin": {"skins": (0.1, 0.2, 0.3, 0.5, 0.8), "n_grains": 500, "Lx": 50.0, "prep_time": 100.0,
+                 "steps": 100000},
+        "window": {"thin": _thin(500, 50, 100.0, 20.0, 100.0, 0.1, delta_step=0.01),
+                   "windows": (6.25, 12.5, 25.0, 50.0, 100.0), "settles": (0.0, 5.0, 10.0, 20.0)},
+        "size": {"Lxs": (24, 50, 100), "thin": _thin(500, 50, 100.0, 20.0, 50.0, 0.1, delta_step=0.01)},
+        "protocol": {"thin": _thin(500, 50, 100.0, 20.0, 50.0, 0.1, delta_step=0.02),
+                     "delta_steps": (0.02, 0.01), "settle_factors": (1.0, 2.0), "seeds": 4},
+        "deep_length": {"run": "P10V5", "size_scale": 1.0, "prep_time": 200.0, "transient": 300.0,
+                        "window": 1200.0, "sample_interval": 0.5,
+                        "fractions": (0.03125, 0.0625, 0.125, 0.25, 0.5, 1.0)},
+        "contact_model": {"probe": _probe(500, 50, 100.0, 20.0, 50.0, 0.1)},
+    },
+}
+
+PRESETS = tuple(SCALES)
+
+
+def scale(preset, knob):
+    """The scale dict of ``knob`` at ``preset`` (a copy); ValueError names the choices."""
+    if preset not in SCALES:
+        raise ValueError(f"preset = {preset!r}: no study scale for it; allowed {list(SCALES)}")
+    if knob not in SCALES[preset]:
+        raise ValueError(f"knob = {knob!r}: allowed {list(SCALES[preset])}")
+    return copy.deepcopy(SCALES[preset][knob])
