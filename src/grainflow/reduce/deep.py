@@ -25,11 +25,15 @@ TAU_KEYS = ("nu", "u", "rho", "Z", "sigma_yx", "sigma_yy")
 
 #: scene-config keys searched (in order) for the run's attributes
 SCENE_KEYS = {"run": ("run", "run_id", "id", "name"), "P_e": ("P_e", "Pe", "P", "pressure"),
-              "V": ("V", "velocity", "plate_velocity"), "F": ("F", "F_t", "force")}
+              "V": ("V", "velocity", "plate_velocity"), "F": ("F_t", "F", "force")}
 
 
-def _scene_lookup(scene, keys):
-    """First value found under any of ``keys`` in a nested scene dict (None if none)."""
+def _scene_lookup(scene, keys, attrs=None):
+    """First value found under any of ``keys`` in the trajectory's global ``attrs``,
+    then in the nested scene dict (None if none)."""
+    for k in keys:
+        if attrs and k in attrs and str(attrs[k]) != "":
+            return attrs[k]
     stack = [scene]
     while stack:
         d = stack.pop(0)
@@ -100,7 +104,7 @@ def _assemble(hdr, layout, p, est, frames, bulk):
                                               "(at least bulk_margin from both plate surfaces)"})
     dt = frame_interval(hdr.time)
     ds.attrs.update(common_attrs(hdr, p, layout))
-    run = _scene_lookup(hdr.scene, SCENE_KEYS["run"])
+    run = _scene_lookup(hdr.scene, SCENE_KEYS["run"], hdr.attrs)
     attrs = {
         "title": "deep layer: vertical profiles over the steady window (phase = 1)",
         "run": "" if run is None else str(run),
@@ -115,7 +119,7 @@ def _assemble(hdr, layout, p, est, frames, bulk):
         "y_top_surface": y_top,
     }
     for key in ("P_e", "V", "F"):
-        v = _scene_lookup(hdr.scene, SCENE_KEYS[key])
+        v = _scene_lookup(hdr.scene, SCENE_KEYS[key], hdr.attrs)
         try:
             attrs[key] = float(v)
         except (TypeError, ValueError):

@@ -9,6 +9,8 @@ is ``time_since_kick``: the union of the branches' sample times, NaN where a
 branch has no frame at that time.
 """
 
+import json
+
 import numpy as np
 import xarray as xr
 
@@ -24,8 +26,15 @@ RELAX_NAMES = ("rho", "gamma_dot", "nu", "Z", "Z_s", "T", "sigma_xx", "sigma_yy"
 AMPLITUDE_KEYS = ("kick_amplitudes", "amplitudes", "kick_amplitude", "amplitude")
 
 
-def _amplitudes(scene, n):
-    """Kick amplitude per branch index from the scene config (NaN if not found)."""
+def _amplitudes(scene, n, attrs=None):
+    """Kick amplitude per branch index from the global attribute ``kick_amplitudes``
+    (JSON list) or the scene config (NaN if not found)."""
+    text = (attrs or {}).get("kick_amplitudes")
+    if isinstance(text, str):
+        try:
+            scene = {"kick_amplitudes": json.loads(text), "scene": scene}
+        except json.JSONDecodeError:
+            pass
     stack = [scene]
     while stack:
         d = stack.pop(0)
@@ -92,7 +101,7 @@ def reduce_relaxation(path, params=None):
     ds = xr.Dataset(coords={
         "branch": ("branch", branches.astype(np.int32), {"units": "1", "long_name": "kick branch index"}),
         "time": ("time", times, {"units": "sqrt(d/g)", "long_name": "time since the kick"}),
-        "kick_amplitude": ("branch", _amplitudes(hdr.scene, int(branches.max()) + 1)[branches],
+        "kick_amplitude": ("branch", _amplitudes(hdr.scene, int(branches.max()) + 1, hdr.attrs)[branches],
                            {"units": "sqrt(g d)", "long_name": "kick velocity amplitude"}),
     })
     meta = {**META, **EXTRA_META}

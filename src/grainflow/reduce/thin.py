@@ -135,7 +135,9 @@ def _assemble(hdr, layout, p, labels, first, results, info, dt):
                          f"per-block strain rates with threshold jam_rate = {p.jam_rate}"})
     _put_window_info(ds, results, info, layout, hdr, dt)
     P = np.nan
-    if "applied_fy" in hdr.plates:
+    if "P" in hdr.attrs:
+        P = float(hdr.attrs["P"])
+    elif "applied_fy" in hdr.plates:
         P = float(abs(np.mean(hdr.plates["applied_fy"][:, 1])) / hdr.Lx)
     ds.attrs.update(common_attrs(hdr, p, layout))
     ds.attrs.update({"title": "thin Couette ramp: layer averages per ramp step", "P": P})
