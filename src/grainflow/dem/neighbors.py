@@ -18,8 +18,10 @@ from grainflow.dem.layout import NROW, RAD, X0, XREF, Y0, YREF
 
 @jit
 def _old_history(pid, start, nbr, cdt, ct0, cfn, cst):
-    """Active contacts of the old list keyed by (min pid, max pid), sorted;
-    delta_t is stored for the orientation min pid -> max pid."""
+    """Active contacts of the old list keyed by (min pid, max pid), sorted.
+
+    delta_t needs no reorientation: v_t, hence delta_t and F_t, are unchanged
+    when i and j swap (n and t both change sign)."""
     n = start.shape[0] - 1
     big = np.int64(pid.shape[0])
     nact = 0
@@ -39,10 +41,9 @@ def _old_history(pid, start, nbr, cdt, ct0, cfn, cst):
                 b = pid[nbr[k]]
                 if a < b:
                     keys[m] = a * big + b
-                    vd[m] = cdt[k]
                 else:
                     keys[m] = b * big + a
-                    vd[m] = -cdt[k]
+                vd[m] = cdt[k]
                 vt0[m] = ct0[k]
                 vfn[m] = cfn[k]
                 vst[m] = cst[k]
@@ -188,13 +189,11 @@ def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
                 b = pid2[nb[k]]
                 if a < b:
                     key = a * big + b
-                    s = 1.0
                 else:
                     key = b * big + a
-                    s = -1.0
                 p = np.searchsorted(keys, key)
                 if p < nact and keys[p] == key:
-                    ndt[k] = s * vd[p]
+                    ndt[k] = vd[p]
                     nt0[k] = vt0[p]
                     nfn[k] = vfn[p]
                     nst[k] = vst[p]
