@@ -233,9 +233,10 @@ def plot_relaxation(inp):
     times = relaxation_times(relax)
     for b, info in enumerate(times):
         r = np.asarray(relax["rho"].isel(branch=b).values, dtype=float)
+        ok = np.isfinite(r)  # branches are sampled on their own times: NaN elsewhere
         end = "flows" if info["rho_final"] is not None and info["rho_final"] < 0.5 else "jams"
         th = f", $t_{{1/2}}$ = {info['t_half']:.2g}" if info["t_half"] is not None else ""
-        ax.plot(t, r, ls="-" if end == "flows" else "--",
+        ax.plot(t[ok], r[ok], ls="-" if end == "flows" else "--",
                 label=f"kick amplitude {info['kick_amplitude']:.3g} ({end}{th})")
         res.facts[f"branch{b}"] = info
     ax.set_xlabel(r"$t$ since kick [$\sqrt{d/g}$]")

@@ -89,6 +89,8 @@ def _thin_claims():
               0.235, 0.05, ("derived", "thin_full_stress_at_stop"), figure="viscosity_thin"),
         Claim("thin.gnu_cs", "thin", "rms of ln(G/G_CS) for nu < 0.67", 0.0, 0.2,
               ("fit", "gnu", "rms_log_cs_thin"), figure="gnu_thin"),
+        Claim("thin.gnu_fv", "thin", "rms of ln(G/G_FV) at high nu (free volume)", 0.0, 0.3,
+              ("fit", "gnu", "rms_log_fv_thin"), figure="gnu_thin"),
         Claim("thin.gnu_luding", "thin", "rms of ln(G/G_L) (Luding) over all nu", 0.0, 0.3,
               ("fit", "gnu", "rms_log_luding_thin"), figure="gnu_thin"),
         Claim("thin.kinetic_collapse", "thin", "slope of -sigma^f_yx/mu_kin vs gamma_dot", 1.0, 0.2,
