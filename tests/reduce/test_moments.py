@@ -56,3 +56,15 @@ def test_bins_sum_to_total_virial_area_mass_and_momentum():
         assert mom[f, :, IDX["Kxy"]].sum() == pytest.approx(np.sum(mass * ch.vx[f] * ch.vy[f]))
         assert mom[f, :, IDX["C"]].sum() == pytest.approx(2 * sel.sum())
         assert mom[f, :, IDX["Cs"]].sum() == pytest.approx(2 * solid.sum())
+
+
+def test_batched_moments_equal_one_batch(monkeypatch):
+    import grainflow.reduce.moments as moments
+
+    rng = np.random.default_rng(8)
+    ch = random_chunk(rng, 7, 50, 40, 10.0, 8.0)
+    radius = rng.uniform(0.4, 0.6, 50)
+    bins = Bins(0.0, 1.0, 8, 10.0)
+    whole = chunk_moments(ch, radius, radius ** 2 * 4, bins, 3)
+    monkeypatch.setattr(moments, "BATCH_GRAIN_FRAMES", 120)  # 2 frames per batch
+    assert np.allclose(chunk_moments(ch, radius, radius ** 2 * 4, bins, 3), whole)

@@ -24,6 +24,7 @@ positive trace, so sigma = +(1/A) sum l (x) f is compression-positive.
 import numpy as np
 import scipy.sparse as sp
 
+from grainflow.reduce.frames import Chunk
 from grainflow.reduce.geometry import area_fractions
 
 #: names of the moment columns, in order
@@ -56,12 +57,34 @@ def contact_tensors(ri, rj, fn, ft, Lx):
     return np.stack([lx * fx, lx * fy, ly * fx, ly * fy], axis=-1)
 
 
+#: grain-frames handled at once by :func:`chunk_moments` (bounds its temporaries)
+BATCH_GRAIN_FRAMES = 1 << 17
+
+
 def chunk_moments(chunk, radius, mass, bins, span):
     """Moments of every frame of a :class:`~grainflow.reduce.frames.Chunk`.
 
     ``radius``, ``mass`` (N,) per atom; ``bins`` a :class:`Bins`; ``span`` bins
     per grain.  Returns (k, n_bins, 18) float64 in the order of :data:`NAMES`.
+    Frames are processed in batches of about :data:`BATCH_GRAIN_FRAMES`
+    grain-frames, so temporaries stay small whatever the chunk size.
     """
+    k, n = chunk.y.shape
+    step = max(1, BATCH_GRAIN_FRAMES // max(n, 1))
+    if k <= step:
+        return _batch_moments(chunk, radius, mass, bins, span)
+    bounds = np.searchsorted(chunk.cframe, np.arange(0, k + step, step).clip(max=k))
+    parts = []
+    for b, a in enumerate(range(0, k, step)):
+        c0, c1 = bounds[b], bounds[b + 1]
+        sub = Chunk(chunk.start + a, chunk.x[a:a + step], chunk.y[a:a + step], chunk.vx[a:a + step],
+                    chunk.vy[a:a + step], chunk.cframe[c0:c1] - a, chunk.ci[c0:c1], chunk.cj[c0:c1],
+                    chunk.fn[c0:c1], chunk.ft[c0:c1], chunk.solid[c0:c1])
+        parts.append(_batch_moments(sub, radius, mass, bins, span))
+    return np.concatenate(parts)
+
+
+def _batch_moments(chunk, radius, mass, bins, span):
     k, n = chunk.y.shape
     nb = bins.n
     idx, w = area_fractions(chunk.y, radius[None, :], bins, span)  # (k, N, span)
