@@ -12,7 +12,12 @@ from grainflow.io.provenance import code_hash as _code_hash
 
 # Jobs call the `grainflow` command of the Python running Snakemake, even when
 # its virtual environment is not activated (a conda env, when used, comes first).
-os.environ["PATH"] = os.pathsep.join([os.path.dirname(sys.executable), os.environ.get("PATH", "")])
+envvars:
+    "PATH",
+
+
+_search_path = os.environ["PATH"]
+os.environ.update(PATH=os.pathsep.join([os.path.dirname(sys.executable), _search_path]))
 
 PRESET = gfconfig.load_preset(config["fidelity"])
 validate(PRESET, "../schemas/fidelity.schema.yaml")
