@@ -7,7 +7,7 @@ ENGINE = {"integrator": "verlet", "dt": 1e-4, "skin": 0.3, "max_overlap": 0.1}
 THIN = {"n_grains": 40, "Lx": 10, "Ly": 4, "polydispersity": 0.2, "P": 40}
 DEEP = {"n_grains": 100, "Lx": 10, "Ly": 10, "polydispersity": 0.2, "P_e": 10, "run": "P10V5"}
 PROTOCOLS = {
-    "thin_prep": {"time": 2.0},
+    "thin_prep": {"time": 4.0},
     "thin_ramp": {"delta_start": 0.1, "delta_max": 0.5, "delta_step": 0.2, "delta_min": 0.1,
                   "settle_time": 0.1, "sample_time": 0.2, "sample_interval": 0.05,
                   "checkpoint_interval": 0.3},

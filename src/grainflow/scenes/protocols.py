@@ -485,9 +485,10 @@ def stationary(sigma_blocks, u_blocks, tolerance, m, u_floor):
 
     z-score of the shear stress: (mean of the second half - mean of the first
     half) / its standard error, the error from the scatter of the m block means
-    about their half means (m - 2 degrees of freedom); the velocity profile
-    gives one such z per bin (standard errors floored at ``u_floor``) and
-    enters as the root mean square z.  Stationary when both are <= tolerance.
+    about their half means (m - 2 degrees of freedom); for the velocity
+    profile z_u^2 = sum over bins of the squared half differences / sum of
+    their squared standard errors (each floored at ``u_floor``).
+    Stationary when both are <= tolerance.
     Returns (stationary, z_sigma, z_u_rms).
     """
     if len(sigma_blocks) < m:
@@ -506,8 +507,9 @@ def stationary(sigma_blocks, u_blocks, tolerance, m, u_floor):
     ds, se = z(s)
     z_s = abs(ds) / se if se > 0 else (0.0 if ds == 0 else float("inf"))
     du, seu = z(u)
-    seu = np.sqrt(seu ** 2 + u_floor ** 2)
-    z_u = float(np.sqrt(np.mean((du / seu) ** 2)))
+    # pooled over bins (a ratio of sums): per-bin errors from m - 2 degrees of
+    # freedom are too noisy to divide by one at a time
+    z_u = float(np.sqrt(np.sum(du ** 2) / np.sum(seu ** 2 + u_floor ** 2)))
     return bool(z_s <= tolerance and z_u <= tolerance), float(z_s), z_u
 
 

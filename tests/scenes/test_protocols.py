@@ -1,0 +1,112 @@
+"""The scene protocols on tiny systems: labels, controls, kicks, steady-state detection."""
+
+import json
+
+import numpy as np
+import pytest
+from scenes_tiny import make_scene
+
+from grainflow.io import open_trajectory
+from grainflow.scenes.protocols import ramp_deltas, stationary
+from grainflow.scenes.run import simulate
+
+
+def test_ramp_deltas_go_up_to_delta_max_and_down_to_delta_min():
+    d = ramp_deltas({"delta_start": 0.1, "delta_max": 0.5, "delta_step": 0.02, "delta_min": 0.1})
+    up = [x for x, k in d if k == 1]
+    down = [x for x, k in d if k == -1]
+    assert len(up) == 21 and up[0] == 0.1 and up[-1] == 0.5
+    assert len(down) == 20 and down[0] == 0.48 and down[-1] == 0.1
+    d = ramp_deltas({"delta_start": 0.2, "delta_max": 0.45, "delta_step": 0.1, "delta_min": 0.15})
+    assert d == [(0.2, 1), (0.3, 1), (0.4, 1), (0.3, -1), (0.2, -1)]
+
+
+def test_thin_ramp_frames_are_labelled_and_carry_contacts(tmp_path, thin_prep):
+    scene = make_scene("thin_ramp")
+    out = simulate(scene, str(tmp_path / "P40_ramp.nc"), prep=thin_prep)
+    ds = open_trajectory(out)
+    steps = ds["ramp_step"].values
+    assert list(np.unique(steps)) == [0, 1, 2, 3, 4] and np.all(np.diff(steps) >= 0)
+    assert np.all(np.bincount(steps) == 4)  # sample_time / sample_interval frames per step
+    deltas = np.array([0.1, 0.3, 0.5, 0.3, 0.1])
+    np.testing.assert_allclose(ds["applied_delta"].values, deltas[steps])
+    np.testing.assert_array_equal(ds["ramp_direction"].values, np.where(steps <= 2, 1, -1))
+    F = deltas[steps] * 40 * 10
+    np.testing.assert_allclose(ds["applied_fx"].values, np.c_[-F, F])
+    np.testing.assert_allclose(ds["applied_fy"].values[:, 1], -400.0)
+    np.testing.assert_allclose(np.diff(ds["time"].values[:4]), 0.05, rtol=1e-9)
+    # settle_time passes between ramp steps: a frame gap of settle + interval
+    assert ds["time"].values[4] - ds["time"].values[3] == pytest.approx(0.15)
+    assert np.all(ds["contact_count"].values > 0)
+    # the bottom plate is fixed in y, the top plate is free in x and y
+    assert np.ptp(ds["plate_y"].values[:, 0]) == 0 and np.ptp(ds["plate_y"].values[:, 1]) > 0
+    assert np.ptp(ds["plate_x"].values[:, 1]) > 0
+    assert ds.attrs["P"] == 40 and '"kind": "thin_ramp"' in ds.attrs["scene"] and ds.attrs["seed"] == 11
+    assert len(ds.attrs["code_hash"]) == 64 and ds.attrs["t_c"] == pytest.approx(4.97e-3, rel=1e-2)
+    ds.close()
+
+
+def test_relaxation_branches_restart_from_one_jammed_state(tmp_path, thin_prep):
+    scene = make_scene("relax")
+    out = simulate(scene, str(tmp_path / "P40_relax.nc"), prep=thin_prep)
+    ds = open_trajectory(out)
+    branch = ds["branch"].values
+    tsk = ds["time_since_kick"].values
+    n = 2 + 1 + 4  # pre-kick frames, the kick frame, recorded frames
+    np.testing.assert_array_equal(branch, np.repeat([0, 1], n))
+    np.testing.assert_allclose(tsk[:n], np.arange(-2, 5) * 0.05, atol=1e-12)
+    coords = ds["coordinates"].values
+    vel = ds["velocities"].values.astype(float)
+    # before the kick both branches are the same jammed state, bitwise
+    np.testing.assert_array_equal(coords[:3], coords[n:n + 3])
+    np.testing.assert_array_equal(vel[:2], vel[n:n + 2])
+    # the kick frame of each branch is the same jammed state plus that branch's kick:
+    # v_1 - v_0 = kick_1 - kick_0 is zero except on the kicked grains (4 per branch,
+    # round(0.1 * 40)); the 4 kicked with A = 3 differ by at least 3 - 0.5
+    dv = np.linalg.norm(vel[n + 2] - vel[2], axis=1)
+    assert 4 <= np.count_nonzero(dv) <= 8
+    assert np.count_nonzero(dv >= 2.5 - 1e-5) == 4 and dv.max() <= 3.5 + 1e-5
+    assert np.all(ds["body"].values[np.flatnonzero(dv)] == 0)  # only free grains are kicked
+    np.testing.assert_allclose(ds["applied_fx"].values[:, 1], 12.0 * 10)
+    assert ds.attrs["delta_target"] == pytest.approx(0.3) and len(json.loads(ds.attrs["kick_seeds"])) == 2
+    assert not (tmp_path / "P40_relax.nc.jammed.npz").exists()
+    ds.close()
+
+
+def test_stationarity_test_accepts_noise_and_rejects_a_drift():
+    rng = np.random.default_rng(2)
+    profile = np.linspace(0, 5, 20)
+    accepted = {"noise": 0, "sigma drift": 0, "u drift": 0}
+    trials = 200
+    for _ in range(trials):
+        sigma = -10 + rng.normal(0, 0.5, 6)
+        u = profile + rng.normal(0, 0.1, (6, 20)) * (0.1 + profile / 5)
+        accepted["noise"] += stationary(list(sigma), u.tolist(), 2.0, 6, 1e-6)[0]
+        drift = sigma - 1.0 * np.arange(6)  # 2 standard deviations per block
+        accepted["sigma drift"] += stationary(list(drift), u.tolist(), 2.0, 6, 1e-6)[0]
+        growing = u * (1 + 0.2 * np.arange(6))[:, None]
+        accepted["u drift"] += stationary(list(sigma), growing.tolist(), 2.0, 6, 1e-6)[0]
+    assert accepted["noise"] > 0.7 * trials, accepted
+    assert accepted["sigma drift"] < 0.05 * trials and accepted["u drift"] < 0.05 * trials, accepted
+    assert stationary([1.0, 2.0, 3.0], [[0.0]] * 3, 2.0, 4, 1e-6)[0] is False  # too few blocks
+
+
+def test_deep_run_has_a_transient_then_a_production_window(tmp_path, deep_prep):
+    scene = make_scene("deep")
+    out = simulate(scene, str(tmp_path / "P10V5.nc"), prep=deep_prep)
+    ds = open_trajectory(out)
+    phase = ds["phase"].values
+    assert phase[0] == 0 and phase[-1] == 1 and np.all(np.diff(phase) >= 0)
+    assert np.sum(phase == 1) == 8  # window / sample_interval
+    n0 = int(np.sum(phase == 0))
+    assert 4 <= n0 <= 5  # one frame per block; >= steady_blocks blocks, <= max_time / block_time
+    t = ds["time"].values
+    t0 = ds.attrs["drive_start_time"]
+    np.testing.assert_allclose(t[:n0] - t0, 0.2 * np.arange(1, n0 + 1), atol=1e-9)
+    assert ds.attrs["steady_time"] == pytest.approx(t[n0 - 1])
+    assert ds.attrs["transient_blocks"] == n0 and ds.attrs["steady_reached"] in (0, 1)
+    np.testing.assert_allclose(ds["plate_vx"].values[:, 1], 2.0)  # velocity drive
+    np.testing.assert_allclose(ds["applied_fy"].values[:, 1], -10.0 * 10)
+    assert np.all(ds["plate_y"].values[:, 0] == ds["plate_y"].values[0, 0])
+    assert np.all(ds["contact_count"].values > 0)
+    ds.close()
