@@ -118,15 +118,16 @@ def resample(ds, rng):
     Attributes with ``{name}_blocks`` variables over ``block`` alone (deep
     plate values) are resampled with the same draw.
     """
-    out = ds.copy()
+    out = ds.copy(deep=False)
+    var = out.variables      # new Variable objects sharing data: replacing .values leaves ds untouched
     names = _block_names(ds)
     if not names:
         for v in list(ds.data_vars):
             if f"{v}_se" in ds and not v.endswith("_se"):
-                out[v] = ds[v] + rng.normal(size=ds[v].shape) * ds[f"{v}_se"].fillna(0.0)
+                noise = rng.normal(size=ds[v].shape) * np.nan_to_num(ds[f"{v}_se"].values, nan=0.0)
+                var[v].values = ds[v].values + noise
         return out
-    ref = ds[f"{names[0]}_blocks"]
-    rows = [d for d in ref.dims if d != "block"]
+    ref = ds.variables[f"{names[0]}_blocks"]
     if "step" in ref.dims:
         arr = ref.transpose("step", "block").values
         valid = np.isfinite(arr)
@@ -137,23 +138,26 @@ def resample(ds, rng):
                 idx[s, : pos.size] = rng.choice(pos, pos.size)
         take = np.clip(idx, 0, None)
         for name in names:
-            blk = ds[f"{name}_blocks"]
-            if "step" not in blk.dims:
+            blk = ds.variables[f"{name}_blocks"]
+            if blk.dims != ("step", "block") or ds.variables[name].dims != ("step",):
                 continue
-            a = blk.transpose("step", "block").values
-            g = np.take_along_axis(a, take, axis=1)
+            g = np.take_along_axis(blk.values, take, axis=1)
             g = np.where(idx >= 0, g, np.nan)
-            with np.errstate(all="ignore"), _quiet():
-                out[name] = (ds[name].dims, np.nanmean(g, axis=1), ds[name].attrs)
+            with _quiet():
+                var[name].values = np.nanmean(g, axis=1)
         return out
-    valid = np.isfinite(ref.transpose("block", *rows).values.reshape(ref.sizes["block"], -1)).any(axis=1)
-    pos = np.flatnonzero(valid)
+    rows = [d for d in ref.dims if d != "block"]
+    a = ref.transpose("block", *rows).values.reshape(ref.sizes["block"], -1)
+    pos = np.flatnonzero(np.isfinite(a).any(axis=1))
     draw = rng.choice(pos, pos.size) if pos.size else pos
     for name in names:
-        blk = ds[f"{name}_blocks"]
-        g = blk.isel(block=draw)
+        blk = ds.variables[f"{name}_blocks"]
+        target = ds.variables[name].dims
+        if set(blk.dims) != set(target) | {"block"}:
+            continue
+        g = blk.transpose("block", *target).values[draw]
         with _quiet():
-            out[name] = g.mean("block", skipna=True).transpose(*ds[name].dims).assign_attrs(ds[name].attrs)
+            var[name].values = np.nanmean(g, axis=0)
     for key in list(ds.attrs):
         if f"{key}_blocks" in ds and ds[f"{key}_blocks"].dims == ("block",):
             vals = ds[f"{key}_blocks"].values

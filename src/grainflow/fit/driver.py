@@ -73,9 +73,10 @@ def run_fit(name, core, thin_paths, deep_paths, params, method, out, log=None):
     deep = load_group(deep_paths)
     base = core(thin, deep, params)
     n_boot = params["n_boot"]
+    boot_params = {**params, **base.extra.pop("_boot_params", {})}
 
     def values_of(groups):
-        return {k: v.value for k, v in core(groups[0], groups[1], params).values.items() if v.boot}
+        return {k: v.value for k, v in core(groups[0], groups[1], boot_params).values.items() if v.boot}
 
     boot, good = bootstrap(values_of, [thin, deep], n_boot, params["seed"]) if n_boot else ({}, 0)
     constants = {k: constant(v.value, v.stderr, boot.get(k) if v.boot else None, v.units, v.description)

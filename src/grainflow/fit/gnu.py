@@ -2,7 +2,8 @@
 
 G = (1+e)^-1 (pi d^2 p_f / (4 nu T) - 1), p_f = (sigma^f_xx + sigma^f_yy)/2, per
 thin step that is not jammed (e = e_thin) and per deep bed bin (e = e_deep).
-Its standard error is propagated from those of p_f, nu, T.  Points with
+Its standard error is propagated from those of p_f, nu, T; only points with
+T > 3 se and p_f > 3 se enter (a barely agitated bin gives no usable G).  Points with
 G <= 0 cannot be compared on a log scale; they are counted (n_nonpositive).
 
 Constants, for data set s in thin/deep: rms_log_cs_s = rms of ln(G/G_CS) over
@@ -36,7 +37,7 @@ def measured_points(ds, mask, e):
     with np.errstate(all="ignore"):
         core_term = np.pi * pf / (4 * nu * T)
         G_se = core_term / (1 + e) * np.sqrt((pf_se / pf) ** 2 + (nu_se / nu) ** 2 + (T_se / T) ** 2)
-    ok = mask & np.isfinite(G)
+    ok = mask & np.isfinite(G) & (T > 3 * T_se) & (pf > 3 * pf_se)
     return nu[ok], nu_se[ok], G[ok], G_se[ok]
 
 

@@ -6,7 +6,9 @@ of [FF], rho = rho_* (1 - sqrt(1 - exp(-A (delta^2 - delta_*^2)))), continued at
 rho_* below delta_* (the saddle-node value) so that a flowing point below the
 fitted delta_* pulls toward the merging point instead of being undefined.
 Weighted least squares for (rho_*, A, delta_*), bounds rho_* in (0.05, 1),
-A in (0.1, 1000), delta_* in (0.005, 2).  The collapse is quantified by the rms
+A in (0.1, 1000), delta_* in (0.005, 2); the sqrt edge at delta_* makes local
+minima, so the fit starts from the paper's values and from a small grid around
+the smallest flowing delta and keeps the lowest chi2.  The collapse is quantified by the rms
 residual of each pressure against the common fit.
 """
 
@@ -44,8 +46,17 @@ def core(thin, deep, params):
         ss.append(se(ds, "rho")[m])
         ps.append(np.full(int(m.sum()), lab["P"]))
     x, y, s, P = (np.concatenate(a) for a in (xs, ys, ss, ps))
-    p0 = params.get("p0") or [RHO_STAR, A_PAPER, DELTA_STAR]
-    fit = weighted_fit(branch_model, x, y, s, p0, bounds=([0.05, 0.1, 0.005], [1.0, 1000.0, 2.0]))
+    if params.get("p0"):
+        starts = [list(params["p0"])]
+    else:
+        dmin = float(np.min(x)) if x.size else DELTA_STAR
+        starts = [[RHO_STAR, A_PAPER, DELTA_STAR]] + [[r, A_PAPER, d] for r in (0.45, 0.7)
+                                                       for d in (0.8 * dmin, dmin, 1.1 * dmin)]
+    fit = None
+    for p0 in starts:
+        trial = weighted_fit(branch_model, x, y, s, p0, bounds=([0.05, 0.1, 0.005], [1.0, 1000.0, 2.0]))
+        if fit is None or trial.chi2 < fit.chi2:
+            fit = trial
     rho_star, A, delta_star = fit.params
     e_rs, e_A, e_ds = fit.stderr
     values = {
@@ -65,4 +76,5 @@ def core(thin, deep, params):
                  "rho_minus_fit": (-res).tolist(), "chi2": fit.chi2, "dof": fit.dof, "birge_ratio": fit.birge,
                  "rms_per_pressure": per_P}
     data_range = {"delta": finite_range(x), "rho": finite_range(y), "P": finite_range(P)}
-    return Core(values, data_range, residuals, fit.n)
+    # bootstrap replicates start from this optimum (no multistart needed there)
+    return Core(values, data_range, residuals, fit.n, extra={"_boot_params": {"p0": fit.params.tolist()}})

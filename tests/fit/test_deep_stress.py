@@ -1,0 +1,29 @@
+"""Deep shear stress per run vs Table 1 and the Bagnold exponent on synthetic profiles."""
+
+import pytest
+from conftest import TRUE, make_deep
+
+from grainflow.fit import deep_stress
+
+
+def test_stress_table_and_bagnold(tmp_path):
+    table = tmp_path / "table1.tsv"
+    table.write_text("run\tN\tLx\tLy\tP_e\tV\tF_ratio\tminus_sigma_yx\n"
+                     "P10V5\t5000\t50\t100\t10\t5\t\t5.0\nP50V5\t5000\t50\t100\t50\t5\t\t17.0\n")
+    deep = [make_deep("P10V5", 1, sigma_yx=5.0), make_deep("P50V5", 2, sigma_yx=17.0, P_e=50.0)]
+    core = deep_stress.core([], deep, {"table": str(table)})
+    v = core.values
+    assert v["sigma_yx_P10V5"].value == pytest.approx(5.1) and v["sigma_yx_P10V5"].stderr == 0.05
+    assert core.extra["table1"]["P10V5"]["paper"] == 5.0
+    assert core.extra["table1"]["P10V5"]["z"] == pytest.approx(2.0)
+    assert abs(v["sigma_yx_profile_P50V5"].value - 17.0) < 3 * v["sigma_yx_profile_P50V5"].stderr
+    b = v["bagnold_exponent"]
+    assert abs(b.value - 2.0) < 3 * b.stderr and b.stderr < 0.05
+    assert abs(v["bagnold_prefactor"].value - TRUE["bagnold_c"]) < 3 * v["bagnold_prefactor"].stderr
+
+
+def test_missing_table_and_no_deep():
+    with pytest.raises(FileNotFoundError, match="Table 1"):
+        deep_stress.core([], [make_deep()], {"table": "/nonexistent/table1.tsv"})
+    with pytest.raises(ValueError, match="--deep"):
+        deep_stress.core([], [], {})
