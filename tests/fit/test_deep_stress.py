@@ -1,7 +1,7 @@
 """Deep shear stress per run vs Table 1 and the Bagnold exponent on synthetic profiles."""
 
 import pytest
-from conftest import TRUE, make_deep
+from .synthetic import TRUE, make_deep
 
 from grainflow.fit import deep_stress
 

@@ -1,7 +1,7 @@
 """Measured G(nu) from synthetic data obeying the equation of state with a known G."""
 
 import pytest
-from conftest import make_deep, make_thin
+from .synthetic import make_deep, make_thin
 
 from grainflow.fit import gnu
 from grainflow.fit.driver import check_params

@@ -3,7 +3,7 @@
 import json
 
 import numpy as np
-from conftest import TRUE, make_thin
+from .synthetic import TRUE, make_thin
 
 from grainflow.fit import order_parameter
 from grainflow.fit.driver import check_params, run_fit

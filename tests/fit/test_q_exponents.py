@@ -1,7 +1,7 @@
 """q(rho) exponents from synthetic thin ramps and deep profiles built with known q functions."""
 
 import pytest
-from conftest import TRUE, make_deep, make_thin
+from .synthetic import TRUE, make_deep, make_thin
 
 from grainflow.fit import q_exponents
 

@@ -1,6 +1,6 @@
 """Savage's A_T and exponent from synthetic data with sqrt(T) = A_T gamma_dot."""
 
-from conftest import TRUE, make_deep, make_thin
+from .synthetic import TRUE, make_deep, make_thin
 
 from grainflow.fit import temperature
 

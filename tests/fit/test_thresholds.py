@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import TRUE, make_thin
+from .synthetic import TRUE, make_thin
 
 from grainflow.fit import thresholds
 from grainflow.fit.driver import check_params

@@ -1,7 +1,7 @@
 """mu_f, the full-stress intercept, the kinetic collapse and full/fluid viscosity on synthetic data."""
 
 import pytest
-from conftest import TRUE, make_deep, make_thin
+from .synthetic import TRUE, make_deep, make_thin
 
 from grainflow.fit import viscosity
 from grainflow.fit.driver import check_params
