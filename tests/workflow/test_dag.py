@@ -3,7 +3,7 @@
 import pytest
 import yaml
 
-from .conftest import planned_jobs, snakemake
+from workflow_helpers import planned_jobs, snakemake
 
 
 @pytest.mark.parametrize("preset, deep_runs", [("smoke", 2), ("quick", 5), ("paper", 8)])

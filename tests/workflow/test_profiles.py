@@ -5,7 +5,7 @@ import re
 import pytest
 import yaml
 
-from .conftest import ROOT, snakemake
+from workflow_helpers import ROOT, snakemake
 
 
 def test_slurm_profile_is_valid_yaml():

@@ -6,7 +6,7 @@ Marked ``workflow`` (a few minutes); CI runs it with ``pytest -m workflow``.
 import pytest
 import yaml
 
-from .conftest import planned_jobs, snakemake
+from workflow_helpers import copy_workflow, planned_jobs, snakemake
 
 pytestmark = pytest.mark.workflow
 
@@ -15,8 +15,6 @@ SMOKE = ("--config", "fidelity=smoke")
 
 @pytest.fixture(scope="module")
 def smoke_run(tmp_path_factory):
-    from .conftest import copy_workflow
-
     workdir = copy_workflow(tmp_path_factory.mktemp("smoke"))
     out = snakemake(workdir, "--cores", "2", *SMOKE, timeout=3000)
     assert out.returncode == 0, out.stdout[-5000:]
