@@ -42,3 +42,20 @@ def test_T_over_P_collapse_is_zero_for_identical_scaled_curves():
 def test_missing_data_gives_no_metric():
     assert derived.thin_T_over_P_spread({20: synthetic.thin_ramp(20)}) is None
     assert derived.deep_nu_bulk({}) is None
+
+
+def test_interface_width_grows_with_the_synthetic_width():
+    # synthetic rho = 0.97 - 0.92 / (1 + exp(-(y - 90)/w)), w = 2 + P_e/10: 3 for P10, 7 for P50;
+    # rho 0.75 -> 0.25 spans w (ln(0.92/0.22 - 1) + ln(0.92/0.72 - 1)^-1) = 2.45 w
+    deep = {r: synthetic.deep_profile(r) for r in ("P10V5", "P50V5")}
+    w10 = derived.interface_width(deep["P10V5"])
+    assert w10 == pytest.approx(2.45 * 3.0, abs=1.0)  # bins of height 1
+    ratio, _ = derived.deep_interface_width_ratio(deep)
+    assert ratio == pytest.approx(7.0 / 3.0, rel=0.25)
+
+
+def test_exponential_velocity_has_r2_one():
+    ds = synthetic.deep_profile("P10V5")
+    ds["u"] = ("y", 5.0 * np.exp((ds["y"].values - 100.0) / 4.0))
+    r2, _ = derived.deep_velocity_exponential({"P10V5": ds})
+    assert r2 == pytest.approx(1.0, abs=1e-9)

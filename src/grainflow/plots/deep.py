@@ -187,17 +187,17 @@ def plot_deep_viscosity(inp):
     fig, (ax_n, ax_r) = new_figure(2)
     res = FigureResult(fig)
     for (run, ds), c in zip(inp.deep.items(), colors(len(inp.deep))):
-        g, _ = var(ds, "gamma_dot")
-        tot, _ = var(ds, "sigma_yx")
-        f, _ = var(ds, "sigma_f_yx")
+        g, g_se = var(ds, "gamma_dot")
+        tot, tot_se = var(ds, "sigma_yx")
+        f, f_se = var(ds, "sigma_f_yx")
         nu, _ = var(ds, "nu")
         r, _ = var(ds, "rho")
         ok = _bulk(ds) & (g > 0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            mu, mu_f = -tot / g, -f / g
+        mu, mu_se = ratio(-tot, tot_se, g, g_se)
+        mu_f, mu_f_se = ratio(-f, f_se, g, g_se)
         for ax, x in ((ax_n, nu), (ax_r, r)):
-            ax.plot(x[ok], mu[ok], "o", ms=3, color=c, label=f"{run} full")
-            ax.plot(x[ok], mu_f[ok], "o", ms=3, color=c, mfc="none", label=f"{run} fluid")
+            errorbar(ax, x[ok], mu[ok], mu_se[ok], ms=3, color=c, label=f"{run} full")
+            errorbar(ax, x[ok], mu_f[ok], mu_f_se[ok], ms=3, color=c, mfc="none", label=f"{run} fluid")
     if not inp.deep:
         for ax in (ax_n, ax_r):
             no_data(ax, "no deep profile")

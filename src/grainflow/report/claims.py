@@ -108,14 +108,16 @@ def _deep_claims():
     c += [
         Claim("deep.nu_bulk", "deep", "median nu in the lower half of the bed (near random close packing)",
               paper.NU_C, 0.03, ("derived", "deep_nu_bulk"), figure="deep_profiles"),
-        Claim("deep.top_layer_P10V50", "deep", "thin dilute top layer, strongest for P10V50", None, 0.0, None,
-              kind="qualitative", figure="deep_profiles"),
-        Claim("deep.velocity_exponential", "deep", "u decays roughly exponentially with depth", None, 0.0, None,
-              kind="qualitative", figure="deep_profiles"),
+        Claim("deep.top_layer_P10V50", "deep", "thickness of the dilute (nu < 0.75) top layer, P10V50 over the "
+              "thickest of the other runs (>= 1: strongest for P10V50)", 1.0, 0.0,
+              ("derived", "deep_top_layer_P10V50"), kind="at_least", figure="deep_profiles"),
+        Claim("deep.velocity_exponential", "deep", "median r^2 of ln u linear in y (roughly exponential decay)",
+              0.9, 0.0, ("derived", "deep_velocity_exponential"), kind="at_least", figure="deep_profiles"),
         Claim("deep.rho_saturates", "deep", "rho fluid at the top, solid below, saturating slightly below 1",
               None, 0.0, None, kind="qualitative", figure="deep_profiles"),
-        Claim("deep.interface_widens", "deep", "fluid-solid interface widens with P", None, 0.0, None,
-              kind="qualitative", figure="deep_profiles"),
+        Claim("deep.interface_widens", "deep", "interface width (rho 0.75 -> 0.25), P_e = 50 runs over P_e = 10 "
+              "runs (>= 1: widens with P)", 1.0, 0.0, ("derived", "deep_interface_width_ratio"), kind="at_least",
+              figure="deep_profiles"),
         Claim("deep.q_alpha", "deep", "exponent of q = (1 - rho)^alpha, sigma_yx profiles", paper.Q_EXP, 0.4,
               ("fit", "q_exponents", "alpha_deep"), figure="q_deep"),
         Claim("deep.q_y_alpha", "deep", "alpha of q_y for sigma_xx and sigma_yy profiles", paper.QY_EXP, 0.4,

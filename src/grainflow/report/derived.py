@@ -114,6 +114,76 @@ def deep_normal_anisotropy(deep):
     return (float(np.median(vals)), None) if vals else None
 
 
+def interface_width(ds, lo=0.25, hi=0.75):
+    """Interface width in d: from the topmost bin with rho >= hi up to the first bin above it with
+    rho <= lo (the fluid is on top); None if either is absent."""
+    y = np.asarray(ds["y"].values, dtype=float)
+    rho, _ = var(ds, "rho")
+    ok = np.isfinite(rho) & (np.asarray(ds["nu"].values, dtype=float) > 0.05)
+    y, rho = y[ok], rho[ok]
+    if y.size < 3:
+        return None
+    order = np.argsort(y)
+    y, rho = y[order], rho[order]
+    solid = np.nonzero(rho >= hi)[0]
+    if not solid.size:
+        return None
+    fluid = np.nonzero((rho <= lo) & (np.arange(y.size) > solid[-1]))[0]
+    if not fluid.size:
+        return None
+    return float(y[fluid[0]] - y[solid[-1]])
+
+
+def deep_interface_width_ratio(deep):
+    """Mean interface width (rho 0.75 -> 0.25) of the P_e = 50 runs over that of the P_e = 10 runs."""
+    widths = {10: [], 50: []}
+    for run, ds in deep.items():
+        P = float(ds.attrs.get("P_e", np.nan))
+        w = interface_width(ds)
+        if w is not None and int(round(P)) in widths and run.startswith(("P10V", "P50V")):
+            widths[int(round(P))].append(w)
+    if not widths[10] or not widths[50] or np.mean(widths[10]) <= 0:
+        return None
+    return float(np.mean(widths[50]) / np.mean(widths[10])), None
+
+
+def deep_velocity_exponential(deep):
+    """Median over runs of r^2 of ln u linear in y, over bins with 1e-3 < u/u_max < 0.9."""
+    r2 = []
+    for ds in deep.values():
+        y = np.asarray(ds["y"].values, dtype=float)
+        u, _ = var(ds, "u")
+        if u is None:
+            continue
+        umax = np.nanmax(u)
+        sel = np.isfinite(u) & (u > 1e-3 * umax) & (u < 0.9 * umax) & _lower_or_all(ds)
+        if np.count_nonzero(sel) < 4:
+            continue
+        r = np.corrcoef(y[sel], np.log(u[sel]))[0, 1]
+        r2.append(r * r)
+    return (float(np.median(r2)), None) if r2 else None
+
+
+def _lower_or_all(ds):
+    return np.asarray(ds["nu"].values, dtype=float) > 0.05
+
+
+def deep_top_layer_P10V50(deep, nu_dilute=0.75):
+    """Thickness of the dilute top layer (nu < 0.75) of P10V50 over the largest of the other runs."""
+    def thickness(ds):
+        nu = np.asarray(ds["nu"].values, dtype=float)
+        y = np.asarray(ds["y"].values, dtype=float)
+        h = float(np.median(np.diff(y))) if y.size > 1 else 1.0
+        return h * np.count_nonzero((nu > 0.05) & (nu < nu_dilute))
+
+    if "P10V50" not in deep or len(deep) < 2:
+        return None
+    others = [thickness(ds) for run, ds in deep.items() if run != "P10V50"]
+    if max(others) <= 0:
+        return None
+    return thickness(deep["P10V50"]) / max(others), None
+
+
 def derived_metrics(inp):
     """name -> (value, se) for every metric whose data exist in the FigureInputs ``inp``."""
     out = {}
@@ -125,6 +195,9 @@ def derived_metrics(inp):
         "relaxation_ratio": (relaxation_ratio, inp.relax),
         "deep_nu_bulk": (deep_nu_bulk, inp.deep),
         "deep_normal_anisotropy": (deep_normal_anisotropy, inp.deep),
+        "deep_interface_width_ratio": (deep_interface_width_ratio, inp.deep),
+        "deep_velocity_exponential": (deep_velocity_exponential, inp.deep),
+        "deep_top_layer_P10V50": (deep_top_layer_P10V50, inp.deep),
     }
     for name, (fn, data) in candidates.items():
         if data is None or (isinstance(data, dict) and not data):
