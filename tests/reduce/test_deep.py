@@ -130,3 +130,16 @@ def test_plate_shear_stress_and_linear_profile(synth, tmp_path):
     assert ds["nu_blocks"].dims == ("block", "y")
     assert ds.attrs["y_bottom_surface"] == pytest.approx(2.0)
     assert np.allclose(ds["height"], ds["y"] - 2.0)
+
+
+def test_bins_cover_the_top_plate_of_the_steady_window_only(synth, tmp_path):
+    rows = np.arange(2.5, 9.0, 1.0)
+    frames, labels = [], []
+    for k, H in enumerate([30.0, 30.0, 10.0, 10.0, 10.0]):  # the plate comes down before phase 1
+        x, y, r, body, _ = synth.plate_layer(10, H, rows)
+        frames.append(synth.frame(x, y, time=0.1 * k, plate={"plate_y": [1.0, H]}))
+        labels.append({"phase": int(H == 10.0)})
+    ds = reduce_deep(synth.write(tmp_path / "d.nc", r, body, 10, frames, labels), {"min_blocks": 2})
+    assert ds["y"].values[-1] == pytest.approx(10.5) and ds["y"].values[0] == pytest.approx(0.5)
+    assert np.all(ds["nu"] > 0.3)  # every bin holds grains of the window's frames
+    assert ds.attrs["y_top_surface"] == pytest.approx(9.0)

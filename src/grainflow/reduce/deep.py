@@ -78,7 +78,7 @@ def reduce_deep(path, params=None):
     frames = np.flatnonzero(window == 0)
     if frames.size == 0:
         raise ValueError(f"trajectory {path} has no frame with phase = 1 (steady window)")
-    layout = make_layout(hdr, p.bin_height)
+    layout = make_layout(hdr, p.bin_height, frames)
     (store,) = accumulate(hdr, layout, window, 1, p.chunk_frames)
     bulk = layout.bulk(frames, p.bulk_margin)
     mom, _ = split(store.mean, layout.bins.n)

@@ -1,8 +1,8 @@
 """Bins of a trajectory, plate surfaces and the bulk, plus the shared reading pass.
 
 Bins start at the bottom of the lowest grain (the bottom plate's grains, which
-do not move in y) and cover the highest reach of the top plate over all frames,
-so every grain is binned whole.  A plate's centre line at frame t is its
+do not move in y) and cover the highest reach of the top plate over the frames
+being reduced, so every grain of those frames is binned whole.  A plate's centre line at frame t is its
 ``plate_y`` plus the offset between the mean y of its grains and ``plate_y`` in
 the first frame; its surface is the centre line +- the mean radius of its
 grains.  Without a plate (synthetic files), the extent of the grains in the
@@ -50,8 +50,13 @@ class Layout:
         return (edges[:-1] >= lo - tol) & (edges[1:] <= hi + tol)
 
 
-def make_layout(header, bin_height):
-    """The :class:`Layout` of a trajectory :class:`Header` for bins of ``bin_height``."""
+def make_layout(header, bin_height, frames=None):
+    """The :class:`Layout` of a trajectory :class:`Header` for bins of ``bin_height``.
+
+    ``frames``: the frame indices to be reduced (default all); the bins cover
+    the top plate's highest reach over these frames only.
+    """
+    use = np.arange(header.n_frames) if frames is None else np.asarray(frames)
     nf = header.n_frames
     r, y0 = header.radius, header.y_first
     centres, radii, reach = {}, {}, {}
@@ -67,13 +72,13 @@ def make_layout(header, bin_height):
         reach[body] = float(np.max(np.abs(y0[sel] - np.mean(y0[sel])) + r[sel]))
     if 1 in centres:
         bottom = centres[1] + radii[1]
-        y_lo = float(np.min(centres[1] - reach[1]))
+        y_lo = float(np.min(centres[1][use] - reach[1]))
     else:
         bottom = np.full(nf, float(np.min(y0 - r)))
         y_lo = float(np.min(y0 - r))
     if 2 in centres:
         top = centres[2] - radii[2]
-        y_hi = float(np.max(centres[2] + reach[2]))
+        y_hi = float(np.max(centres[2][use] + reach[2]))
     else:
         top = np.full(nf, float(np.max(y0 + r)))
         y_hi = float(np.max(y0 + r))

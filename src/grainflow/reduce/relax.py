@@ -70,12 +70,12 @@ def reduce_relaxation(path, params=None):
     for key in ("branch", "time_since_kick"):
         if key not in hdr.labels:
             raise ValueError(f"trajectory {path} lacks the relaxation label {key}")
-    layout = make_layout(hdr, p.bin_height)
     branch = hdr.labels["branch"].astype(np.int64)
     tsk = hdr.labels["time_since_kick"].astype(np.float64)
     frames = np.flatnonzero(branch >= 0)
     if frames.size == 0:
         raise ValueError(f"trajectory {path} has no frame with branch >= 0")
+    layout = make_layout(hdr, p.bin_height, frames)
     branches = np.unique(branch[frames])
     bulks = {}
     for b in branches:

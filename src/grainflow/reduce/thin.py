@@ -80,7 +80,6 @@ def reduce_thin_ramp(path, params=None):
     for key in ("ramp_step", "ramp_direction", "applied_delta"):
         if key not in hdr.labels:
             raise ValueError(f"trajectory {path} lacks the ramp label {key}")
-    layout = make_layout(hdr, p.bin_height)
     step_label = hdr.labels["ramp_step"].astype(np.int64)
     labels, first = np.unique(step_label, return_index=True)
     order = np.argsort(first)
@@ -92,6 +91,7 @@ def reduce_thin_ramp(path, params=None):
             raise ValueError(f"settle_time = {p.settle_time} out of range: ramp step {lab} "
                              f"of {path} lasts only {np.ptp(hdr.time[step_label == lab]):.6g}")
         window[sel] = k
+    layout = make_layout(hdr, p.bin_height, np.flatnonzero(window >= 0))
     stores = accumulate(hdr, layout, window, len(labels), p.chunk_frames)
     dt = frame_interval(hdr.time)
     results, info = [], []
