@@ -98,12 +98,12 @@ def block_means(x, plan):
     return used.reshape((plan.count, plan.length) + x.shape[1:]).mean(axis=1)
 
 
-def block_se(values, plan, frame_values=None):
+def block_se(values, plan, frame_values=None, frame_sd=None):
     """Standard error from per-block values (count, ...) under ``plan``.
 
-    ``frame_values`` (n, ...) are the per-sample values, used for the
-    conservative error when the plan is not reliable (see module docstring).
-    NaN where fewer than 2 blocks exist.
+    ``frame_values`` (n, ...) are the per-sample values, or ``frame_sd`` their
+    standard deviation, used for the conservative error when the plan is not
+    reliable (see module docstring).  NaN where fewer than 2 blocks exist.
     """
     values = np.asarray(values, dtype=np.float64)
     if plan.count < 2:
@@ -111,12 +111,12 @@ def block_se(values, plan, frame_values=None):
     with np.errstate(invalid="ignore"), warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns stay NaN
         se = np.nanstd(values, axis=0, ddof=1) / np.sqrt(plan.count)
-    if not plan.reliable and frame_values is not None:
-        fv = np.asarray(frame_values, dtype=np.float64)
+    if not plan.reliable and frame_sd is None and frame_values is not None:
         with np.errstate(invalid="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
-            cons = np.nanstd(fv, axis=0, ddof=1) / np.sqrt(max(1, plan.fit))
-        se = np.fmax(se, cons)
+            frame_sd = np.nanstd(np.asarray(frame_values, dtype=np.float64), axis=0, ddof=1)
+    if not plan.reliable and frame_sd is not None:
+        se = np.fmax(se, np.asarray(frame_sd) / np.sqrt(max(1, plan.fit)))
     return se
 
 
