@@ -20,14 +20,13 @@ import cProfile
 import json
 import os
 import pstats
-import resource
 import subprocess
 import sys
 import time
 
 import numpy as np
 
-from grainflow.dem.lammps import cache_dir
+from grainflow.dem.lammps import cache_dir, peak_rss_bytes
 from grainflow.dem.lammps_data import LammpsData, disc_density_3d, read_lammps_data, write_lammps_data
 
 #: N -> (untimed warm-up steps, timed steps), from shared/bench/README.md
@@ -260,11 +259,13 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
     sample = sim.sample(contacts=False)
     out = {"engine": "grainflow", "n": n, "threads": int(threads), "steps": int(steps),
            "warmup": int(warmup), "seconds": seconds, "particle_steps_per_s": n * steps / seconds,
-           "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+           "peak_rss_bytes": peak_rss_bytes(),
            "array_bytes": nbytes, "bytes_per_grain": nbytes / n, "setup_seconds": setup,
            "plate_vx": float(np.asarray(sample.plate_vx)[1])}
     if profile:
         out["profile"] = profile_run(sim, int(profile))
+        if threads == 1:
+            out["kernels_us"] = kernel_breakdown(sim, reps=max(20, min(int(profile), 500)))
     return out
 
 
@@ -287,6 +288,67 @@ def profile_run(sim, steps, top=12):
         rows.append({"name": f"{func} ({where})", "seconds": tt, "calls": nc, "share": tt / wall})
     rows.sort(key=lambda r: -r["seconds"])
     return rows[:top]
+
+
+def kernel_breakdown(sim, reps=200):
+    """Time the engine's kernels one by one on copies of a running simulation's arrays.
+
+    A diagnostic for the engine developer: it calls ``grainflow.dem.kernels``
+    (``evaluate_forces``, ``drift_verlet``, ``kick_verlet``) and the
+    neighbour-list ``rebuild`` directly on copies, ``reps`` times each, one
+    thread, and compares with the per-step cost of ``Simulation.run`` measured
+    just before.  Returns a dict of microseconds per step: ``step`` (whole
+    step, rebuilds included), ``forces``, ``drift``, ``kick``, ``rebuild`` (one
+    call) and ``rebuild_per_step`` (times the rebuild rate), ``other`` (the rest:
+    plates, loop), plus ``pairs`` in the neighbour list and ``contacts``
+    (touching pairs), per grain.  Uses engine internals, so it raises
+    RuntimeError naming what is missing when the engine has changed shape.
+    """
+    try:
+        from grainflow.dem import kernels as K
+        from grainflow.dem.neighbors import rebuild
+
+        pa, body = sim._pa, sim._body
+        hist = (sim._cdt, sim._ct0, sim._cfn, sim._cst)
+        prm, iprm, start, nbr = sim._prm, sim._iprm, sim._start, sim._nbr
+        dt, g, Lx = prm[K.P_DT], prm[K.P_G], prm[K.P_LX]
+        evaluate, drift, kick = K.evaluate_forces, K.drift_verlet, K.kick_verlet
+    except (AttributeError, ImportError) as err:
+        raise RuntimeError(f"kernel breakdown needs engine internals that are gone: {err}") from err
+    n = pa.shape[1]
+    before_steps, before_rebuilds = sim.step, sim.n_rebuilds
+    t0 = time.perf_counter()
+    sim.run(reps)
+    step = (time.perf_counter() - t0) / reps
+    rebuild_rate = (sim.n_rebuilds - before_rebuilds) / max(sim.step - before_steps, 1)
+
+    def clock(fn, *args):
+        fn(*args)
+        t = time.perf_counter()
+        for _ in range(reps):
+            fn(*args)
+        return (time.perf_counter() - t) / reps
+
+    p2 = pa.copy()
+    h2 = tuple(a.copy() for a in hist)
+    forces = clock(evaluate, p2, start, nbr, *h2, prm, iprm, 0.0)
+    drift_t = clock(drift, 0, n, p2, body, dt, g, Lx)
+    kick_t = clock(kick, 0, n, p2, body, dt, g)
+    args = (pa.copy(), body.copy(), sim._pid.copy(), start.copy(), nbr.copy(),
+            *(a.copy() for a in hist), float(Lx), float(sim.settings.skin), sim._rmax_free)
+    rebuild(*args)
+    reb_reps = max(1, reps // 20)
+    t = time.perf_counter()
+    for _ in range(reb_reps):
+        rebuild(*args)
+    reb = (time.perf_counter() - t) / reb_reps
+    us = 1e6
+    out = {"step": step * us, "forces": forces * us, "drift": drift_t * us, "kick": kick_t * us,
+           "rebuild": reb * us, "rebuild_per_step": reb * rebuild_rate * us,
+           "rebuilds_per_1000_steps": 1000 * rebuild_rate,
+           "pairs_per_grain": nbr.shape[0] / n, "contacts_per_grain": int((sim._cst != 0).sum()) / n}
+    out["other"] = out["step"] - out["forces"] - out["drift"] - out["kick"] - out["rebuild_per_step"]
+    return out
 
 
 def run_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profile=0, timeout=3600):

@@ -9,8 +9,8 @@ process start, hence the subprocess).  Nothing here is needed for the rest of
 the package: without LAMMPS, :func:`lammps_status` says why and the bench runs
 grainflow alone.
 
-Each LAMMPS measurement runs in its own process (``python -m
-grainflow.dem.lammps JSON``), under ``mpirun -np R`` for R MPI ranks or with
+Each LAMMPS measurement runs in its own process (this file run as a script,
+without importing the engine), under ``mpirun -np R`` for R MPI ranks or with
 ``-sf omp -pk omp T`` for T OpenMP threads.  The input mirrors the grainflow
 bench scene (see :func:`lammps_commands` for what differs).
 """
@@ -88,6 +88,23 @@ def lammps_env(base_env=None):
     old = env.get("LD_LIBRARY_PATH", "")
     env["LD_LIBRARY_PATH"] = shim + (os.pathsep + old if old else "")
     return env
+
+
+def peak_rss_bytes():
+    """RSS high-water mark of this process's address space, in bytes.
+
+    From ``VmHWM`` in /proc/self/status: ``getrusage``'s ``ru_maxrss`` survives
+    ``exec`` on Linux, so a child started by a big parent would report the
+    parent's peak.  Falls back to ``ru_maxrss`` where /proc is absent.
+    """
+    try:
+        with open("/proc/self/status", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
 _STATUS = None
@@ -241,7 +258,10 @@ def run_lammps(data_file, scene, warmup, steps, ranks=1, omp_threads=1, timeout=
         job = {"data_file": os.path.abspath(os.fspath(data_file)), "scene": scene,
                "warmup": int(warmup), "steps": int(steps), "omp_threads": omp_threads,
                "out_dir": out_dir}
-        cmd = [sys.executable, "-m", "grainflow.dem.lammps", json.dumps(job)]
+        # run this file by path: ``-m grainflow.dem.lammps`` would import the engine
+        # package (Numba, LLVM) into the LAMMPS process and inflate its peak RSS
+        cmd = [sys.executable, "-c", "import runpy, sys; runpy.run_path(sys.argv[1], run_name='__main__')",
+               os.path.abspath(__file__), json.dumps(job)]
         if ranks > 1:
             mpirun = mpirun_path()
             if mpirun is None:
@@ -292,7 +312,7 @@ def _worker(job):
         out = {"rank": lmp.extract_setting("world_rank"), "world_size": lmp.extract_setting("world_size"),
                "n": lmp.get_natoms(), "steps": job["steps"], "warmup": job["warmup"],
                "seconds": seconds, "plate_vx": plate_vx, "version": lmp.version(),
-               "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}
+               "peak_rss_bytes": peak_rss_bytes()}
     finally:
         lmp.close()
     # one file per rank: ranks writing to one stdout can interleave their lines
@@ -303,4 +323,4 @@ def _worker(job):
 
 
 if __name__ == "__main__":
-    _worker(json.loads(sys.argv[1]))
+    _worker(json.loads(sys.argv[-1]))
