@@ -1,0 +1,131 @@
+"""Knob ``protocol``: how the ramp is run moves the thresholds.
+
+Variants of the thin-layer ramp at P = 40, each changing one thing from the
+base (compacted preparation, the scale's delta step and settle time, seed 0):
+
+- ``seed``: the base with other seeds (new preparation each) -> the spread;
+- ``presheared``: the preparation first sheared through one full up-down
+  cycle of the base ramp (engine-driven from the preparation checkpoint);
+- ``step``: a finer (or coarser) delta step;
+- ``settle``: a longer settle time per step.
+
+Rows: sigma_1, sigma_2, the jumps of gamma_dot and rho at yield, and the
+intermittent steps (flow that re-jams within a step, counted by the reduction's
+flow_state and reported as its own outcome).  Reference: the mean over the
+base seeds; the ``seed spread`` rows give their standard deviation.
+"""
+
+import math
+import os
+
+import numpy as np
+
+from grainflow.study import pipeline, thin_fits
+from grainflow.study.common import Cost, Table, contact_material, log, measure
+
+PARAM_COLUMNS = {"variant": "base, seed, presheared, step or settle",
+                 "seed": "seed of the preparation and ramp",
+                 "delta_step": "ramp step of delta = sigma/P",
+                 "settle_time": "settle time per ramp step (sqrt(d/g))",
+                 "preparation": "compacted or presheared"}
+OBSERVABLES = ("sigma_1", "sigma_2", "gamma_dot_jump", "rho_jump")
+
+
+def preshear(prep, out, ramp, P, material, engine):
+    """Shear a prepared layer through one up-down cycle of ``ramp``; checkpoint to ``out``.
+
+    Plate controls as the thin ramp (bottom: -F, y fixed; top: +F, load P Lx),
+    F = delta P Lx for every delta of the ramp, each held settle + sample time.
+    Returns (out, Cost).
+    """
+    from grainflow.dem import PlateControl, Simulation
+    from grainflow.scenes.protocols import ramp_deltas
+
+    sim = Simulation.from_checkpoint(prep)
+    Lx = sim.state.Lx
+    per = pipeline.steps_of(ramp["settle_time"] + ramp["sample_time"], sim.settings.dt)
+    deltas = ramp_deltas(ramp)
+    cost = Cost()
+    with measure(cost, float(sim.n) * per * len(deltas)):
+        for delta, _ in deltas:
+            F = delta * P * Lx
+            sim.set_plate(1, PlateControl("force", -F, y_mode="fixed"))
+            sim.set_plate(2, PlateControl("force", F, y_mode="load", y_value=P * Lx))
+            sim.run(per)
+    sim.checkpoint(out)
+    return out, cost
+
+
+def intermittent_steps(reduced):
+    """Number of ramp steps whose flow_state is 'intermittent'."""
+    import xarray as xr
+
+    with xr.open_dataset(reduced) as ds:
+        return int(np.sum(ds["flow_state"].values.astype(str) == "intermittent"))
+
+
+def run(params, scale, workdir):
+    """Measure the protocol knob; returns a :class:`Table`."""
+    table = Table("protocol", PARAM_COLUMNS)
+    base = dict(scale["thin"])
+    P = base["P"]
+    cfg = contact_material(params["material"]["thin"])
+    poly = params["material"]["thin"].get("polydispersity", 0.2)
+    geometry = pipeline.thin_geometry(base["n_grains"], base["Lx"], base["Ly"], P, poly)
+    engine = pipeline.engine_section(params["engine"])
+    seeds = [params["seed"] + k for k in range(int(scale["seeds"]))]
+    variants = [("base" if k == 0 else "seed", s, base["delta_step"], base["settle_time"], "compacted")
+                for k, s in enumerate(seeds)]
+    for step in scale["delta_steps"]:
+        if not math.isclose(step, base["delta_step"]):
+            variants.append(("step", seeds[0], step, base["settle_time"], "compacted"))
+    for f in scale["settle_factors"]:
+        if not math.isclose(f, 1.0):
+            variants.append(("settle", seeds[0], base["delta_step"], base["settle_time"] * f,
+                             "compacted"))
+    variants.append(("presheared", seeds[0], base["delta_step"], base["settle_time"], "presheared"))
+    preps = {}
+    results = []
+    for variant, seed, step, settle, preparation in variants:
+        tag = f"protocol_{variant}_{seed}_{step:g}_{settle:g}"
+        if seed not in preps:
+            preps[seed] = pipeline.prepare_thin(workdir, f"protocol_s{seed}", geometry, cfg, engine,
+                                                base["prep_time"], seed)
+        prep, cost = preps[seed]
+        ramp = {**base, "delta_step": step, "settle_time": settle}
+        if preparation == "presheared":
+            prep, pre_cost = preshear(prep, os.path.join(workdir, f"{tag}_prep.npz"),
+                                      pipeline.ramp_protocol(base), P, cfg, engine)
+            cost = cost + pre_cost
+        traj, ramp_cost = pipeline.ramp_thin(workdir, tag, prep, geometry, cfg, engine,
+                                             pipeline.ramp_protocol(ramp), seed)
+        reduced = pipeline.reduce_thin(traj)
+        res = thin_fits.thin_constants(reduced, P, workdir, tag, OBSERVABLES)
+        n_int = intermittent_steps(reduced)
+        results.append((variant, seed, step, settle, preparation, res, n_int, cost + ramp_cost))
+        log(f"protocol {variant} seed {seed} step {step:g} settle {settle:g} {preparation}: "
+            + ", ".join(f"{o} = {res[o][0]:.4g}" for o in OBSERVABLES) + f", intermittent {n_int}")
+    base_runs = [r for r in results if r[0] in ("base", "seed")]
+    ref = {o: float(np.nanmean([r[5][o][0] for r in base_runs])) if any(
+        math.isfinite(r[5][o][0]) for r in base_runs) else math.nan for o in OBSERVABLES}
+    table.notes.update(base=base, reference="mean over the base seeds", seeds=seeds)
+    for variant, seed, step, settle, preparation, res, n_int, cost in results:
+        cols = dict(variant=variant, seed=seed, delta_step=step, settle_time=settle,
+                    preparation=preparation, cost=cost)
+        label = f"{variant} s{seed} d{step:g} t{settle:g}"
+        for obs in OBSERVABLES:
+            v, se, units, outcome = res[obs]
+            table.add(setting=label, observable=obs, units=units, value=v, stderr=se,
+                      reference=ref[obs], outcome=outcome, **cols)
+        table.add(setting=label, observable="intermittent_steps", units="1", value=n_int,
+                  outcome="intermittent" if n_int else "ok", **cols)
+    for obs in OBSERVABLES:
+        vals = np.array([r[5][obs][0] for r in base_runs], float)
+        vals = vals[np.isfinite(vals)]
+        spread = float(np.std(vals, ddof=1)) if vals.size > 1 else math.nan
+        table.add(setting="seed spread", observable=obs + "_seed_spread", units=base_runs[0][5][obs][2],
+                  value=spread, outcome=f"{vals.size} seeds", variant="seed", seed=-1,
+                  delta_step=base["delta_step"], settle_time=base["settle_time"],
+                  preparation="compacted",
+                  cost=sum((r[7] for r in base_runs), Cost()))
+    return table
