@@ -205,7 +205,8 @@ class Preparation(Protocol):
         p = scene["protocol"]
         self.n_total = steps(p["time"], self.dt)
         self.n_settle = steps(p["time"] * p["settle_fraction"], self.dt) if self.deep else 0
-        self.chunk = max(1, steps(1.0, self.dt))  # one log line per unit time
+        # one log line per unit time, at least one unit per checkpoint interval
+        self.chunk = max(1, min(steps(1.0, self.dt), steps(p["checkpoint_interval"], self.dt)))
         self.gravity = 1.0 if self.deep else 0.0
         self.pressure = scene["geometry"]["P_e" if self.deep else "P"]
 
@@ -540,8 +541,8 @@ class DeepRun(Protocol):
 
     def extra_attrs(self):
         g = self.scene["geometry"]
-        return {"run": g["run"], "P_e": g["P_e"], "drive": self.drive,
-                "V": g.get("V", float("nan")), "F_t": g.get("F_t", float("nan")),
+        drive = {"V": g["V"]} if self.drive == "velocity" else {"F_t": g["F_t"]}
+        return {"run": g["run"], "P_e": g["P_e"], "drive": self.drive, **drive,
                 "transient_sampling": "one frame (phase 0) at the end of every block"}
 
     def build(self):
