@@ -56,3 +56,15 @@ def test_bad_params_name_field_and_range(params, field):
         parse_params(params)
     assert parse_params(json.dumps({"min_blocks": 10})).min_blocks == 10
     assert np.isclose(parse_params({}).bin_height, 1.0)
+
+
+def test_amber_netcdf3_file_reduces_like_netcdf4(synth, tmp_path):
+    from grainflow.io import convert_trajectory
+    from grainflow.reduce import reduce_deep
+
+    src = sheared_plate_file(synth, tmp_path / "in.nc", nf=40)
+    amber = convert_trajectory(src, tmp_path / "amber.nc", format="amber")
+    a, b = reduce_deep(src, {"min_blocks": 4}), reduce_deep(amber, {"min_blocks": 4})
+    for name in ("nu", "u", "rho", "sigma_yx", "sigma_yy_se", "T"):
+        assert np.allclose(a[name], b[name], equal_nan=True)
+    assert a.attrs["sigma_yx_plate"] == pytest.approx(b.attrs["sigma_yx_plate"])

@@ -11,13 +11,12 @@ above the highest bottom surface and below the lowest top surface of the
 averaging window.
 """
 
-import hashlib
 import json
-import os
 from dataclasses import dataclass
 
 import numpy as np
 
+from grainflow.io import code_hash
 from grainflow.reduce.blocking import SeriesStore
 from grainflow.reduce.frames import iter_chunks
 from grainflow.reduce.geometry import Bins, max_span
@@ -145,17 +144,6 @@ def split(vec, nb):
     return mom, vec[..., nb * NMOM:]
 
 
-def code_hash():
-    """sha256 (first 16 hex digits) of the sources of grainflow.reduce."""
-    here = os.path.dirname(os.path.abspath(__file__))
-    h = hashlib.sha256()
-    for name in sorted(os.listdir(here)):
-        if name.endswith(".py"):
-            with open(os.path.join(here, name), "rb") as fh:
-                h.update(name.encode() + b"\0" + fh.read())
-    return h.hexdigest()[:16]
-
-
 def frame_interval(time):
     """Median time between consecutive frames (NaN for a single frame)."""
     return float(np.median(np.diff(time))) if time.size > 1 else float("nan")
@@ -166,7 +154,7 @@ def common_attrs(hdr, p, layout):
     return {
         "source": str(hdr.path),
         "source_code_hash": str(hdr.attrs.get("code_hash", "")),
-        "code_hash": code_hash(),
+        "code_hash": code_hash(["reduce", "io"]),
         "params": json.dumps(p.to_dict()),
         "Lx": hdr.Lx,
         "bin_height": p.bin_height,
