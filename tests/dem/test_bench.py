@@ -226,3 +226,32 @@ def test_cli_bench_with_lammps_reports_ratio(capsys):
     assert [r["engine"] for r in rows] == ["grainflow", "lammps"]
     gf, lm = rows
     assert lm["ratio"] == pytest.approx(gf["particle_steps_per_s"] / lm["particle_steps_per_s"])
+
+
+@pytest.mark.slow
+@needs_engine
+@pytest.mark.skipif(not lmp.lammps_status()[0], reason="LAMMPS not importable")
+@pytest.mark.skipif(not BED500.is_file(), reason="shared/bench beds not present")
+def test_grainflow_and_lammps_run_the_same_scene():
+    """Same bed, same drive: the sheared layer dilates to the same plate height and
+    resists with the same mean shear force (within the noise of 200 samples)."""
+    warmup, samples, every = 10000, 200, 50
+    r = lmp.run_lammps(BED500, bench.SCENE, warmup=warmup, steps=1, trace=(samples, every))
+    sim = bench.make_simulation(read_lammps_data(BED500))
+    sim.run(warmup + 1)
+    y, fx = [], []
+    for _ in range(samples):
+        sim.run(every)
+        s = sim.sample(contacts=False)
+        y.append(s.plate_y[1])
+        fx.append(s.plate_fx[1])
+    load = bench.SCENE["P"] * bench.SCENE["Lx"]
+    y_l, fx_l = np.array(r["trace_plate_y"]), np.array(r["trace_plate_fx"])
+    assert abs(np.mean(y) - np.mean(y_l)) < 0.05
+    # block standard errors (20 blocks) of the friction coefficient -F_x / (P Lx)
+    def mean_se(v):
+        blocks = np.asarray(v).reshape(20, -1).mean(axis=1) / load
+        return blocks.mean(), blocks.std(ddof=1) / np.sqrt(20)
+    (m_g, se_g), (m_l, se_l) = mean_se(fx), mean_se(fx_l)
+    assert -0.6 < m_g < -0.05 and -0.6 < m_l < -0.05  # the plate is held back by the layer
+    assert abs(m_g - m_l) < 4 * np.hypot(se_g, se_l) + 0.02

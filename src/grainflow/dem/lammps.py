@@ -234,7 +234,7 @@ def lammps_commands(data_file, scene, omp=False):
     return lines
 
 
-def run_lammps(data_file, scene, warmup, steps, ranks=1, omp_threads=1, timeout=3600):
+def run_lammps(data_file, scene, warmup, steps, ranks=1, omp_threads=1, trace=None, timeout=3600):
     """Time the bench scene in LAMMPS in a fresh process; returns a result dict.
 
     data_file: bed to start from; scene: see :func:`lammps_commands`;
@@ -245,6 +245,10 @@ def run_lammps(data_file, scene, warmup, steps, ranks=1, omp_threads=1, timeout=
     run), ``particle_steps_per_s`` (N steps / seconds, all grains counted),
     ``peak_rss_bytes`` (sum over ranks of each process's RSS high-water mark),
     ``version``, and the plate's final x velocity (a check that the drive held).
+    trace: optional (samples, every): after the timed run, record the plate's
+    mass-centre height and the x force of the grains on it every ``every`` steps,
+    as ``trace_plate_y`` and ``trace_plate_fx`` (lists), to compare the physics
+    with grainflow's.
     Raises RuntimeError with LAMMPS's last output lines when the run fails.
     """
     ok, msg = lammps_status()
@@ -257,7 +261,7 @@ def run_lammps(data_file, scene, warmup, steps, ranks=1, omp_threads=1, timeout=
     with tempfile.TemporaryDirectory(prefix="lammps-run-", dir=cache_dir()) as out_dir:
         job = {"data_file": os.path.abspath(os.fspath(data_file)), "scene": scene,
                "warmup": int(warmup), "steps": int(steps), "omp_threads": omp_threads,
-               "out_dir": out_dir}
+               "out_dir": out_dir, "trace": list(trace) if trace else None}
         # run this file by path: ``-m grainflow.dem.lammps`` would import the engine
         # package (Numba, LLVM) into the LAMMPS process and inflate its peak RSS
         cmd = [sys.executable, "-c", "import runpy, sys; runpy.run_path(sys.argv[1], run_name='__main__')",
@@ -283,11 +287,14 @@ def run_lammps(data_file, scene, warmup, steps, ranks=1, omp_threads=1, timeout=
                            "the launcher does not match LAMMPS's MPI library")
     head = next(r for r in rows if r["rank"] == 0)
     n = head["n"]
-    return {"engine": "lammps", "n": n, "threads": ranks * omp_threads, "ranks": ranks,
-            "omp_threads": omp_threads, "steps": head["steps"], "warmup": head["warmup"],
-            "seconds": head["seconds"], "particle_steps_per_s": n * head["steps"] / head["seconds"],
-            "peak_rss_bytes": sum(r["peak_rss_bytes"] for r in rows),
-            "plate_vx": head["plate_vx"], "version": head["version"]}
+    out = {"engine": "lammps", "n": n, "threads": ranks * omp_threads, "ranks": ranks,
+           "omp_threads": omp_threads, "steps": head["steps"], "warmup": head["warmup"],
+           "seconds": head["seconds"], "particle_steps_per_s": n * head["steps"] / head["seconds"],
+           "peak_rss_bytes": sum(r["peak_rss_bytes"] for r in rows),
+           "plate_vx": head["plate_vx"], "version": head["version"]}
+    if trace:
+        out["trace_plate_y"], out["trace_plate_fx"] = head["trace_plate_y"], head["trace_plate_fx"]
+    return out
 
 
 def _worker(job):
@@ -301,6 +308,12 @@ def _worker(job):
     lmp = lammps(cmdargs=args)
     try:
         lmp.commands_list(lammps_commands(job["data_file"], job["scene"], omp=omp))
+        if job.get("trace"):
+            # x force of the grains on the plate (the addforce load is along y; no gravity
+            # on the plate unless asked, and then along y too); defined before the first
+            # run, as LAMMPS initialises computes there
+            lmp.commands_list(["compute gf_pf plate reduce sum fx", "variable gf_pfx equal c_gf_pf",
+                               "variable gf_py equal xcm(plate,y)"])
         if job["warmup"] > 0:
             lmp.command(f"run {job['warmup']} post no")
         lmp.command("run 0 post no")  # neighbour lists and forces set up outside the timing
@@ -309,10 +322,17 @@ def _worker(job):
         seconds = time.perf_counter() - start
         lmp.command("variable gf_pvx equal vcm(plate,x)")
         plate_vx = lmp.extract_variable("gf_pvx")
+        trace_y, trace_fx = [], []
+        if job.get("trace"):
+            samples, every = job["trace"]
+            for _ in range(int(samples)):
+                lmp.command(f"run {int(every)} pre no post no")
+                trace_fx.append(lmp.extract_variable("gf_pfx"))
+                trace_y.append(lmp.extract_variable("gf_py"))
         out = {"rank": lmp.extract_setting("world_rank"), "world_size": lmp.extract_setting("world_size"),
                "n": lmp.get_natoms(), "steps": job["steps"], "warmup": job["warmup"],
                "seconds": seconds, "plate_vx": plate_vx, "version": lmp.version(),
-               "peak_rss_bytes": peak_rss_bytes()}
+               "peak_rss_bytes": peak_rss_bytes(), "trace_plate_y": trace_y, "trace_plate_fx": trace_fx}
     finally:
         lmp.close()
     # one file per rank: ranks writing to one stdout can interleave their lines
