@@ -57,7 +57,7 @@ def plot_deep_profiles(inp):
             no_data(ax, "no deep profile")
     for ax, name in zip(axes, names):
         ax.set_xlabel(LABEL[name] if name != "rho" else r"$\rho$")
-        ax.set_ylabel(LABEL["y"])
+    axes[0].set_ylabel(LABEL["y"])
     axes[0].axvline(paper.NU_C, **PAPER_STYLE, label=r"$\nu_c = 0.82$")
     axes[1].set_xscale("symlog", linthresh=1e-2)
     axes[2].set_xscale("log")
@@ -84,13 +84,13 @@ def plot_deep_stress(inp):
                 continue
             kw = {"mfc": mfc} if mfc else {}
             errorbar(ax, sign * v, y, xerr=se, fmt="o", ms=2.5, label=name, **kw)
-        ax.set_ylabel(LABEL["y"])
         ax.set_xlabel((r"$-\sigma_{yx}$" if comp == "yx" else rf"$\sigma_{{{comp}}}$") + r" [$mg/d$]")
     if "sigma_yx_plate" in ds.attrs:
         plate = float(ds.attrs["sigma_yx_plate"])
         res.facts["sigma_yx_plate"] = plate
         axes[2].axvline(-plate, **OURS_STYLE, label=rf"plate: {-plate:.2f}")
     axes[2].axvline(paper.SIGMA_YX_TABLE1["P20F10"], **PAPER_STYLE, label="Table 1: 20.0")
+    axes[0].set_ylabel(LABEL["y"])
     axes[0].legend(fontsize=7)
     axes[2].legend(fontsize=7)
     fig.suptitle("P20F10: stress profiles", fontsize=10)

@@ -96,25 +96,33 @@ def _disks(ax, snap, values, cmap, vmin, vmax):
     return coll
 
 
-def snapshot_figure(snap, title, vertical):
-    """Two panels of one snapshot: speed |v| and number of solid contacts per grain."""
-    if vertical:
-        fig, axes = new_figure(1, 2, width=9.0, height=2.6)
+def snapshot_figure(snap, title):
+    """Two panels of one snapshot: speed |v| and number of solid contacts per grain.
+
+    A wide box (L_x more than twice its height) stacks the panels, a tall one puts
+    them side by side; panel sizes follow the box's aspect ratio.
+    """
+    height = float(np.ptp(snap["y"]) + 2 * snap["radius"].max())
+    aspect = snap["Lx"] / max(height, 1e-9)
+    if aspect > 2.0:
+        w = 9.0
+        fig, axes = new_figure(1, 2, width=w, height=max(1.5, w / aspect) + 0.8)
     else:
-        fig, axes = new_figure(2, 1, width=3.6, height=6.0)
+        h = 6.0
+        fig, axes = new_figure(2, 1, width=max(2.0, h * aspect) + 1.6, height=h)
     res = FigureResult(fig)
     speed = np.hypot(snap["vx"], snap["vy"])
     free = snap["body"] == 0
     vmax = float(np.percentile(speed[free], 98)) if np.any(free) else 1.0
     c = _disks(axes[0], snap, speed, "magma", 0.0, max(vmax, 1e-12))
-    fig.colorbar(c, ax=axes[0], label=r"$|v|$ [$\sqrt{gd}$]", shrink=0.8)
+    fig.colorbar(c, ax=axes[0], label=r"$|v|$ [$\sqrt{gd}$]", shrink=0.8, pad=0.02)
     if snap["solid_count"] is None:
         no_data(axes[1], "trajectory holds no contacts")
         res.notes.append("The trajectory records no contacts: solid-contact panel empty.")
     else:
         n = snap["solid_count"].astype(float)
         c = _disks(axes[1], snap, n, "viridis", 0.0, max(float(n[free].max()) if np.any(free) else 1.0, 1.0))
-        fig.colorbar(c, ax=axes[1], label="solid contacts per grain", shrink=0.8)
+        fig.colorbar(c, ax=axes[1], label="solid contacts per grain", shrink=0.8, pad=0.02)
         res.facts["mean_solid_contacts"] = float(n[free].mean()) if np.any(free) else None
     res.facts.update(time=snap["time"], frame=snap["frame"], N=int(np.count_nonzero(free)))
     fig.suptitle(f"{title}, t = {snap['time']:.4g} (frame {snap['frame']})", fontsize=10)
@@ -131,8 +139,7 @@ def plot_geometry_thin(inp):
     path = by_p.get(40.0) or (by_p[max(by_p)] if by_p else inp.trajectories[-1])
     snap = read_snapshot(path)
     P = _scene_pressure(path)
-    res = snapshot_figure(snap, f"Thin Couette layer{f', P = {P:g}' if P is not None else ''} ({Path(path).name})",
-                          vertical=True)
+    res = snapshot_figure(snap, f"Thin Couette layer{f', P = {P:g}' if P is not None else ''} ({Path(path).name})")
     res.facts["trajectory"] = str(path)
     return res
 
@@ -146,6 +153,6 @@ def plot_geometry_deep(inp):
     named = {Path(t).stem: t for t in inp.trajectories}
     path = named.get("P10V50", inp.trajectories[0])
     snap = read_snapshot(path, frame=-1)
-    res = snapshot_figure(snap, f"Deep layer {Path(path).stem}", vertical=False)
+    res = snapshot_figure(snap, f"Deep layer {Path(path).stem}")
     res.facts["trajectory"] = str(path)
     return res

@@ -6,6 +6,7 @@ t in sqrt(d/g)); axis labels carry them in brackets.
 
 import json
 import os
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -108,6 +109,9 @@ def save_figure(result, png_path, metadata=None):
     info = {"notes": result.notes, "facts": result.facts, **(metadata or {})}
     text = json.dumps(info, sort_keys=True, default=float)
     fig = result.fig
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # tight_layout may not fit insets; bbox_inches="tight" still applies
+        fig.tight_layout()
     add_notes(fig, result.notes)
     tmp_png = png_path.with_name(png_path.name + ".part")
     tmp_pdf = pdf_path.with_name(pdf_path.name + ".part")
