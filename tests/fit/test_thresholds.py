@@ -45,4 +45,15 @@ def test_a_ramp_that_never_flows_has_no_thresholds():
     ds["flow_state"] = ("step", np.array(["jammed"] * ds.sizes["step"], dtype=object))
     core = thresholds.core([ds], [], {})
     assert not any(k.startswith("sigma_") for k in core.values)
-    assert "no flowing step on the up branch: sigma_1 not reached" in core.residuals["P40"]["notes"]
+    assert any("sigma_1 not reached" in n for n in core.residuals["P40"]["notes"])
+
+
+def test_settling_flow_at_the_ramp_start_is_not_yield():
+    # as in the smoke runs: the first up step flows while the layer settles, then jams
+    ds = make_thin(40.0)
+    state = ds["flow_state"].values.copy()
+    state[0] = "flowing"
+    ds["flow_state"] = ("step", state)
+    core = thresholds.core([ds], [], {})
+    assert abs(core.values["sigma_1_P40"].value - TRUE["delta_1"] * 40) <= core.values["sigma_1_P40"].stderr
+    assert any("settling" in n for n in core.residuals["P40"]["notes"])

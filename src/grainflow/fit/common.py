@@ -6,7 +6,8 @@ Two uncertainties for every fitted constant (interfaces.md 4):
 - ``stderr`` from the reduced standard errors: weighted least squares with the
   effective variance s_i^2 = sy_i^2 + (f'(x_i) sx_i)^2 (iterated), covariance
   (J^T J)^-1, scaled by the Birge ratio sqrt(chi2/dof) when that exceeds 1
-  (the model does not describe the data within their errors).  A small floor
+  (the model does not describe the data within their errors); NaN (null in
+  the JSON) for a parameter stopped by a bound or not constrained.  A small floor
   (1e-3 of the largest |y|) is added in quadrature to sy so that a point with
   a zero standard error cannot take all the weight.
 - ``bootstrap_stderr``: the fit is repeated on reduced data rebuilt from
@@ -88,6 +89,9 @@ def weighted_fit(model, x, y, sy, p0, bounds=(-np.inf, np.inf), sx=None, iterati
     birge = math.sqrt(chi2 / dof) if dof > 0 else float("nan")
     scale = max(1.0, birge) if dof > 0 else 1.0
     se = np.sqrt(np.clip(np.diag(cov), 0, None)) * scale
+    # a parameter held by a bound, or one the data do not constrain, has no standard error
+    free = (res.active_mask == 0) & (np.linalg.norm(J, axis=0) > 1e-12 * max(1.0, np.abs(J).max()))
+    se = np.where(free, se, np.nan)
     return FitOut(p, se, chi2, dof, birge, model(xm, *p) - ym, n, mask)
 
 

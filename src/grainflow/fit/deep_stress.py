@@ -2,7 +2,8 @@
 
 - sigma_yx_{run} = -sigma_yx_plate (positive; the x force on the top plate from
   the grains per length) with sigma_yx_plate_se, beside Table 1's last column
-  (the ``table1`` entry: paper value, difference, z = difference / se).
+  (the ``table1`` entry: paper value, difference, z = difference / se); its
+  bootstrap needs the file's sigma_yx_plate_blocks (else null).
 - sigma_yx_profile_{run}: weighted mean of -sigma_yx(y) over the bed bins (the
   momentum balance makes it constant in y); profile_rel_spread_{run}: rms
   deviation of the profile from that mean relative to it.
@@ -66,7 +67,8 @@ def core(thin, deep, params):
         if "sigma_yx_plate" in ds.attrs:
             v = -float(ds.attrs["sigma_yx_plate"])
             e = float(ds.attrs.get("sigma_yx_plate_se", float("nan")))
-            values[f"sigma_yx_{run}"] = Value(v, e, STRESS_UNITS, f"-sigma_yx from the top plate force, {run}")
+            values[f"sigma_yx_{run}"] = Value(v, e, STRESS_UNITS, f"-sigma_yx from the top plate force, {run}",
+                                              boot="sigma_yx_plate_blocks" in ds)
             paper = table.get(run)
             comparison[run] = {"paper": paper, "ours": v, "se": e,
                                "difference": None if paper is None else v - paper,

@@ -3,13 +3,16 @@
 Rule, per pressure P, on the steps of each branch in time order (thresholds as
 |sigma_yx| = applied_delta * P, the applied F/L_x):
 
-- sigma_1 (flow starts, up branch): midpoint between the first "flowing" step
-  and the step before it; stderr = half their difference (the bracket).
+- sigma_1 (flow starts, up branch): midpoint between the step that starts the
+  last run of "flowing" steps and the (non-flowing) step before it; stderr =
+  half their difference (the bracket).  Flowing steps at the very start of the
+  ramp, before the layer first jams, are settling and are noted, not used.
 - sigma_2 (flow stops, down branch): midpoint between the last "flowing" step
   of the first flowing run and the step after it; stderr likewise.
 - "intermittent" steps are not "flowing": they are counted separately per branch
   (n_intermittent_up/down), and sigma_1_onset is the midpoint before the first
-  step that is not "jammed" (flow onset including intermittent flow).
+  step after a "jammed" one that is not "jammed" (flow onset including
+  intermittent flow), when that differs from sigma_1.
 - gamma_dot_jump, rho_jump: values at the first flowing up step (just above
   yield), with their reduced standard errors and a block bootstrap;
   gamma_dot_change, rho_change: the change across the yield bracket.
@@ -35,13 +38,27 @@ METHOD = ("sigma_1/sigma_2: midpoint of the applied |sigma_yx| = delta P between
 
 
 def branch_thresholds(state):
-    """Indices (into one up branch, in time order) of the first "flowing" step and of
-    the first step that is not "jammed"; None where there is none (state: str array)."""
+    """Indices (into one up branch, in time order) of the yield step and of the flow onset.
+
+    The yield step starts the last run of consecutive "flowing" steps that is
+    preceded by a non-flowing step (flow at the very first steps, before the
+    layer has jammed once, is settling, not yield); the onset is the first step
+    after a "jammed" one that is not "jammed".  None where there is none.
+    state: str array of flow_state.
+    """
     flowing = state == "flowing"
-    moving = state != "jammed"
-    i_start = int(np.argmax(flowing)) if flowing.any() else None
-    i_onset = int(np.argmax(moving)) if moving.any() else None
+    starts = [i for i in range(1, state.size) if flowing[i] and not flowing[i - 1]]
+    i_start = starts[-1] if starts else None
+    onsets = [i for i in range(1, state.size) if state[i] != "jammed" and state[i - 1] == "jammed"]
+    if i_start is not None:
+        onsets = [i for i in onsets if i <= i_start]
+    i_onset = onsets[-1] if onsets else None
     return i_start, i_onset
+
+
+def flowing_before_jam(state):
+    """True if the branch starts with "flowing" steps (before any non-flowing one)."""
+    return bool(state.size and state[0] == "flowing")
 
 
 def _bracket(delta, i, j, P):
@@ -71,10 +88,10 @@ def core(thin, deep, params):
                                                       "intermittent steps on the down branch", boot=False)
         i_start, i_onset = branch_thresholds(st_up)
         notes = []
+        if flowing_before_jam(st_up):
+            notes.append("flow at the first up step(s) before the layer jammed (settling); not yield")
         if i_start is None:
-            notes.append("no flowing step on the up branch: sigma_1 not reached")
-        elif i_start == 0:
-            notes.append("the first up step already flows: sigma_1 below the ramp start")
+            notes.append("no flowing step after a non-flowing one on the up branch: sigma_1 not reached")
         else:
             a, b = up[i_start - 1], up[i_start]
             s1, h1 = _bracket(lab["delta"], a, b, P)

@@ -27,6 +27,10 @@ Pure diffusion is then exact for any dt; the scheme stays bounded for any
 dt (stiff steps are stable); a fixed point satisfies D rho'' + F = 0 exactly,
 so the stationary state does not depend on dt.
 
+Initial state: the jammed bed sheared from above (:func:`initial_jammed`); the
+reaction is bistable, so the stationary state is the one reached from there,
+always from there (no warm starts), so that it is a function of D alone.
+
 Stationarity criterion: max_j |D rho'' + F(rho, delta)|(y_j) < tol, i.e. the
 sup norm of d rho/dt of the PDE, checked every few steps.  Not reaching it
 within ``max_time`` raises :class:`ConvergenceError`.
@@ -404,18 +408,13 @@ def solve_deep_run(ds, params, log=None):
     if ok.sum() < 3:
         raise ValueError(f"run {p['run']}: fewer than 3 finite rho_md values in the bed")
     weight = 1.0 / np.sqrt(np.nan_to_num(prof.rho_se, nan=0.0) ** 2 + p["rho_se_floor"] ** 2)
-    cache = {}
 
     def solve(D, N=None, dt=None):
-        N = N or p["modes"]
-        dt = dt or p["dt"]
-        _, _, delta = stress(N)
-        key = (N, dt)
-        rho0 = cache.get(key)
-        rho, info = solve_stationary(delta, H, D, dt=dt, tol=p["tol"], max_time=p["max_time"],
-                                     rho0=rho0, rho_star=model[0], A=model[1], delta_star=model[2])
-        cache[key] = rho
-        return rho, info
+        # always from the jammed initial state: with bistable reaction terms a warm
+        # start could pin the front elsewhere and make chi2(D) depend on the search path
+        _, _, delta = stress(N or p["modes"])
+        return solve_stationary(delta, H, D, dt=dt or p["dt"], tol=p["tol"], max_time=p["max_time"],
+                                rho_star=model[0], A=model[1], delta_star=model[2])
 
     def at_md(rho_nodes):
         return spectral.evaluate(spectral.coefficients(rho_nodes), prof.y, H)
@@ -427,7 +426,6 @@ def solve_deep_run(ds, params, log=None):
 
     fit = fit_diffusion(chi2, p["D_bounds"], int(ok.sum()))
     say(f"continuum {p['run']}: D_fit = {fit['D']:.4g} +- {fit['D_se']:.2g} (chi2 {fit['chi2']:.3g})")
-    cache.clear()
     rho_fit, info_fit = solve(fit["D"])
     y_nodes, syy_nodes, delta_nodes = stress(p["modes"])
 
