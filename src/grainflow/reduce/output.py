@@ -3,7 +3,6 @@
 import os
 
 import numpy as np
-import xarray as xr
 
 
 def put_estimate(ds, names, meta, mean, se, blocks, dims, block_dims):
@@ -38,16 +37,3 @@ def write_dataset(ds, path):
         if os.path.exists(tmp):
             os.remove(tmp)
     return path
-
-
-def stack(dicts, names):
-    """Stack per-window dicts name -> array into name -> array (n_windows, ...),
-    padding a ragged first axis of block arrays with NaN."""
-    out = {}
-    for name in names:
-        arrs = [np.asarray(d[name], dtype=np.float64) for d in dicts]
-        n = max(a.shape[0] for a in arrs) if arrs and arrs[0].ndim else 0
-        if arrs and arrs[0].ndim and any(a.shape[0] != n for a in arrs):
-            arrs = [np.concatenate([a, np.full((n - a.shape[0],) + a.shape[1:], np.nan)]) for a in arrs]
-        out[name] = np.stack(arrs)
-    return out
