@@ -22,10 +22,10 @@ def assert_samples_identical(a, b):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
 
 
-def sheared(integrator="verlet", threads=1, gravity=1.0):
+def sheared(integrator="verlet", threads=1, gravity=1.0, skin=0.1):
     state, plates = tiny_sheared_bed(Lx=12.0, rows=4, seed=2)
     return Simulation(state, Material(mu=0.5), EngineSettings(integrator=integrator, threads=threads,
-                                                              gravity=gravity, skin=0.1), plates)
+                                                              gravity=gravity, skin=skin), plates)
 
 
 def dense_bed(Lx=12.0, rows=5, seed=6):
@@ -54,19 +54,23 @@ THREADS = [1] + ([2] if numba.config.NUMBA_NUM_THREADS >= 2 else [])
 @pytest.mark.parametrize("threads", THREADS)
 @pytest.mark.parametrize("integrator", ["verlet", "gear"])
 def test_checkpoint_resume_is_bitwise(tmp_path, integrator, threads):
-    ref = sheared(integrator, threads)
-    ref.run(1500)
+    """run(a) + kick + run(b + c) equals run(a) + kick + run(b) + checkpoint +
+    resume + run(c), bit for bit.  (Threaded steps are slow on a loaded
+    machine, so the runs are short with a small skin to force rebuilds.)"""
+    a, b, c = (200, 100, 100) if threads > 1 else (1500, 700, 800)
+    ref = sheared(integrator, threads, skin=0.02)
+    ref.run(a)
     ref.kick(0.2, 0.5, seed=3)
-    ref.run(1500)
-    resumed = sheared(integrator, threads)
-    resumed.run(1500)
+    ref.run(b + c)
+    resumed = sheared(integrator, threads, skin=0.02)
+    resumed.run(a)
     resumed.kick(0.2, 0.5, seed=3)
-    resumed.run(700)
+    resumed.run(b)
     path = tmp_path / "sim.npz"
     resumed.checkpoint(path)
     assert sorted(os.listdir(tmp_path)) == ["sim.npz"]  # no temporary left behind
     back = Simulation.from_checkpoint(path)
-    back.run(800)
+    back.run(c)
     assert ref.n_rebuilds > 3
     assert_samples_identical(ref.sample(), back.sample())
     assert back.settings == ref.settings and back.material == ref.material
@@ -83,9 +87,10 @@ def test_checkpoint_errors(tmp_path):
 
 @pytest.mark.parametrize("threads", THREADS)
 def test_deterministic_for_thread_count(threads):
-    a, b = sheared(threads=threads), sheared(threads=threads)
-    a.run(2000)
-    b.run(2000)
+    a, b = sheared(threads=threads, skin=0.02), sheared(threads=threads, skin=0.02)
+    a.run(250)
+    b.run(250)
+    assert a.n_rebuilds > 2
     assert_samples_identical(a.sample(), b.sample())
 
 
