@@ -118,8 +118,10 @@ class Runner:
             self.slot = 1 - SLOTS.index(record["slot"][len(self.out):])
             log(f"resume: from {record['slot']} at t = {p.sim.time:.4f} "
                 f"(step {p.sim.step}, {record['frames']} frames committed)")
+        # in a log file (not a terminal) the bar is redrawn rarely, so logs stay short
+        tty = sys.stderr.isatty()
         bar = tqdm(total=p.total_steps(), initial=p.steps_done(), unit="step", file=sys.stderr,
-                   mininterval=2.0, dynamic_ncols=False, ncols=100, disable=None)
+                   mininterval=1.0 if tty else 30.0, ncols=100, unit_scale=True)
         try:
             while True:
                 before = p.steps_done()
