@@ -154,6 +154,8 @@ def common_attrs(hdr, p, layout):
     return {
         "source": str(hdr.path),
         "source_code_hash": str(hdr.attrs.get("code_hash", "")),
+        "source_seed": str(hdr.attrs.get("seed", "")),
+        "t_c": float(hdr.attrs.get("t_c", float("nan"))),
         "code_hash": code_hash(["reduce", "io"]),
         "params": json.dumps(p.to_dict()),
         "Lx": hdr.Lx,

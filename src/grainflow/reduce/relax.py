@@ -117,4 +117,7 @@ def reduce_relaxation(path, params=None):
                          {"units": "1", "long_name": "bins in the bulk"})
     ds.attrs.update(common_attrs(hdr, p, layout))
     ds.attrs["title"] = "relaxation after kicks: single-frame layer averages per branch"
+    for key in ("P", "sigma_target", "delta_target", "kick_fraction"):
+        if key in hdr.attrs:
+            ds.attrs[key] = hdr.attrs[key]
     return ds
