@@ -99,12 +99,13 @@ REDUCE_PARAMS = gfconfig.to_json(PRESET["reduce"])
 
 
 def continuum_params(wildcards):
-    """Model constants, the run's -sigma_yx and the solver settings of one continuum solve."""
+    """Model constants, the paper's D and the solver settings of one continuum solve."""
     theory = config["theory"]
-    row = TABLE_ROWS[wildcards.run]
     return gfconfig.to_json({
-        "run": wildcards.run, "sigma_yx": float(row["minus_sigma_yx"]),
-        "P_e": float(row["P_e"]), "D_paper": theory["D_paper"].get(wildcards.run),
+        # the stress state of our own MD run (its plate stress), so the model is
+        # tested against the system it describes; Table 1's value is shown beside it
+        "run": wildcards.run, "sigma_yx": "plate",
+        "D_paper": theory["D_paper"].get(wildcards.run),
         "rho_star": theory["rho_star"], "A": theory["A"], "delta_star": theory["delta_star"],
         "q_exponent": theory["q_exponent"], "mu_f": theory["mu_f"], **PRESET["continuum"]})
 
