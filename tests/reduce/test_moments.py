@@ -68,3 +68,23 @@ def test_batched_moments_equal_one_batch(monkeypatch):
     whole = chunk_moments(ch, radius, radius ** 2 * 4, bins, 3)
     monkeypatch.setattr(moments, "BATCH_GRAIN_FRAMES", 120)  # 2 frames per batch
     assert np.allclose(chunk_moments(ch, radius, radius ** 2 * 4, bins, 3), whole)
+
+
+def test_plate_contact_halves_go_to_each_grains_own_bins():
+    from grainflow.reduce.geometry import area_fractions
+
+    # plate grain 0 (R = 1) centred at y = 1, free grain 1 (R = 0.5) at y = 2.4, touching
+    x, y, R = np.array([[3.0, 3.3]]), np.array([[1.0, 2.4]]), np.array([1.0, 0.5])
+    ch = Chunk(0, x, y, np.zeros((1, 2)), np.zeros((1, 2)), np.array([0]), np.array([1]),
+               np.array([0]), np.array([7.0]), np.array([1.5]), np.array([True]))
+    bins = Bins(0.0, 1.0, 4, 10.0)
+    mom = chunk_moments(ch, R, 4 * R ** 2, bins, 3)[0]
+    tens = contact_tensors((x[0, [1]], y[0, [1]]), (x[0, [0]], y[0, [0]]), ch.fn, ch.ft, 10.0)[0]
+    idx, w = area_fractions(y[0], R, bins, 3)
+    expect = np.zeros((4, 4))
+    for g in range(2):
+        np.add.at(expect, idx[g], 0.5 * w[g][:, None] * tens[None, :])
+    assert np.allclose(mom[:, IDX["Sxx"]:IDX["Sxx"] + 4], expect)
+    assert np.allclose(expect[0], 0.25 * tens)  # half of the plate grain lies in bin 0
+    ends = np.bincount(idx.ravel(), w.ravel(), minlength=4)  # one contact end per grain
+    assert np.allclose(mom[:, IDX["C"]], ends) and ends.sum() == pytest.approx(2.0)
