@@ -26,6 +26,8 @@ def test_free_volume_data_give_back_nu_c():
     assert v["rms_log_fv_deep"].value < 0.1
 
 
-def test_bad_split_rejected():
+def test_bad_params_rejected():
     with pytest.raises(ValueError, match="nu_split"):
-        gnu.core([make_thin()], [], {"e_thin": 0.92, "e_deep": 0.82, "nu_split": 1.5})
+        gnu.core([make_thin()], [], {"e_thin": 0.92, "e_deep": 0.82, "nu_split": 1.5, "nu_c": 0.82})
+    with pytest.raises(ValueError, match="e_thin is null"):
+        gnu.core([make_thin()], [], check_params({"e_thin": None}, gnu.PARAMS))

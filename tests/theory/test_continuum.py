@@ -179,6 +179,14 @@ def test_deep_run_recovers_D_within_its_uncertainty():
     assert study["max_abs_diff"][1][1] < study["max_abs_diff"][0][1]
 
 
+def test_unconverged_solves_are_kept_out_of_the_D_search():
+    # max_time so short that the smallest D values cannot settle: the search avoids them
+    out = ct.solve_deep_run(synthetic_deep(3.0), {"run": "P10V5", "dt": 1.0, "max_time": 400.0,
+                                                  "convergence_study": False})
+    assert json.loads(out.attrs["D_fit_failed_solves"])
+    assert out.attrs["D_fit"] == pytest.approx(3.0, rel=0.3)
+
+
 def test_deep_params_validation():
     with pytest.raises(ValueError, match="unknown key"):
         ct.check_continuum_params({"run": "P10V5", "Dpaper": 1})
@@ -192,8 +200,10 @@ def test_cli_continuum_solve(tmp_path):
     red = tmp_path / "P10V5.nc"
     synthetic_deep().to_netcdf(red)
     out = tmp_path / "continuum" / "P10V5.nc"
-    params = json.dumps({"run": "P10V5", "sigma_yx": 5.0, "D_paper": 1.0, "modes": 48,
-                         "convergence_study": False})
+    # the keys the workflow's solve_continuum rule passes
+    params = json.dumps({"run": "P10V5", "sigma_yx": 5.0, "P_e": 10.0, "D_paper": 1.0, "rho_star": 0.6,
+                         "A": 25.0, "delta_star": 0.26, "q_exponent": 2.5, "mu_f": 12.0, "modes": 32,
+                         "dt": 0.05, "tol": 1e-6, "max_time": 1000.0, "convergence_study": False})
     assert main(["continuum", "solve", "--params", params, "--reduced", str(red), "--out", str(out)]) == 0
     with xr.open_dataset(out) as ds:
         for key in ("D_fit", "D_fit_se", "D_paper", "rho_rms_fit", "rho_rms_paper", "u_rms_fit",

@@ -3,7 +3,7 @@
 ``--thin`` takes the reduced ramp files (one per pressure), ``--deep`` the
 reduced deep files (it may be given with no files: the deep constants are then
 absent from the output and listed under ``absent``).  ``--params`` is a JSON
-object: ``n_boot`` (bootstrap replicates, default 200), ``seed``, and the
+object: ``n_boot`` (bootstrap replicates, default 100), ``seed``, and the
 fit's own keys (see each module's PARAMS, e.g. ``e_thin``, ``e_deep`` for gnu
 and viscosity).
 """

@@ -17,7 +17,7 @@ from grainflow.fit.io import code_hash, open_reduced, write_json_atomic
 __all__ = ["Core", "Value", "load_group", "run_fit", "FIT_PARAM_DEFAULTS"]
 
 #: options every fit takes from --params (plus fit-specific ones)
-FIT_PARAM_DEFAULTS = {"n_boot": 200, "seed": 12345}
+FIT_PARAM_DEFAULTS = {"n_boot": 100, "seed": 12345}
 
 
 @dataclass

@@ -11,6 +11,8 @@ nu < nu_split (0.67, where CS should hold), rms_log_fv_s over nu >= nu_split,
 rms_log_luding_s over all points; stderr by the delta method from the se of
 ln G.  nu_c_fit_s: the nu_c of G_FV fitted (log scale, errors in nu and G) to
 the points with nu >= nu_split, bounded below by the largest such nu.
+Params: e_thin, e_deep (restitution coefficients; null is an error), nu_split,
+nu_c (the pole of G_FV and G_L in the comparisons, default 0.82).
 """
 
 import numpy as np
@@ -24,7 +26,7 @@ __all__ = ["core", "METHOD", "PARAMS", "measured_points"]
 
 METHOD = ("G from the equation of state with p_f, nu, T; rms of ln(G/G_model) for CS (nu < nu_split), "
           "FV (nu >= nu_split) and Luding (all); nu_c of G_FV fitted in log space at nu >= nu_split")
-PARAMS = {"e_thin": 0.92, "e_deep": 0.82, "nu_split": 0.67}
+PARAMS = {"e_thin": 0.92, "e_deep": 0.82, "nu_split": 0.67, "nu_c": 0.82}
 
 
 def measured_points(ds, mask, e):
@@ -48,21 +50,22 @@ def _rms(r, s):
     return rms, err
 
 
-def _models(nu, e):
+def _models(nu, e, nu_c):
     import warnings
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        return {"cs": g_carnahan_starling(np.minimum(nu, 1.0)), "fv": g_free_volume(nu, e), "luding": g_luding(nu, e)}
+        return {"cs": g_carnahan_starling(np.minimum(nu, 1.0)), "fv": g_free_volume(nu, e, nu_c),
+                "luding": g_luding(nu, e, nu_c=nu_c)}
 
 
-def _analyse(tag, nu, nu_se, G, G_se, e, split, values, residuals, ranges, n_points):
+def _analyse(tag, nu, nu_se, G, G_se, e, split, nu_c, values, residuals, ranges, n_points):
     pos = G > 0
     values[f"n_nonpositive_{tag}"] = Value(int((~pos).sum()), None, "1", "points with measured G <= 0", False)
     nu, nu_se, G, G_se = nu[pos], nu_se[pos], G[pos], G_se[pos]
     if nu.size == 0:
         return
     lnG, lnG_se = np.log(G), G_se / G
-    models = _models(nu, e)
+    models = _models(nu, e, nu_c)
     sel = {"cs": nu < split, "fv": nu >= split, "luding": np.ones(nu.size, bool)}
     residuals[tag] = {"nu": nu.tolist(), "G": G.tolist(), "G_se": G_se.tolist()}
     for name, g in models.items():
@@ -80,7 +83,7 @@ def _analyse(tag, nu, nu_se, G, G_se, e, split, values, residuals, ranges, n_poi
     if dense.sum() >= 2:
         lo = float(nu[dense].max()) + 1e-6
         fit = weighted_fit(lambda x, nc: np.log(g_free_volume(x, e, nc)), nu[dense], lnG[dense], lnG_se[dense],
-                           [max(0.82, lo + 0.01)], bounds=([lo], [1.0]), sx=nu_se[dense])
+                           [max(nu_c, lo + 0.01)], bounds=([lo], [1.0]), sx=nu_se[dense])
         values[f"nu_c_fit_{tag}"] = Value(fit.params[0], fit.stderr[0], "1",
                                           f"nu_c of G_FV fitted to the {tag} points with nu >= {split}")
     ranges[tag] = {"nu": finite_range(nu), "G": finite_range(G)}
@@ -93,10 +96,16 @@ def core(thin, deep, params):
     split = float(params["nu_split"])
     if not 0 < split < 1:
         raise ValueError(f"nu_split = {split!r} out of range: allowed 0 < nu_split < 1")
+    nu_c = float(params["nu_c"])
+    if not 0 < nu_c <= 1:
+        raise ValueError(f"nu_c = {nu_c!r} out of range: allowed 0 < nu_c <= 1")
     values, residuals, ranges, n_points = {}, {}, {}, {}
     for tag, group, e in (("thin", thin, params["e_thin"]), ("deep", deep, params["e_deep"])):
         if not group:
             continue
+        if e is None:
+            raise ValueError(f"e_{tag} is null: give the restitution coefficient of the {tag} material "
+                             "(derive it from gamma_n when the material is configured by gamma_n)")
         e = float(e)
         if not 0 <= e <= 1:
             raise ValueError(f"e_{tag} = {e!r} out of range: allowed [0, 1]")
@@ -108,5 +117,5 @@ def core(thin, deep, params):
                 mask = deep_bins(ds)
             parts.append(measured_points(ds, mask, e))
         cols = [np.concatenate([p[i] for p in parts]) for i in range(4)]
-        _analyse(tag, *cols, e, split, values, residuals, ranges, n_points)
+        _analyse(tag, *cols, e, split, nu_c, values, residuals, ranges, n_points)
     return Core(values, ranges, residuals, n_points)

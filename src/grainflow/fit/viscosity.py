@@ -47,6 +47,8 @@ def small_points(gamma_dot, mask, fraction):
 
 
 def _thin(thin, params, values, residuals, ranges, n_points):
+    if params["e_thin"] is None:
+        raise ValueError("e_thin is null: give the restitution coefficient of the thin material")
     frac = float(params["small_fraction"])
     if not 0 < frac <= 1:
         raise ValueError(f"small_fraction = {frac!r} out of range: allowed 0 < small_fraction <= 1")

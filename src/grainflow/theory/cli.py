@@ -12,7 +12,7 @@ def register(subparsers):
     solve = sub.add_parser("solve", help="stationary rho(y), u(y) of [GL1] for one deep run, D fitted to MD")
     solve.add_argument("--params", required=True,
                        help="JSON object: run, sigma_yx (number or \"plate\"), D_paper, rho_star, A, "
-                            "delta_star, q_exponent, mu_f, modes, dt, tol, max_time, D_bounds, top_load, "
+                            "delta_star, q_exponent, mu_f, modes, dt, tol, max_time, D_bounds, P_e, "
                             "g, nu_min, rho_se_floor, convergence_study")
     solve.add_argument("--reduced", required=True, help="reduced deep file results/{fid}/reduced/deep/{run}.nc")
     solve.add_argument("--out", required=True, help="output results/{fid}/continuum/{run}.nc")

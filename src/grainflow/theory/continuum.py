@@ -235,7 +235,7 @@ CONTINUUM_DEFAULTS = {
     "tol": 1e-8,            # stationarity: max|d rho/dt| < tol
     "max_time": 1e5,        # give up (ConvergenceError) after this time
     "D_bounds": [0.01, 1000.0],  # bounded search of D (log scale)
-    "top_load": None,       # sigma_yy at the top of the bed (default: the file's P_e)
+    "P_e": None,            # load on the bed's top, sigma_yy(H) (default: the reduced file's P_e)
     "g": 1.0,               # gravity
     "nu_min": 0.05,         # bed = bins from the first to the last with nu >= nu_min
     "rho_se_floor": 0.01,   # added in quadrature to rho_se in the D fit (rho_se can be ~0 at depth)
@@ -277,8 +277,10 @@ def check_continuum_params(params):
     p["D_bounds"] = [lo, hi]
     if not 0 <= float(p["nu_min"]) < 1:
         raise ValueError(f"nu_min = {p['nu_min']!r} out of range: allowed 0 <= nu_min < 1")
-    if p["top_load"] is not None and not float(p["top_load"]) >= 0:
-        raise ValueError(f"top_load = {p['top_load']!r} out of range: must be >= 0")
+    if p["P_e"] is not None:
+        if not (np.isfinite(float(p["P_e"])) and float(p["P_e"]) >= 0):
+            raise ValueError(f"P_e = {p['P_e']!r} out of range: must be finite and >= 0")
+        p["P_e"] = float(p["P_e"])
     return p
 
 
@@ -392,10 +394,13 @@ def solve_deep_run(ds, params, log=None):
         sigma_yx = abs(prof.sigma_yx_plate)
     else:
         sigma_yx = p["sigma_yx"]
-    top = p["top_load"] if p["top_load"] is not None else prof.P_e
+    top = p["P_e"] if p["P_e"] is not None else prof.P_e
     if top is None:
-        raise ValueError("top_load not given and the reduced file has no P_e attribute")
+        raise ValueError("P_e not given and the reduced file has no P_e attribute")
     top = float(top)
+    if prof.P_e is not None and abs(top - prof.P_e) > 1e-9 * max(1.0, abs(top)):
+        say(f"continuum {p['run']}: P_e = {top} from the params, the reduced file says {prof.P_e}; "
+            "using the params")
     model = (p["rho_star"], p["A"], p["delta_star"])
     H = prof.H
 
@@ -419,8 +424,15 @@ def solve_deep_run(ds, params, log=None):
     def at_md(rho_nodes):
         return spectral.evaluate(spectral.coefficients(rho_nodes), prof.y, H)
 
+    failed = []
+
     def chi2(D):
-        rho, _ = solve(D)
+        try:
+            rho, _ = solve(D)
+        except ConvergenceError:
+            # not stationary within max_time at this D: keep the search away from it
+            failed.append(D)
+            return 1e300
         r = (at_md(rho) - prof.rho)[ok] * weight[ok]
         return float(r @ r)
 
@@ -444,7 +456,8 @@ def solve_deep_run(ds, params, log=None):
         "run": p["run"], "D_fit": fit["D"], "D_fit_se": fit["D_se"], "D_fit_chi2": fit["chi2"],
         "D_fit_birge_ratio": fit["birge"], "D_fit_at_bound": int(fit["at_bound"]),
         "rho_rms_fit": rms(rho_y, prof.rho), "u_rms_fit": rms(u_y, prof.u),
-        "sigma_yx_used": sigma_yx, "top_load": top, "H": H, "y_bottom": prof.y_lo,
+        "D_fit_failed_solves": json.dumps(failed),
+        "sigma_yx_used": sigma_yx, "P_e_used": top, "H": H, "y_bottom": prof.y_lo,
         "stationary_residual": info_fit["residual"], "stationary_time": info_fit["t"],
         "stabilisation_S": info_fit["S"],
         "rho_overshoot": float(max(0.0, np.max(rho_fit) - 1.0, -np.min(rho_fit))),
