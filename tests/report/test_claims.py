@@ -24,12 +24,14 @@ def test_claim_ids_are_unique_and_well_formed():
     ("equal", 12.0, 0.1, 12.6, 1.0, "pass"),
     ("equal", 11.0, 0.1, 12.6, 1.0, "fail"),       # 1.6 > 1.0 + 0.2
     ("equal", 11.0, 0.35, 12.6, 1.0, "pass"),      # 1.6 <= 1.0 + 0.7
+    ("equal", 12.0, 0.6, 12.6, 1.0, "fail"),       # close, but 2 se = 1.2 > tolerance: too uncertain
     ("equal", 11.0, None, 12.6, 1.0, "fail"),      # no uncertainty counts as 0
     ("equal", float("nan"), 0.1, 12.6, 1.0, "not-run"),
     ("equal", None, None, 12.6, 1.0, "not-run"),
     ("at_least", 1.5, None, 1.0, 0.0, "pass"),
     ("at_least", 0.5, 0.1, 1.0, 0.0, "fail"),
-    ("at_least", 0.9, 0.1, 1.0, 0.0, "pass"),      # within 2 se of the bound
+    ("at_least", 1.1, 0.1, 1.0, 0.0, "fail"),      # above the bound, but not by 2 se
+    ("at_least", 1.3, 0.1, 1.0, 0.0, "pass"),
     ("at_most", 0.5, None, 1.0, 0.0, "pass"),
     ("at_most", 1.5, 0.1, 1.0, 0.0, "fail"),
     ("qualitative", 1.0, 0.0, None, 0.0, "not-run"),

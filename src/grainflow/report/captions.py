@@ -80,8 +80,10 @@ DECISIONS = (
 
 #: how the verdict is defined (shown above the claims table)
 VERDICT_RULE = (
-    "A claim passes when |ours - paper| <= tolerance + 2 x (our standard error); a bound claim (tolerance "
-    "'>= p' or '<= p') passes when ours, allowing 2 standard errors, is on the stated side. A claim without "
+    "A claim passes when |ours - paper| <= tolerance + 2 x (our standard error) and 2 standard errors do not "
+    "exceed the tolerance (a number too uncertain to tell the paper's value from one a tolerance away is no "
+    "pass); a bound claim (tolerance '>= p' or '<= p') passes when ours is on the stated side by more than 2 "
+    "standard errors. Every other claim with a number fails. A claim without "
     "a number behind it (not computed in this preset, or qualitative in the paper) is 'not-run', never "
     "'pass'. Tolerances are ours: about the run-to-run spread the paper itself mentions (e.g. 1 in "
     "sigma_1), 0.3 in exponents, 15 % in Table 1 stresses, a factor 1.5 in D."

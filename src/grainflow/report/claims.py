@@ -6,11 +6,12 @@ metric derived from the reduced files (:mod:`grainflow.report.derived`).
 
 Verdict (stated in the report): with our value x, its standard error s (0 if
 unknown), the paper's value p and the tolerance t,
-- kind "equal":    pass iff |x - p| <= t + 2 s;
-- kind "at_least": pass iff x + 2 s >= p (the paper states a lower bound);
-- kind "at_most":  pass iff x - 2 s <= p;
-- no finite x, or kind "qualitative" (the paper gives no number): not-run.
-A claim is never a pass without a number behind it.
+- kind "equal":    pass iff |x - p| <= t + 2 s and 2 s <= t (a number too
+  uncertain to tell the paper's value from one a tolerance away is no pass);
+- kind "at_least": pass iff x - 2 s >= p (the paper states a lower bound);
+- kind "at_most":  pass iff x + 2 s <= p;
+- otherwise fail; no finite x, or kind "qualitative" (the paper gives no
+  number): not-run.  A claim is never a pass without a number behind it.
 """
 
 import csv
@@ -158,20 +159,28 @@ def _finite(x):
 
 def verdict(kind, ours, unc, paper_value, tolerance):
     """'pass', 'fail' or 'not-run' by the rule in the module docstring."""
+    return judge(kind, ours, unc, paper_value, tolerance)[0]
+
+
+def judge(kind, ours, unc, paper_value, tolerance):
+    """(status, reason): the verdict of the module docstring and a short why."""
     if kind not in KINDS:
         raise ValueError(f"claim kind {kind!r} is not one of {KINDS}")
     ours = _finite(ours)
-    if kind == "qualitative" or ours is None or _finite(paper_value) is None:
-        return "not-run"
+    if kind == "qualitative":
+        return "not-run", "qualitative in the paper: judged from the figure"
+    if ours is None or _finite(paper_value) is None:
+        return "not-run", "no value in this preset's files"
     s = _finite(unc) or 0.0
-    p = float(paper_value)
+    p, t = float(paper_value), float(tolerance)
     if kind == "equal":
-        ok = abs(ours - p) <= float(tolerance) + 2.0 * s
-    elif kind == "at_least":
-        ok = ours + 2.0 * s >= p
-    else:
-        ok = ours - 2.0 * s <= p
-    return "pass" if ok else "fail"
+        if 2.0 * s > t:
+            return "fail", f"too uncertain: 2 se = {2 * s:.3g} exceeds the tolerance {t:g}"
+        ok = abs(ours - p) <= t + 2.0 * s
+        return ("pass", "within tolerance + 2 se") if ok else ("fail", f"|ours - paper| = {abs(ours - p):.3g}")
+    if kind == "at_least":
+        return ("pass", "bound holds beyond 2 se") if ours - 2.0 * s >= p else ("fail", f"not >= {p:g} by 2 se")
+    return ("pass", "bound holds beyond 2 se") if ours + 2.0 * s <= p else ("fail", f"not <= {p:g} by 2 se")
 
 
 def lookup(claim, fits, continuum, derived):
@@ -211,7 +220,7 @@ def _tolerance_text(claim):
 
 
 def evaluate(fits, continuum, derived, claims=CLAIMS):
-    """One row per claim: dict with COLUMNS plus ``kind``, ``figure``, ``source``."""
+    """One row per claim: dict with COLUMNS plus ``reason``, ``kind``, ``figure``, ``source``."""
     rows = []
     for claim in claims:
         got = lookup(claim, fits, continuum, derived)
@@ -222,7 +231,7 @@ def evaluate(fits, continuum, derived, claims=CLAIMS):
             "reproduced": "" if ours is None else ours,
             "uncertainty": "" if unc is None else unc,
             "tolerance": _tolerance_text(claim),
-            "status": verdict(claim.kind, ours, unc, claim.paper, claim.tolerance),
+            **dict(zip(("status", "reason"), judge(claim.kind, ours, unc, claim.paper, claim.tolerance))),
             "kind": claim.kind, "figure": claim.figure,
             "source": "" if claim.source is None else ":".join(map(str, claim.source)),
         })

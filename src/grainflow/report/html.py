@@ -60,9 +60,10 @@ def claims_table(rows):
         for c in COLUMNS:
             cls = ' class="num"' if c in ("paper", "reproduced", "uncertainty", "tolerance") else ""
             cells.append(f"<td{cls}>{_esc(_fmt(r[c]))}</td>")
+        cells.append(f"<td>{_esc(r.get('reason', ''))}</td>")
         body.append(f'<tr id="claim-{_esc(r["id"])}" style="background:{STATUS_COLOUR[r["status"]]}">'
                     + "".join(cells) + "</tr>")
-    return f"<table><tr>{head}</tr>{''.join(body)}</table>"
+    return f"<table><tr>{head}<th>why</th></tr>{''.join(body)}</table>"
 
 
 def summary(rows):
