@@ -40,7 +40,8 @@ def pair_gaps(data, Lx):
 def test_deposit_bed_is_dense_without_overlaps():
     data = bench.deposit_bed(600, Lx=50.0, seed=4)
     assert data.n == 600
-    assert (data.type == 2).sum() == 45 and (data.type == 3).sum() == 90
+    m = int(50.0 // bench.ROW_SPACING)  # grains per row
+    assert (data.type == 2).sum() == m and (data.type == 3).sum() == 2 * m
     assert data.diameter.min() >= 0.9 and data.diameter.max() <= 1.1
     np.testing.assert_allclose(data.y[data.type == 2], data.diameter[data.type == 2] / 2)
     i, j, gap = pair_gaps(data, 50.0)
@@ -57,7 +58,7 @@ def test_deposit_bed_is_dense_without_overlaps():
 
 
 def test_deposit_bed_rejects_too_small():
-    with pytest.raises(ValueError, match="n = 100: allowed >= 136"):
+    with pytest.raises(ValueError, match=r"n = 100: allowed >= 124 \(bottom row 41 \+ plate 82 \+ 1\)"):
         bench.deposit_bed(100)
     with pytest.raises(ValueError, match="Lx = 1.0"):
         bench.deposit_bed(100, Lx=1.0)
@@ -181,6 +182,12 @@ def test_cli_bench_json_lines(tmp_path, monkeypatch, capsys):
     assert r["peak_rss_bytes"] > r["array_bytes"] > 500 * 8 * 8
     bed = read_lammps_data(r["bed"])
     assert bed.n == 500 and set(np.unique(bed.type)) == {1, 2, 3}
+    free = bed.type == 1
+    assert np.sqrt(np.mean(bed.vx[free] ** 2 + bed.vy[free] ** 2)) < 0.02  # settled
+    i, j, gap = pair_gaps(bed, 50.0)
+    interacting = (bed.type[i] != bed.type[j]) | (bed.type[i] == 1)
+    assert -0.01 < gap[interacting].min() < 0  # in contact, elastic overlaps only
+    assert bed.y[bed.type == 3].min() > bed.y[free].max() - 1.5  # plate still on top
     assert Path(r["bed"]).parent == tmp_path / "bench"
 
 

@@ -50,8 +50,11 @@ TYPE_TO_BODY = {1: 0, 2: 1, 3: 2}
 
 #: diameters of the built beds: uniform in [D_MIN, D_MAX]
 D_MIN, D_MAX = 0.9, 1.1
+#: centre spacing of the rows of a built bed, and how far a grain may sit off the middle of
+#: its two supports; ROW_SPACING - 2 POCKET_SHIFT > D_MAX leaves room within every row
+ROW_SPACING, POCKET_SHIFT = 1.2, 0.045
 #: version of the bed builder, part of the cache file name (bump when build_bed changes)
-BED_VERSION = 1
+BED_VERSION = 2
 
 
 def protocol(n, steps=None, warmup=None):
@@ -73,51 +76,95 @@ def protocol(n, steps=None, warmup=None):
 
 
 def deposit_bed(n, Lx=50.0, n_plate=None, seed=0):
-    """A dense polydisperse bed built row by row, every grain resting on two below.
+    """A dense polydisperse bed built row by row, every grain in the pocket of two below.
 
     n: grains in all (bottom row, mobile grains, plate); Lx: box length, periodic;
     n_plate: plate grains, the last ones placed (default: two rows); seed: RNG
-    seed of the diameters (uniform in [0.9, 1.1]).  Rows of m = floor(Lx / 1.1)
-    grains at spacing a = Lx / m (no contact within a row); row r is shifted by
-    a/2 from row r-1 and each grain sits at the lowest height that touches its
-    two supports: y = max_j (y_j + sqrt((R + R_j)^2 - (a/2)^2)).  Row 0 is the
-    frozen bottom row, resting on y = 0.  Returns a :class:`LammpsData`
-    (types 1 mobile, 2 bottom row, 3 plate; velocities zero).
+    seed of the diameters (uniform in [0.9, 1.1]).  Row 0 is the frozen bottom
+    row: m = floor(Lx / ROW_SPACING) grains at spacing Lx / m resting on y = 0.
+    Every later row has m grains, grain c resting in the pocket of the two grains
+    below it (columns c, c+1 under an odd row, c-1, c under an even one): its
+    centre is the upper intersection of the circles of radii R + R_1 and R + R_2
+    about the supports, moved horizontally to within POCKET_SHIFT of its site of
+    the triangular lattice of spacing Lx / m (so rows never overlap), and then
+    lowered onto the higher support.  Most grains touch both supports, the rest
+    have a small gap to one, so the engine's settling has little to compact.  Returns a
+    :class:`LammpsData` (types 1 mobile, 2 bottom row, 3 plate; velocities zero).
+    Raises RuntimeError if the deposit overlaps anywhere (a check; by construction
+    it does not).
     """
     n = int(n)
-    m = int(np.floor(Lx / D_MAX))
+    m = int(np.floor(Lx / ROW_SPACING))
     if m < 2:
-        raise ValueError(f"Lx = {Lx}: allowed >= {2 * D_MAX} (two grains of diameter {D_MAX} per row)")
+        raise ValueError(f"Lx = {Lx}: allowed >= {2 * ROW_SPACING} (two grains per row)")
     n_plate = 2 * m if n_plate is None else int(n_plate)
     if n < m + n_plate + 1:
         raise ValueError(f"n = {n}: allowed >= {m + n_plate + 1} (bottom row {m} + plate {n_plate} + 1)")
-    a = Lx / m
     rng = np.random.default_rng(seed)
     d = rng.uniform(D_MIN, D_MAX, n)
     R = d / 2
     x = np.empty(n)
     y = np.empty(n)
-    k = np.arange(n)
-    row, col = k // m, k % m
-    x[:] = (col + 0.5 + 0.5 * (row % 2)) * a
-    x %= Lx
+    a = Lx / m
+    x[:m] = (np.arange(m) + 0.5) * a
     y[:m] = R[:m]
     for i in range(m, n):
-        r, c = row[i], col[i]
+        r, c = divmod(i, m)
         base = (r - 1) * m
-        # supports in row r-1: columns (c, c+1) under an odd row, (c-1, c) under an even one
-        js = (base + c, base + (c + 1) % m) if r % 2 else (base + (c - 1) % m, base + c)
-        y[i] = max(y[j] + np.sqrt((R[i] + R[j]) ** 2 - (a / 2) ** 2) for j in js)
-    y += 1e-9 * row  # no exact touching: a contact is created by the load, not by round-off
+        j1, j2 = (base + c, base + (c + 1) % m) if r % 2 else (base + (c - 1) % m, base + c)
+        x1, y1 = x[j1], y[j1]
+        x2 = x1 + (x[j2] - x1) % Lx  # right support, unwrapped
+        y2 = y[j2]
+        s1, s2 = R[i] + R[j1], R[i] + R[j2]
+        ex, ey = x2 - x1, y2 - y1
+        dist = np.hypot(ex, ey)
+        along = (s1 * s1 - s2 * s2 + dist * dist) / (2.0 * dist)
+        up = np.sqrt(s1 * s1 - along * along)
+        xp = x1 + (along * ex - up * ey) / dist
+        # keep the rows regular: the pocket may sit off the grain's lattice site by at
+        # most POCKET_SHIFT, then the grain rests on the higher support there
+        site = x1 + ((c + 0.5 + 0.5 * (r % 2)) * a - x1) % Lx  # lattice site, unwrapped near x1
+        xp = min(max(xp, site - POCKET_SHIFT), site + POCKET_SHIFT)
+        y[i] = max(y1 + np.sqrt(max(s1 * s1 - (xp - x1) ** 2, 0.0)),
+                   y2 + np.sqrt(max(s2 * s2 - (xp - x2) ** 2, 0.0)))
+        x[i] = xp % Lx
+    # a hair of clearance: contacts are created by gravity and the load, not by round-off
+    y += 1e-9 * (np.arange(n) // m)
     types = np.ones(n, dtype=np.int32)
     types[:m] = 2
     types[n - n_plate:] = 3
     z = np.zeros(n)
-    return LammpsData(ids=np.arange(1, n + 1), type=types, diameter=d, density=disc_density_3d(d),
+    data = LammpsData(ids=np.arange(1, n + 1), type=types, diameter=d, density=disc_density_3d(d),
                       x=x, y=y, z=z, vx=z.copy(), vy=z.copy(), vz=z.copy(), omega=z.copy(),
                       box=(0.0, float(Lx), -0.5, float(y.max() + 2.0), -0.5, 0.5), n_types=3,
                       title=f"grainflow bench bed n={n} Lx={Lx} seed={seed} (deposited)",
                       image=np.zeros((n, 3), dtype=np.int32))
+    worst = _min_gap(data)
+    if worst < -1e-9:
+        raise RuntimeError(f"deposit of n = {n} (seed {seed}) overlaps by {-worst:.3g}: "
+                           f"increase ROW_SPACING = {ROW_SPACING}")
+    return data
+
+
+def _min_gap(data):
+    """Smallest surface gap between any two grains of a bed (cell list over rows of height 1.2)."""
+    Lx = data.Lx
+    order = np.argsort(data.y)
+    ys = data.y[order]
+    worst = np.inf
+    lo = 0
+    for a in range(data.n):
+        while ys[a] - ys[lo] > 1.2:
+            lo += 1
+        if lo == a:
+            continue
+        i = order[a]
+        js = order[lo:a]
+        dx = data.x[js] - data.x[i]
+        dx -= Lx * np.round(dx / Lx)
+        gap = np.hypot(dx, data.y[js] - data.y[i]) - (data.diameter[js] + data.diameter[i]) / 2
+        worst = min(worst, float(gap.min()))
+    return worst
 
 
 def state_from_data(data, Lx=None):
@@ -171,16 +218,34 @@ def make_simulation(data, scene=SCENE, threads=1, drive=True):
     return Simulation(state, material, settings, plates=plates)
 
 
-def build_bed(n, scene=SCENE, seed=0, settle_steps=4000, threads=1):
+def build_bed(n, scene=SCENE, seed=0, chunk=1000, v_settled=0.02, max_steps=300000, threads=1,
+              log=None):
     """A settled bench bed of n grains: :func:`deposit_bed`, then settled by the engine.
 
-    The plate is loaded with P L_x and held still in x while gravity and the
-    load compact the deposit for ``settle_steps`` steps.  Returns a LammpsData.
+    The plate is loaded with P L_x and held still in x while gravity and the load
+    compact the deposit (its regular rows are not stable: the grains slide into a
+    dense random packing).  The run goes on in chunks of ``chunk`` steps until the
+    rms velocity of the free grains and the plate's |v_y| are both below
+    ``v_settled``; RuntimeError after ``max_steps``.  ``log``: callable receiving
+    a progress line per chunk.  Returns a LammpsData.
     """
     data = deposit_bed(n, scene["Lx"], seed=seed)
     sim = make_simulation(data, scene, threads=threads, drive=False)
-    sim.run(int(settle_steps))
-    return data_from_state(sim.state, data)
+    free = data.type == 1
+    steps = 0
+    while True:
+        sim.run(int(chunk))
+        steps += int(chunk)
+        s = sim.sample(contacts=False)
+        vrms = float(np.sqrt(np.mean(s.vx[free] ** 2 + s.vy[free] ** 2)))
+        vplate = abs(float(s.plate_vy[1]))
+        if log:
+            log(f"settling n={n}: step {steps}, v_rms = {vrms:.4f}, plate |v_y| = {vplate:.4f}")
+        if vrms < v_settled and vplate < v_settled:
+            return data_from_state(sim.state, data)
+        if steps >= max_steps:
+            raise RuntimeError(f"bed of n = {n} not settled after {steps} steps: v_rms = {vrms:.3g}, "
+                               f"plate |v_y| = {vplate:.3g}, allowed < {v_settled}")
 
 
 def bed_file(n, init=None, seed=0, scene=SCENE):
@@ -198,7 +263,10 @@ def bed_file(n, init=None, seed=0, scene=SCENE):
     path = os.path.join(folder, f"bed{int(n)}_seed{int(seed)}_v{BED_VERSION}.data")
     if not os.path.isfile(path):
         print(f"bench: building a settled bed of {n} grains -> {path}", file=sys.stderr)
-        write_lammps_data(path, build_bed(n, scene, seed=seed))
+        start = time.perf_counter()
+        bed = build_bed(n, scene, seed=seed, log=lambda line: print(f"bench: {line}", file=sys.stderr))
+        write_lammps_data(path, bed)
+        print(f"bench: bed of {n} grains built in {time.perf_counter() - start:.0f} s", file=sys.stderr)
     return path
 
 
