@@ -1,9 +1,10 @@
 """Deep shear stress per run vs Table 1 and the Bagnold exponent on synthetic profiles."""
 
 import pytest
-from .synthetic import TRUE, make_deep
 
 from grainflow.fit import deep_stress
+
+from .synthetic import TRUE, make_deep
 
 
 def test_stress_table_and_bagnold(tmp_path):

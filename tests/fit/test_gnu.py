@@ -1,10 +1,11 @@
 """Measured G(nu) from synthetic data obeying the equation of state with a known G."""
 
 import pytest
-from .synthetic import make_deep, make_thin
 
 from grainflow.fit import gnu
 from grainflow.fit.driver import check_params
+
+from .synthetic import make_deep, make_thin
 
 
 def test_luding_data_match_luding_and_cs_in_the_dilute_range():

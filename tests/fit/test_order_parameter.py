@@ -3,10 +3,11 @@
 import json
 
 import numpy as np
-from .synthetic import TRUE, make_thin
 
 from grainflow.fit import order_parameter
 from grainflow.fit.driver import check_params, run_fit
+
+from .synthetic import TRUE, make_thin
 
 
 def test_recovers_the_constants_within_their_uncertainty(thin_files, tmp_path):

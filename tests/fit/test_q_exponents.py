@@ -1,9 +1,10 @@
 """q(rho) exponents from synthetic thin ramps and deep profiles built with known q functions."""
 
 import pytest
-from .synthetic import TRUE, make_deep, make_thin
 
 from grainflow.fit import q_exponents
+
+from .synthetic import TRUE, make_deep, make_thin
 
 
 @pytest.fixture(scope="module")

@@ -2,10 +2,11 @@
 
 import numpy as np
 import pytest
-from .synthetic import TRUE, make_thin
 
 from grainflow.fit import thresholds
 from grainflow.fit.driver import check_params
+
+from .synthetic import TRUE, make_thin
 
 
 def _core(thin):

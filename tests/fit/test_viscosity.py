@@ -1,10 +1,11 @@
 """mu_f, the full-stress intercept, the kinetic collapse and full/fluid viscosity on synthetic data."""
 
 import pytest
-from .synthetic import TRUE, make_deep, make_thin
 
 from grainflow.fit import viscosity
 from grainflow.fit.driver import check_params
+
+from .synthetic import TRUE, make_deep, make_thin
 
 
 def test_mu_f_thin_and_deep():
