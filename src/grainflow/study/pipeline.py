@@ -112,9 +112,14 @@ def reduce_thin(traj, out=None, **params):
     return out
 
 
+#: fit options of the study: its rows carry the fits' own standard errors, so the
+#: block bootstrap (which dominates the fits' cost) is skipped
+FIT_PARAMS = {"n_boot": 0}
+
+
 def fit(kind, thin_files, out, extra=()):
     """``grainflow fit KIND --thin FILES --out OUT``; returns the JSON's constants."""
-    cli(["fit", kind, "--thin", *thin_files, *extra, "--out", out])
+    cli(["fit", kind, "--thin", *thin_files, *extra, "--params", json.dumps(FIT_PARAMS), "--out", out])
     with open(out) as fh:
         return json.load(fh)["constants"]
 
