@@ -75,10 +75,10 @@ def weighted_fit(model, x, y, sy, p0, bounds=(-np.inf, np.inf), sx=None, iterati
     sym = np.sqrt(sy[mask] ** 2 + floor ** 2)
     s = sym
     p = p0
-    for _ in range(iterations):
+    for i in range(iterations):
         res = least_squares(lambda q: (model(xm, *q) - ym) / s, p, bounds=bounds, x_scale="jac")
         p = res.x
-        if not np.any(sxm > 0):
+        if not np.any(sxm > 0) or i == iterations - 1:
             break
         s = np.sqrt(sym ** 2 + (_slope(model, xm, p) * sxm) ** 2)
     r = (model(xm, *p) - ym) / s
