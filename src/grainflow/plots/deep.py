@@ -29,9 +29,13 @@ def _select(inp, wanted, res, have=None):
 
 
 def _bulk(ds):
-    """Bins with grains in them (nu > 0.05) and a finite strain rate."""
+    """Bins of the bed: the reduced file's ``bulk`` mask (away from the plates) where
+    present, and with grains in them (nu > 0.05)."""
     nu = np.asarray(ds["nu"].values, dtype=float)
-    return nu > 0.05
+    mask = nu > 0.05
+    if "bulk" in ds:
+        mask &= np.asarray(ds["bulk"].values).astype(bool)
+    return mask
 
 
 def plot_deep_profiles(inp):

@@ -87,12 +87,13 @@ def thin_ramp(P, seed=0, A_T=1.5):
 
 def relaxation(seed=0):
     """A reduced relaxation experiment: branch 0 jams quickly, branch 1 flows slowly."""
-    t = np.linspace(0, 60, 301)
-    jam = 1.0 - 0.5 * np.exp(-t / 0.8)
-    flow = 0.15 + 0.7 * np.exp(-t / 12.0)
+    t = np.round(np.arange(-1.0, 60.0 + 1e-9, 0.05), 9)  # records start before the kick, as the real ones
+    tk = np.clip(t, 0.0, None)
+    jam = 1.0 - 0.5 * np.exp(-tk / 0.8)
+    flow = 0.15 + 0.7 * np.exp(-tk / 12.0)
     return xr.Dataset(
         {"rho": (("branch", "time"), np.stack([jam, flow]), {"units": "1", "long_name": "order parameter"}),
-         "gamma_dot": (("branch", "time"), np.stack([0 * t, 0.3 * (1 - np.exp(-t / 12.0))]),
+         "gamma_dot": (("branch", "time"), np.stack([0 * t, 0.3 * (1 - np.exp(-tk / 12.0))]),
                        {"units": "sqrt(g/d)", "long_name": "strain rate"})},
         coords={"time": t, "kick_amplitude": ("branch", [0.5, 3.0])},
         attrs={"P": 40.0, "sigma_yx": -12.0, "seed": seed},

@@ -194,12 +194,16 @@ def plot_nu_T_vs_rho(inp):
     return res
 
 
-def relaxation_times(relax):
-    """Half-relaxation time of rho per kick branch: first time rho has covered half of
-    its change from the first to the final (last 10 % of the record) value.
+def relaxation_times(relax, window=5):
+    """Half-relaxation time of rho per kick branch.
 
-    relax: reduced relaxation dataset (rho(branch, time)).  Returns a list of
-    dicts {kick_amplitude, rho_final, t_half}; t_half is None if rho never gets there.
+    rho is smoothed by a running mean over ``window`` samples (single-frame values
+    are noisy); the start value is rho at the last sample at or before the kick
+    (t <= 0; else the first sample), the final value the mean of the last 10 % of
+    the record; t_1/2 is the first time after the kick at which rho has covered
+    half of that change.  relax: reduced relaxation dataset (rho(branch, time)).
+    Returns a list of dicts {kick_amplitude, rho_start, rho_final, t_half}
+    (t_half None if rho never gets there).
     """
     t = np.asarray(relax["time"].values, dtype=float)
     out = []
@@ -207,16 +211,27 @@ def relaxation_times(relax):
     for b in range(relax.sizes["branch"]):
         r = np.asarray(relax["rho"].isel(branch=b).values, dtype=float)
         ok = np.isfinite(r)
+        info = {"kick_amplitude": float(amps[b]), "rho_start": None, "rho_final": None, "t_half": None}
+        out.append(info)
         if np.count_nonzero(ok) < 3:
-            out.append({"kick_amplitude": float(amps[b]), "rho_final": None, "t_half": None})
             continue
         tt, rr = t[ok], r[ok]
-        tail = max(1, len(rr) // 10)
-        final = float(np.mean(rr[-tail:]))
-        half = 0.5 * (rr[0] + final)
-        crossed = np.nonzero((rr - half) * np.sign(final - rr[0]) >= 0)[0]
-        t_half = float(tt[crossed[0]] - tt[0]) if crossed.size and final != rr[0] else None
-        out.append({"kick_amplitude": float(amps[b]), "rho_final": final, "t_half": t_half})
+        w = max(1, min(window, rr.size // 3))
+        rs = np.convolve(rr, np.ones(w) / w, mode="same")
+        edge = w // 2
+        rs[:edge], rs[rs.size - edge:] = rr[:edge], rr[rr.size - edge:]  # no zero padding at the ends
+        before = np.nonzero(tt <= 0)[0]
+        i0 = before[-1] if before.size else 0
+        tail = max(1, (rr.size - i0) // 10)
+        start, final = float(rr[i0]), float(np.mean(rr[-tail:]))
+        info.update(rho_start=start, rho_final=final)
+        if final == start:
+            continue
+        half = 0.5 * (start + final)
+        after = np.arange(rr.size) > i0
+        crossed = np.nonzero(after & ((rs - half) * np.sign(final - start) >= 0))[0]
+        if crossed.size:
+            info["t_half"] = float(tt[crossed[0]] - max(tt[i0], 0.0))
     return out
 
 
@@ -239,6 +254,7 @@ def plot_relaxation(inp):
         ax.plot(t[ok], r[ok], ls="-" if end == "flows" else "--",
                 label=f"kick amplitude {info['kick_amplitude']:.3g} ({end}{th})")
         res.facts[f"branch{b}"] = info
+    ax.axvline(0.0, color="0.6", lw=0.8)
     ax.set_xlabel(r"$t$ since kick [$\sqrt{d/g}$]")
     ax.set_ylabel(LABEL["rho"])
     ax.set_ylim(-0.05, 1.05)
