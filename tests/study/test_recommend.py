@@ -1,0 +1,74 @@
+"""Recommendations follow from the tables and the stated budgets."""
+
+import json
+import math
+
+import pandas as pd
+import pytest
+
+from grainflow.study import recommend
+from grainflow.study.common import Table, row
+
+
+def timestep_frame():
+    rows = []
+    # verlet: e error 0.9/ratio (1% needs ratio >= 90: 100 of the grid); gear: 0.18/ratio
+    for integ, scale, per_step in (("verlet", 0.9, 1e-7), ("gear", 0.18, 2e-7)):
+        for ratio in (10, 20, 50, 100, 200):
+            dt = 5e-3 / ratio
+            for obs in ("collision_e", "collision_t_c"):
+                rows.append(row(setting=f"{integ} {ratio}", observable=obs, units="1",
+                                value=1 + scale / ratio, reference=1.0, integrator=integ,
+                                dt_ratio=ratio, dt=dt, part="collision"))
+            rows.append(row(setting=f"{integ} {ratio}", observable="energy_drift", units="1",
+                            value=1e-5, reference=0.0, rel_error=1e-5, integrator=integ,
+                            dt_ratio=ratio, dt=dt, part="drift"))
+            r = row(setting=f"{integ} {ratio}", observable="thin_rho", units="1", value=0.5,
+                    stderr=0.01, reference=0.5, integrator=integ, dt_ratio=ratio, dt=dt, part="thin")
+            r.update(cpu_s=per_step * 1000, particle_steps=1000)
+            rows.append(r)
+    return pd.DataFrame(rows)
+
+
+def test_timestep_recommendation_takes_the_cheapest_supported_dt():
+    rec = recommend.recommend_timestep(timestep_frame(), recommend.BUDGETS["quick"])
+    assert rec["per_integrator"]["verlet"]["dt_ratio"] == 100
+    assert rec["per_integrator"]["gear"]["dt_ratio"] == 20
+    # gear: 2e-7 s per step at dt = t_c/20 beats verlet's 1e-7 s at t_c/100
+    assert rec["recommended"]["integrator"] == "gear"
+    assert rec["recommended"]["dt_ratio"] == 20
+    paper = recommend.recommend_timestep(timestep_frame(), recommend.BUDGETS["paper"])
+    assert paper["per_integrator"]["gear"]["dt_ratio"] == 100  # 0.18/ratio <= 0.002
+
+
+def test_refused_rows_never_support():
+    frame = timestep_frame()
+    bad = (frame["integrator"] == "gear") & (frame["dt_ratio"] == 20) & (frame["part"] == "thin")
+    frame.loc[bad, "value"] = math.nan
+    frame.loc[bad, "outcome"] = "refused: dt too large"
+    rec = recommend.recommend_timestep(frame, recommend.BUDGETS["quick"])
+    assert rec["per_integrator"]["gear"]["dt_ratio"] == 50
+
+
+def test_statistical_criterion_counts_the_standard_error():
+    r = {"value": 11.0, "reference": 10.0, "stderr": 0.5, "rel_error": 0.1}
+    assert recommend._stat_ok(r, 0.0)  # 1.0 <= 2 sqrt(2) 0.5
+    r["stderr"] = 0.1
+    assert not recommend._stat_ok(r, 0.05) and recommend._stat_ok(r, 0.1)
+
+
+def test_files_round_trip(tmp_path):
+    t = Table("timestep", {"integrator": "", "dt_ratio": "", "dt": "", "part": ""})
+    t.rows = timestep_frame().to_dict("records")
+    csv = tmp_path / "timestep.csv"
+    t.write(str(csv), {"preset": "smoke"})
+    out = tmp_path / "recommendation.json"
+    rec = recommend.recommend_files([str(csv)], str(out), json.dumps({"preset": "smoke"}))
+    on_disk = json.loads(out.read_text())
+    assert on_disk["per_preset"]["quick"]["timestep"]["recommended"]["integrator"] == "gear"
+    assert on_disk["per_preset"]["quick"]["window"]["note"] == "not measured"
+    assert rec["measured_at"] == "smoke"
+    with pytest.raises(ValueError, match="presets"):
+        recommend.recommend_files([str(csv)], str(out), json.dumps({"preset": "paper"}))
+    with pytest.raises(FileNotFoundError):
+        recommend.recommend_files([str(tmp_path / "nope.csv")], str(out))
