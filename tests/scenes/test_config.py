@@ -19,7 +19,7 @@ def test_valid_scenes_resolve_with_defaults(kind):
     if kind == "relax":
         assert s["protocol"]["pre_kick_time"] == 0.1 and s["protocol"]["format"] == "netcdf4"
     if kind == "thin_prep":
-        assert s["protocol"]["place_fraction"] == 0.35  # default filled in
+        assert s["protocol"]["place_fraction"] == 0.45  # default filled in
 
 
 def test_the_workflow_scenes_validate():

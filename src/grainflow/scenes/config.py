@@ -80,10 +80,10 @@ _CKPT = Key("float", 0.0, 1e7, open_lo=True, default=50.0)
 _FORMAT = Key("str", choices=TRAJECTORY_FORMATS, default="netcdf4")
 PROTOCOL = {
     "thin_prep": {"time": _pos(1e7), "checkpoint_interval": _CKPT,
-                  "place_fraction": Key("float", 0.05, 0.5, default=0.35)},
+                  "place_fraction": Key("float", 0.05, 0.5, default=0.45)},
     "deep_prep": {"time": _pos(1e7), "checkpoint_interval": _CKPT,
-                  "place_fraction": Key("float", 0.05, 0.5, default=0.35),
-                  "settle_fraction": Key("float", 0.0, 1.0, open_lo=True, open_hi=True, default=0.5)},
+                  "place_fraction": Key("float", 0.05, 0.5, default=0.45),
+                  "settle_fraction": Key("float", 0.0, 1.0, open_hi=True, default=0.0)},
     "thin_ramp": {"delta_start": Key("float", 0.0, 100.0), "delta_max": Key("float", 0.0, 100.0),
                   "delta_step": _pos(100.0), "delta_min": Key("float", 0.0, 100.0),
                   "settle_time": Key("float", 0.0, 1e6), "sample_time": _pos(1e6),

@@ -172,7 +172,7 @@ class Protocol:
         syx, syy = plate_stress(sample, self.Lx)
         log(f"t = {sample.time:10.4f}  {what}  steps/s = {self.last_rate:9.0f}  "
             f"sigma_yx(top) = {syx:9.3f}  sigma_yy(top) = {syy:9.3f}  "
-            f"v_top = {sample.plate_vx[1] - sample.plate_vx[0]:8.4f}")
+            f"v_top - v_bottom = {sample.plate_vx[1] - sample.plate_vx[0]:8.4f}")
 
 
 def _same_setup(sim, material, settings):
@@ -191,10 +191,11 @@ class Preparation(Protocol):
     thin_prep: loose random layer (:func:`prepare.loose_layer`) between the
     plates, no gravity; bottom plate fixed, top plate fixed in x and loaded
     with P Lx, for ``time``.
-    deep_prep: the same loose layer under gravity 1 with the top plate held
-    high for ``settle_fraction * time``; then the top plate is put on the
-    settled bed and loaded with P_e Lx (the engine's plates feel no gravity, so
-    the pressure on the bed's surface is P_e) for the rest of ``time``.
+    deep_prep: the same loose layer under gravity 1; the top plate is loaded
+    with P_e Lx (the engine's plates feel no gravity, so the pressure on the
+    bed's surface is P_e).  With ``settle_fraction`` > 0 the plate is first held
+    in place for ``settle_fraction * time`` while gravity settles the grains,
+    then put on the bed and loaded (a gentler start for fragile settings).
     """
 
     writes_trajectory = False
@@ -211,7 +212,7 @@ class Preparation(Protocol):
         self.pressure = scene["geometry"]["P_e" if self.deep else "P"]
 
     def initial_position(self):
-        return {"done": 0, "stage": "settle" if self.deep else "compact"}
+        return {"done": 0, "stage": "settle" if self.n_settle > 0 else "compact"}
 
     def build(self):
         g, p = self.scene["geometry"], self.scene["protocol"]
@@ -220,7 +221,7 @@ class Preparation(Protocol):
                                     min_height=g["Ly"])
         dem = _engine()
         settings = make_settings(self.scene, self.threads, self.gravity)
-        if self.deep:
+        if self.n_settle > 0:
             top = dem.PlateControl("fixed", y_mode="fixed")
         else:
             top = dem.PlateControl("fixed", y_mode="load", y_value=self.pressure * self.Lx)
