@@ -99,6 +99,7 @@ def test_summarize_medians_ratio_and_spread():
     assert s["grainflow"] == 2.5e7 and s["lammps"] == 1e7
     assert s["ratio"] == pytest.approx(2.5)
     assert s["grainflow_spread"] == pytest.approx(0.4) and s["lammps_spread"] == pytest.approx(0.2)
+    assert s["grainflow_best"] == 3e7 and s["lammps_best"] == 1.2e7 and s["ratio_best"] == pytest.approx(2.5)
     table = bench.format_table([s], note="LAMMPS 20250722")
     assert "2.50" in table and "5000" in table and "LAMMPS 20250722" in table
 

@@ -425,7 +425,7 @@ def run_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profil
            "steps": int(steps), "threads": int(threads), "profile": int(profile)}
     env = dict(os.environ)
     env["NUMBA_NUM_THREADS"] = str(int(threads))
-    env["OMP_NUM_THREADS"] = "1"
+    env["OMP_NUM_THREADS"] = str(int(threads))
     res = subprocess.run([sys.executable, "-m", "grainflow.dem.bench", json.dumps(job)],
                          capture_output=True, text=True, timeout=timeout, env=env)
     rows = [line for line in res.stdout.splitlines() if line.startswith("{")]
@@ -484,12 +484,14 @@ def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, in
 
 
 def summarize(results):
-    """Per (n, threads): median throughput of each engine and the ratio grainflow / LAMMPS.
+    """Per (n, threads): median and best throughput of each engine, ratios grainflow / LAMMPS.
 
     Returns a list of dicts with ``n``, ``threads``, ``grainflow`` and ``lammps``
-    (median particle-steps/s, None when not run), ``spread`` of each
-    ((max - min) / median over the repeats), ``ratio``, ``repeats``, and the
-    grainflow ``peak_rss_bytes`` and ``bytes_per_grain``.
+    (median particle-steps/s, None when not run), ``grainflow_best`` and
+    ``lammps_best`` (the fastest repeat: on a shared machine the least disturbed
+    one), ``*_spread`` ((max - min) / median over the repeats), ``ratio`` (of
+    medians), ``ratio_best`` (of bests), ``*_repeats``, ``*_peak_rss_bytes`` and
+    the grainflow ``bytes_per_grain``.
     """
     keys = sorted({(r["n"], r["threads"]) for r in results})
     out = []
@@ -500,6 +502,7 @@ def summarize(results):
                     if r["engine"] == eng and r["n"] == n and r["threads"] == t]
             med = float(np.median(vals)) if vals else None
             row[eng] = med
+            row[f"{eng}_best"] = float(max(vals)) if vals else None
             row[f"{eng}_spread"] = (max(vals) - min(vals)) / med if vals else None
             row[f"{eng}_repeats"] = len(vals)
             rss = [r["peak_rss_bytes"] for r in results
@@ -508,6 +511,8 @@ def summarize(results):
         gf = [r for r in results if r["engine"] == "grainflow" and r["n"] == n and r["threads"] == t]
         row["bytes_per_grain"] = gf[0]["bytes_per_grain"] if gf else None
         row["ratio"] = row["grainflow"] / row["lammps"] if row["grainflow"] and row["lammps"] else None
+        row["ratio_best"] = (row["grainflow_best"] / row["lammps_best"]
+                             if row["grainflow_best"] and row["lammps_best"] else None)
         out.append(row)
     return out
 
@@ -518,16 +523,21 @@ def format_table(summary, note=""):
         return "-" if v is None else format(v, fmt)
 
     head = (f"{'N':>6} {'thr':>3} {'grainflow p-steps/s':>20} {'LAMMPS p-steps/s':>17} "
-            f"{'ratio':>6} {'spread gf/lmp':>14} {'peak RSS MiB gf/lmp':>20} {'B/grain':>8}")
-    lines = [head, "-" * len(head)]
+            f"{'ratio':>6} {'best gf':>9} {'best lmp':>9} {'ratio':>6} {'spread gf/lmp':>14} "
+            f"{'peak RSS MiB gf/lmp':>20} {'B/grain':>8}")
+    lines = [f"{'':>11}{'median of repeats':^46}{'best of repeats':^26}", head, "-" * len(head)]
     for r in summary:
         spread = f"{num(r['grainflow_spread'], '.0%')}/{num(r['lammps_spread'], '.0%')}"
         gf_rss = r["grainflow_peak_rss_bytes"]
         lm_rss = r["lammps_peak_rss_bytes"]
         rss = f"{num(gf_rss and gf_rss / 2**20, '.0f')}/{num(lm_rss and lm_rss / 2**20, '.0f')}"
         lines.append(f"{r['n']:>6} {r['threads']:>3} {num(r['grainflow'], '20.3e')} "
-                     f"{num(r['lammps'], '17.3e')} {num(r['ratio'], '6.2f')} {spread:>14} "
+                     f"{num(r['lammps'], '17.3e')} {num(r['ratio'], '6.2f')} "
+                     f"{num(r['grainflow_best'], '9.2e')} {num(r['lammps_best'], '9.2e')} "
+                     f"{num(r['ratio_best'], '6.2f')} {spread:>14} "
                      f"{rss:>20} {num(r['bytes_per_grain'], '8.0f')}")
+    lines.append(f"particle-steps/s, all grains counted; spread = (max - min) / median; "
+                 f"LAMMPS threads = MPI ranks (or -sf omp threads without mpirun)")
     if note:
         lines.append(f"LAMMPS: {note}")
     return "\n".join(lines)
