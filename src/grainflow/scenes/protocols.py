@@ -29,8 +29,9 @@ from grainflow.scenes.runner import log
 BOTTOM, TOP = 1, 2
 #: subpackages whose code makes a trajectory (recorded as ``code_hash``)
 CODE = ("dem", "scenes", "io", "_numba")
-#: every scene's trajectory records these groups (the reductions need all of them)
-TRAJECTORY_FIELDS = ("velocities", "spin", "plates", "contacts")
+#: the groups the scenes' consumers (grainflow.reduce) need; no ``spin``: nothing
+#: in SPEC.md reads the rotation, so it is left out to keep files small
+TRAJECTORY_FIELDS = ("velocities", "plates", "contacts")
 
 
 def _engine():
