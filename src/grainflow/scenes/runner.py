@@ -48,8 +48,27 @@ def _fault(stage, count):
 
 def log(msg):
     """One log line on stderr that does not break the progress bar."""
-    tqdm.write(msg, file=sys.stderr)
+    if sys.stderr.isatty():
+        tqdm.write(msg, file=sys.stderr)
+    else:
+        print(msg, file=sys.stderr)
     sys.stderr.flush()
+
+
+class _Lines:
+    """A stream for tqdm in log files: each redraw of the bar becomes one line
+    (instead of carriage returns glued to the next log line)."""
+
+    def __init__(self, stream):
+        self.stream = stream
+
+    def write(self, text):
+        text = text.replace("\r", "").strip()
+        if text:
+            self.stream.write(text + "\n")
+
+    def flush(self):
+        self.stream.flush()
 
 
 def _write_json(path, obj):
@@ -118,9 +137,10 @@ class Runner:
             self.slot = 1 - SLOTS.index(record["slot"][len(self.out):])
             log(f"resume: from {record['slot']} at t = {p.sim.time:.4f} "
                 f"(step {p.sim.step}, {record['frames']} frames committed)")
-        # in a log file (not a terminal) the bar is redrawn rarely, so logs stay short
+        # in a log file (not a terminal) the bar is one line every 30 s
         tty = sys.stderr.isatty()
-        bar = tqdm(total=p.total_steps(), initial=p.steps_done(), unit="step", file=sys.stderr,
+        bar = tqdm(total=p.total_steps(), initial=p.steps_done(), unit="step",
+                   file=sys.stderr if tty else _Lines(sys.stderr),
                    mininterval=1.0 if tty else 30.0, ncols=100, unit_scale=True)
         try:
             while True:
