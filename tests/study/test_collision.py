@@ -71,3 +71,20 @@ def test_elastic_gas_conserves_energy_better_with_smaller_dt():
     assert fine["max_dev"] < coarse["max_dev"]
     assert fine["max_dev"] < 1e-3
     assert math.isfinite(coarse["drift"]) and coarse["cost"].particle_steps > 0
+
+
+@pytest.mark.parametrize("e", [0.999, 0.5, 0.1])
+@pytest.mark.parametrize("clamp", [False, True])
+def test_extreme_restitutions_match_the_analytic_law(e, clamp):
+    # near-elastic and strongly damped contacts, with and without the F_n clamp:
+    # the engine converges to the analytic e and t_c of that law (first order)
+    m = Material.from_restitution(e, 0.5, clamp_fn=clamp)
+    t_c, e_ref = collision.analytic_collision(m)
+    coarse = collision.collision_errors(m, m.collision_time() / 50, "verlet")
+    fine = collision.collision_errors(m, m.collision_time() / 200, "verlet")
+    assert fine["e"] == pytest.approx(e_ref, rel=0.03)
+    assert fine["t_c"] == pytest.approx(t_c, rel=0.01)
+    if e <= 0.5:
+        assert fine["e_abs"] < coarse["e_abs"] / 2
+    if clamp:  # the clamped law is a different collision: checked against its own solution
+        assert e_ref > e

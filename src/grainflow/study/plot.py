@@ -33,6 +33,7 @@ def pareto_plot(frame, path, title, group=None, cost="cpu_s", error="rel_error")
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
 
     observables = [o for o in dict.fromkeys(frame["observable"])]
     n = max(1, len(observables))
@@ -66,6 +67,8 @@ def pareto_plot(frame, path, title, group=None, cost="cpu_s", error="rel_error")
         if finite.any():
             ax.set_xscale("log")
             ax.set_yscale("log")
+            for axis in (ax.xaxis, ax.yaxis):  # minor labels collide over short log ranges
+                axis.set_minor_formatter(NullFormatter())
         else:
             ax.text(0.5, 0.5, "no finite cost/error", transform=ax.transAxes, ha="center")
         units = sub["units"].iloc[0] if len(sub) else ""

@@ -4,8 +4,9 @@ From one prepared thin layer, sheared at delta above yield (flowing, so the
 list is rebuilt often), each skin runs the same steps from the same state.
 Rows: CPU time per particle-step and rebuild count (cost), and the largest
 difference of grain positions and velocities from the reference skin after
-``compare_steps`` steps (round-off only: must be ~0; a chaotic flow amplifies
-round-off over long runs, which is why the comparison is made early).
+``COMPARE_STEPS`` steps (round-off only: must be ~0), and after the whole run
+(``max_position_difference_end``: a chaotic flow amplifies round-off, so this
+one grows with the run length and measures chaos, not an error of the list).
 """
 
 import math
@@ -99,6 +100,10 @@ def run(params, scale, workdir):
                   reference=0.0, rel_error=dpos, **early_common)
         table.add(setting=setting, observable="max_velocity_difference", units="sqrt(g d)",
                   value=dvel, reference=0.0, rel_error=dvel, **early_common)
+        dpos_end, dvel_end = max_difference(sample, full[ref_skin][0], state.Lx)
+        table.add(setting=setting, observable="max_position_difference_end", units="d",
+                  value=dpos_end, reference=0.0, rel_error=dpos_end, **common)
         log(f"skin {skin}: {per * 1e6:.3f} us per particle-step, {rebuilds} rebuilds, "
-            f"max |dx| = {dpos:.3g}, |dv| = {dvel:.3g} after {COMPARE_STEPS} steps")
+            f"max |dx| = {dpos:.3g}, |dv| = {dvel:.3g} after {COMPARE_STEPS} steps, "
+            f"|dx| = {dpos_end:.3g} after {scale['steps']}")
     return table
