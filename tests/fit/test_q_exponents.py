@@ -29,3 +29,11 @@ def test_deep_only_and_bad_branch():
     assert "alpha_deep" in v and "alpha_thin" not in v
     with pytest.raises(ValueError, match="thin_branch"):
         q_exponents.core([make_thin()], [], {"thin_branch": "sideways"})
+
+
+def test_too_few_points_leave_the_constant_out_with_a_reason():
+    deep = make_deep()
+    deep["sigma_yx_se"] = deep["sigma_yx"] * 0 + 1e3      # no bin with a significant shear stress
+    core = q_exponents.core([make_thin()], [deep], {})
+    assert "alpha_deep" not in core.values and "alpha_thin" in core.values
+    assert "usable point" in core.extra["skipped"]["alpha_deep"]

@@ -22,11 +22,32 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-__all__ = ["FitOut", "weighted_fit", "fit_through_origin", "resample", "bootstrap", "constant",
+__all__ = ["FitOut", "TooFewPoints", "skipping", "weighted_fit", "fit_through_origin", "resample", "bootstrap", "constant",
            "record", "pressure_of", "pressure_key", "run_of", "SE_FLOOR"]
 
 #: relative floor on y standard errors (see the module docstring)
 SE_FLOOR = 1e-3
+
+
+class TooFewPoints(ValueError):
+    """A fit has fewer usable points than parameters."""
+
+
+class skipping:
+    """Context manager: a :class:`TooFewPoints` inside leaves the constant out and
+    records why in ``skipped[key]`` (the file is still written; its claim is not-run)."""
+
+    def __init__(self, skipped, key):
+        self.skipped, self.key = skipped, key
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, err, tb):
+        if kind is not None and issubclass(kind, TooFewPoints):
+            self.skipped[self.key] = str(err)
+            return True
+        return False
 
 
 @dataclass
@@ -55,12 +76,13 @@ def _slope(model, x, p):
     return np.nan_to_num(d, nan=0.0, posinf=0.0, neginf=0.0)
 
 
-def weighted_fit(model, x, y, sy, p0, bounds=(-np.inf, np.inf), sx=None, iterations=4):
+def weighted_fit(model, x, y, sy, p0, bounds=(-np.inf, np.inf), sx=None, iterations=4, min_points=None):
     """Weighted least squares of y = model(x, *p) with effective variance (module docstring).
 
     x, y, sy, sx: 1D arrays (non-finite points are dropped); p0: start values;
-    bounds: (lower, upper) as for scipy.optimize.least_squares.  Raises ValueError
-    when fewer points than parameters remain.
+    bounds: (lower, upper) as for scipy.optimize.least_squares.  Raises
+    TooFewPoints when fewer than ``min_points`` (default: the number of
+    parameters) usable points remain.
     """
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     sy = np.broadcast_to(np.asarray(sy, dtype=float), x.shape)
@@ -68,8 +90,9 @@ def weighted_fit(model, x, y, sy, p0, bounds=(-np.inf, np.inf), sx=None, iterati
     mask = np.isfinite(x) & np.isfinite(y) & np.isfinite(sy) & np.isfinite(sx)
     p0 = np.asarray(p0, dtype=float)
     n = int(mask.sum())
-    if n < p0.size:
-        raise ValueError(f"only {n} usable point(s) for a fit of {p0.size} parameter(s)")
+    if n < max(p0.size, min_points or 0):
+        need = max(p0.size, min_points or 0)
+        raise TooFewPoints(f"only {n} usable point(s); this fit of {p0.size} parameter(s) needs {need}")
     xm, ym, sxm = x[mask], y[mask], sx[mask]
     floor = SE_FLOOR * max(float(np.max(np.abs(ym))), 1e-12)
     sym = np.sqrt(sy[mask] ** 2 + floor ** 2)
@@ -100,7 +123,7 @@ def fit_through_origin(x, y, sy, sx=None):
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     ok = np.isfinite(x) & np.isfinite(y) & (x != 0)
     m0 = float(np.median(y[ok] / x[ok])) if ok.any() else 1.0
-    return weighted_fit(lambda x, m: m * x, x, y, sy, [m0], sx=sx)
+    return weighted_fit(lambda x, m: m * x, x, y, sy, [m0], sx=sx, min_points=2)
 
 
 # ---------------------------------------------------------------------------

@@ -15,7 +15,7 @@
 
 import numpy as np
 
-from grainflow.fit.common import weighted_fit
+from grainflow.fit.common import skipping, weighted_fit
 from grainflow.fit.data import STRESS_UNITS, arr, deep_bins, deep_run, se
 from grainflow.fit.driver import Core, Value, finite_range
 
@@ -51,7 +51,7 @@ def reynolds_points(ds):
 
 
 def _bagnold(x, sx, y, sy):
-    return weighted_fit(lambda v, a, b: a + b * v, x, y, sy, [0.0, 2.0], sx=sx)
+    return weighted_fit(lambda v, a, b: a + b * v, x, y, sy, [0.0, 2.0], sx=sx, min_points=3)
 
 
 def core(thin, deep, params):
@@ -60,7 +60,7 @@ def core(thin, deep, params):
         raise ValueError("fit deep-stress needs at least one --deep file")
     table = read_table1(params["table"]) if params.get("table") else {}
     values, residuals, ranges, n_points = {}, {}, {}, {}
-    comparison = {}
+    comparison, skipped = {}, {}
     pool = []
     for ds in deep:
         run = deep_run(ds)
@@ -85,7 +85,7 @@ def core(thin, deep, params):
                                                         None, "1", f"rms deviation of -sigma_yx(y) / mean, {run}")
         pts = reynolds_points(ds)
         pool.append(pts)
-        if pts[0].size >= 3:
+        with skipping(skipped, f"bagnold_exponent_{run}"):
             fit = _bagnold(*pts)
             values[f"bagnold_exponent_{run}"] = Value(fit.params[1], fit.stderr[1], "1",
                                                       f"d ln sigma^R_yx / d ln gamma_dot, {run}")
@@ -94,7 +94,7 @@ def core(thin, deep, params):
                                            "ln_R": pts[2][fit.mask].tolist(),
                                            "data_minus_fit": (-fit.residuals).tolist(), "birge_ratio": fit.birge}
     x, sx, y, sy = (np.concatenate([p[i] for p in pool]) for i in range(4))
-    if x.size >= 3:
+    with skipping(skipped, "bagnold_exponent"):
         fit = _bagnold(x, sx, y, sy)
         values["bagnold_exponent"] = Value(fit.params[1], fit.stderr[1], "1",
                                            "d ln sigma^R_yx / d ln gamma_dot, all runs together (Bagnold: 2)")
@@ -102,4 +102,4 @@ def core(thin, deep, params):
                                             STRESS_UNITS, "c of sigma^R_yx = c gamma_dot^b")
         n_points["bagnold_exponent"] = fit.n
         ranges["bagnold"] = {"gamma_dot": finite_range(np.exp(x)), "sigma_R": finite_range(np.exp(y))}
-    return Core(values, ranges, residuals, n_points, extra={"table1": comparison})
+    return Core(values, ranges, residuals, n_points, extra={"table1": comparison, "skipped": skipped})

@@ -17,7 +17,7 @@ nu_c (the pole of G_FV and G_L in the comparisons, default 0.82).
 
 import numpy as np
 
-from grainflow.fit.common import weighted_fit
+from grainflow.fit.common import skipping, weighted_fit
 from grainflow.fit.data import arr, deep_bins, se, thin_steps
 from grainflow.fit.driver import Core, Value, finite_range
 from grainflow.theory.kinetic import g_carnahan_starling, g_free_volume, g_luding, g_measured
@@ -58,7 +58,7 @@ def _models(nu, e, nu_c):
                 "luding": g_luding(nu, e, nu_c=nu_c)}
 
 
-def _analyse(tag, nu, nu_se, G, G_se, e, split, nu_c, values, residuals, ranges, n_points):
+def _analyse(tag, nu, nu_se, G, G_se, e, split, nu_c, values, residuals, ranges, n_points, skipped):
     pos = G > 0
     values[f"n_nonpositive_{tag}"] = Value(int((~pos).sum()), None, "1", "points with measured G <= 0", False)
     nu, nu_se, G, G_se = nu[pos], nu_se[pos], G[pos], G_se[pos]
@@ -80,10 +80,11 @@ def _analyse(tag, nu, nu_se, G, G_se, e, split, nu_c, values, residuals, ranges,
                                                        "luding": "all nu"}[name] + ")")
             n_points[f"rms_log_{name}_{tag}"] = int(m.sum())
     dense = nu >= split
-    if dense.sum() >= 2:
-        lo = float(nu[dense].max()) + 1e-6
+    with skipping(skipped, f"nu_c_fit_{tag}"):
+        lo = float(nu[dense].max()) + 1e-6 if dense.any() else nu_c
         fit = weighted_fit(lambda x, nc: np.log(g_free_volume(x, e, nc)), nu[dense], lnG[dense], lnG_se[dense],
-                           [max(nu_c, lo + 0.01)], bounds=([lo], [1.0]), sx=nu_se[dense])
+                           [max(nu_c, lo + 0.01)], bounds=([lo], [max(1.0, lo + 0.02)]), sx=nu_se[dense],
+                           min_points=2)
         values[f"nu_c_fit_{tag}"] = Value(fit.params[0], fit.stderr[0], "1",
                                           f"nu_c of G_FV fitted to the {tag} points with nu >= {split}")
     ranges[tag] = {"nu": finite_range(nu), "G": finite_range(G)}
@@ -99,7 +100,7 @@ def core(thin, deep, params):
     nu_c = float(params["nu_c"])
     if not 0 < nu_c <= 1:
         raise ValueError(f"nu_c = {nu_c!r} out of range: allowed 0 < nu_c <= 1")
-    values, residuals, ranges, n_points = {}, {}, {}, {}
+    values, residuals, ranges, n_points, skipped = {}, {}, {}, {}, {}
     for tag, group, e in (("thin", thin, params["e_thin"]), ("deep", deep, params["e_deep"])):
         if not group:
             continue
@@ -117,5 +118,5 @@ def core(thin, deep, params):
                 mask = deep_bins(ds)
             parts.append(measured_points(ds, mask, e))
         cols = [np.concatenate([p[i] for p in parts]) for i in range(4)]
-        _analyse(tag, *cols, e, split, nu_c, values, residuals, ranges, n_points)
-    return Core(values, ranges, residuals, n_points)
+        _analyse(tag, *cols, e, split, nu_c, values, residuals, ranges, n_points, skipped)
+    return Core(values, ranges, residuals, n_points, extra={"skipped": skipped})

@@ -4,7 +4,6 @@ import hashlib
 import json
 import math
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -43,11 +42,11 @@ def to_jsonable(obj):
 
 
 def _tmp_in(path):
+    """The output path and a temporary name beside it (same file system, so os.replace is atomic;
+    the pid keeps concurrent writers apart; default permissions, unlike mkstemp's 0600)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    os.close(fd)
-    return path, Path(tmp)
+    return path, path.with_name(f".{path.name}.{os.getpid()}.part")
 
 
 def write_json_atomic(path, data):

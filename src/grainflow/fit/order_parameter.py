@@ -14,7 +14,7 @@ residual of each pressure against the common fit.
 
 import numpy as np
 
-from grainflow.fit.common import pressure_key, weighted_fit
+from grainflow.fit.common import TooFewPoints, pressure_key, weighted_fit
 from grainflow.fit.data import arr, se, thin_steps
 from grainflow.fit.driver import Core, Value, finite_range
 from grainflow.theory.order_parameter import A_PAPER, DELTA_STAR, RHO_STAR, fluid_branch
@@ -53,10 +53,14 @@ def core(thin, deep, params):
         starts = [[RHO_STAR, A_PAPER, DELTA_STAR]] + [[r, A_PAPER, d] for r in (0.45, 0.7)
                                                        for d in (0.8 * dmin, dmin, 1.1 * dmin)]
     fit = None
-    for p0 in starts:
-        trial = weighted_fit(branch_model, x, y, s, p0, bounds=([0.05, 0.1, 0.005], [1.0, 1000.0, 2.0]))
-        if fit is None or trial.chi2 < fit.chi2:
-            fit = trial
+    data_range = {"delta": finite_range(x), "rho": finite_range(y), "P": finite_range(P)}
+    try:
+        for p0 in starts:
+            trial = weighted_fit(branch_model, x, y, s, p0, bounds=([0.05, 0.1, 0.005], [1.0, 1000.0, 2.0]))
+            if fit is None or trial.chi2 < fit.chi2:
+                fit = trial
+    except TooFewPoints as err:
+        return Core({}, data_range, {}, int(np.isfinite(y).sum()), extra={"skipped": {"rho_star": str(err)}})
     rho_star, A, delta_star = fit.params
     e_rs, e_A, e_ds = fit.stderr
     values = {
@@ -75,6 +79,5 @@ def core(thin, deep, params):
     residuals = {"delta": x[fit.mask].tolist(), "P": Pm.tolist(), "rho": y[fit.mask].tolist(),
                  "rho_minus_fit": (-res).tolist(), "chi2": fit.chi2, "dof": fit.dof, "birge_ratio": fit.birge,
                  "rms_per_pressure": per_P}
-    data_range = {"delta": finite_range(x), "rho": finite_range(y), "P": finite_range(P)}
     # bootstrap replicates start from this optimum (no multistart needed there)
     return Core(values, data_range, residuals, fit.n, extra={"_boot_params": {"p0": fit.params.tolist()}})

@@ -16,7 +16,7 @@ A point enters when |sigma_ab| > 2 se and 0 <= rho <= 1.
 
 import numpy as np
 
-from grainflow.fit.common import weighted_fit
+from grainflow.fit.common import skipping, weighted_fit
 from grainflow.fit.data import arr, deep_bins, se, thin_steps
 from grainflow.fit.driver import Core, Value, finite_range
 
@@ -57,7 +57,12 @@ def _collect(group, ab_list, mask_of):
     return [np.concatenate([p[i] for p in parts]) for i in range(4)]
 
 
-def _fit(values, residuals, ranges, key_alpha, key_beta, data, where, comps, n_points):
+def _fit(values, residuals, ranges, key_alpha, key_beta, data, where, comps, n_points, skipped):
+    with skipping(skipped, key_alpha):
+        _fit_one(values, residuals, ranges, key_alpha, key_beta, data, where, comps, n_points)
+
+
+def _fit_one(values, residuals, ranges, key_alpha, key_beta, data, where, comps, n_points):
     x, sx, y, sy = data
     if key_beta is None:
         fit = weighted_fit(q_power, x, y, sy, [2.0], bounds=([0.01], [20.0]), sx=sx)
@@ -80,7 +85,7 @@ def core(thin, deep, params):
     """All q fits that the given data allow (thin and/or deep)."""
     if not thin and not deep:
         raise ValueError("fit q-exponents needs --thin and/or --deep files")
-    values, residuals, ranges, n_points = {}, {}, {}, {}
+    values, residuals, ranges, n_points, skipped = {}, {}, {}, {}, {}
     branch = params.get("thin_branch", "down")
     if branch not in ("down", "up", "both"):
         raise ValueError(f"thin_branch = {branch!r} out of range: allowed down, up, both")
@@ -92,12 +97,12 @@ def core(thin, deep, params):
     if thin:
         for key, comps in (("alpha_thin", ["yx"]), ("alpha_xy_thin", ["xy"]), ("alpha_x_thin", ["xx"])):
             _fit(values, residuals, ranges, key, None, _collect(thin, comps, thin_mask), "thin",
-                 comps[0], n_points)
+                 comps[0], n_points, skipped)
         _fit(values, residuals, ranges, "alpha_y_thin", "beta_y_thin", _collect(thin, ["yy"], thin_mask),
-             "thin", "yy", n_points)
+             "thin", "yy", n_points, skipped)
     if deep:
         _fit(values, residuals, ranges, "alpha_deep", None, _collect(deep, ["yx"], deep_bins), "deep", "yx",
-             n_points)
+             n_points, skipped)
         _fit(values, residuals, ranges, "alpha_y_deep", "beta_y_deep", _collect(deep, ["xx", "yy"], deep_bins),
-             "deep", "xx and yy", n_points)
-    return Core(values, ranges, residuals, n_points)
+             "deep", "xx and yy", n_points, skipped)
+    return Core(values, ranges, residuals, n_points, extra={"skipped": skipped})

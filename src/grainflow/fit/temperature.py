@@ -9,7 +9,7 @@
 
 import numpy as np
 
-from grainflow.fit.common import fit_through_origin, pressure_key, weighted_fit
+from grainflow.fit.common import fit_through_origin, pressure_key, skipping, weighted_fit
 from grainflow.fit.data import arr, deep_bins, se, thin_steps
 from grainflow.fit.driver import Core, Value, finite_range
 
@@ -34,7 +34,7 @@ def core(thin, deep, params):
     """A_T fits for the given data."""
     if not thin and not deep:
         raise ValueError("fit temperature needs --thin and/or --deep files")
-    values, residuals, ranges, n_points = {}, {}, {}, {}
+    values, residuals, ranges, n_points, skipped = {}, {}, {}, {}, {}
     pool = []
     for ds in thin:
         lab = thin_steps(ds)
@@ -42,23 +42,23 @@ def core(thin, deep, params):
         gd, gd_se = arr(ds, "gamma_dot"), se(ds, "gamma_dot")
         y, sy = sqrt_T(ds)
         m = (lab["state"] == "flowing") & (gd > 0) & np.isfinite(y)
-        if m.sum() >= 2:
+        with skipping(skipped, f"A_T_P{key}"):
             fit = fit_through_origin(gd[m], y[m], sy[m], gd_se[m])
             values[f"A_T_P{key}"] = Value(fit.params[0], fit.stderr[0], A_UNITS, f"A_T at P = {key}")
             n_points[f"A_T_P{key}"] = fit.n
             residuals[f"A_T_P{key}"] = {"gamma_dot": gd[m].tolist(), "sqrt_T": y[m].tolist(),
                                         "data_minus_fit": (-fit.residuals).tolist(), "birge_ratio": fit.birge}
         pool.append((gd[m], gd_se[m], y[m], sy[m]))
-    if pool and sum(p[0].size for p in pool) >= 2:
+    if thin:
         x, sx, y, sy = (np.concatenate([p[i] for p in pool]) for i in range(4))
-        fit = fit_through_origin(x, y, sy, sx)
-        values["A_T"] = Value(fit.params[0], fit.stderr[0], A_UNITS, "A_T, flowing steps of all pressures")
-        n_points["A_T"] = fit.n
-        ranges["A_T"] = {"gamma_dot": finite_range(x), "sqrt_T": finite_range(y)}
-        if x.size >= 3:
-            with np.errstate(all="ignore"):
-                lx, ly, slx, sly = np.log(x), np.log(y), sx / x, sy / y
-            lin = weighted_fit(lambda v, a, b: a + b * v, lx, ly, sly, [0.0, 1.0], sx=slx)
+        with skipping(skipped, "A_T"):
+            fit = fit_through_origin(x, y, sy, sx)
+            values["A_T"] = Value(fit.params[0], fit.stderr[0], A_UNITS, "A_T, flowing steps of all pressures")
+            n_points["A_T"] = fit.n
+            ranges["A_T"] = {"gamma_dot": finite_range(x), "sqrt_T": finite_range(y)}
+        with skipping(skipped, "savage_exponent"), np.errstate(all="ignore"):
+            lin = weighted_fit(lambda v, a, b: a + b * v, np.log(x), np.log(y), sy / y, [0.0, 1.0],
+                               sx=sx / x, min_points=3)
             values["savage_exponent"] = Value(lin.params[1], lin.stderr[1], "1",
                                               "slope of ln sqrt(T) vs ln gamma_dot (thin, all flowing steps)")
             n_points["savage_exponent"] = lin.n
@@ -70,9 +70,9 @@ def core(thin, deep, params):
             m = deep_bins(ds) & (gd > 3 * gd_se) & (gd > 0) & np.isfinite(y)
             parts.append((gd[m], gd_se[m], y[m], sy[m]))
         x, sx, y, sy = (np.concatenate([p[i] for p in parts]) for i in range(4))
-        if x.size >= 2:
+        with skipping(skipped, "A_T_deep"):
             fit = fit_through_origin(x, y, sy, sx)
             values["A_T_deep"] = Value(fit.params[0], fit.stderr[0], A_UNITS, "A_T, deep bed bins")
             n_points["A_T_deep"] = fit.n
             ranges["A_T_deep"] = {"gamma_dot": finite_range(x)}
-    return Core(values, ranges, residuals, n_points)
+    return Core(values, ranges, residuals, n_points, extra={"skipped": skipped})

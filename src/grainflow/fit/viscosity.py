@@ -20,7 +20,7 @@
 
 import numpy as np
 
-from grainflow.fit.common import fit_through_origin, pressure_key, weighted_fit
+from grainflow.fit.common import fit_through_origin, pressure_key, skipping, weighted_fit
 from grainflow.fit.data import STRESS_UNITS, arr, deep_bins, deep_run, se, thin_steps
 from grainflow.fit.driver import Core, Value, finite_range
 from grainflow.theory.kinetic import g_luding, shear_viscosity
@@ -46,7 +46,7 @@ def small_points(gamma_dot, mask, fraction):
     return out
 
 
-def _thin(thin, params, values, residuals, ranges, n_points):
+def _thin(thin, params, values, residuals, ranges, n_points, skipped):
     if params["e_thin"] is None:
         raise ValueError("e_thin is null: give the restitution coefficient of the thin material")
     frac = float(params["small_fraction"])
@@ -63,7 +63,7 @@ def _thin(thin, params, values, residuals, ranges, n_points):
         s, s_se = -arr(ds, "sigma_yx"), se(ds, "sigma_yx")
         flowing = (lab["state"] == "flowing") & (gd > 0)
         small = small_points(gd, flowing, frac)
-        if small.sum() >= 2:
+        with skipping(skipped, f"mu_f_P{key}"):
             fit = fit_through_origin(gd[small], sf[small], sf_se[small], gd_se[small])
             values[f"mu_f_P{key}"] = Value(fit.params[0], fit.stderr[0], VISC_UNITS,
                                            f"-sigma^f_yx / gamma_dot at small gamma_dot, P = {key}")
@@ -73,9 +73,10 @@ def _thin(thin, params, values, residuals, ranges, n_points):
             n_points[f"mu_f_P{key}"] = fit.n
             for k, v in (("x", gd), ("sx", gd_se), ("y", sf), ("sy", sf_se)):
                 pool[k].append(v[small])
-        if small.sum() >= 3:
+        with skipping(skipped, f"full_stress_intercept_P{key}"):
             lin = weighted_fit(lambda x, a, b: a + b * x, gd[small], s[small], s_se[small],
-                               [float(np.median(s[small])), 1.0], sx=gd_se[small])
+                               [float(np.median(s[small])) if small.any() else 0.0, 1.0],
+                               sx=gd_se[small], min_points=3)
             values[f"full_stress_intercept_P{key}"] = Value(
                 lin.params[0], lin.stderr[0], STRESS_UNITS,
                 f"-sigma_yx at gamma_dot -> 0 (linear fit on the small-gamma_dot points), P = {key}")
@@ -89,17 +90,19 @@ def _thin(thin, params, values, residuals, ranges, n_points):
         for k, v in (("x", gd), ("sx", gd_se), ("y", y), ("sy", sy)):
             scaled[k].append(v[ok])
         scaled["P"].append(np.full(int(ok.sum()), lab["P"]))
-        if ok.sum() >= 2:
-            per_P_scaled.append(fit_through_origin(gd[ok], y[ok], sy[ok], gd_se[ok]).params[0])
-            per_P_raw.append(fit_through_origin(gd[ok], sf[ok], sf_se[ok], gd_se[ok]).params[0])
-    if pool["x"] and sum(a.size for a in pool["x"]) >= 2:
-        x, sx, y, sy = (np.concatenate(pool[k]) for k in ("x", "sx", "y", "sy"))
+        with skipping(skipped, f"kinetic_slope_P{key}"):
+            a = fit_through_origin(gd[ok], y[ok], sy[ok], gd_se[ok]).params[0]
+            b = fit_through_origin(gd[ok], sf[ok], sf_se[ok], gd_se[ok]).params[0]
+            per_P_scaled.append(a)
+            per_P_raw.append(b)
+    with skipping(skipped, "mu_f_thin"):
+        x, sx, y, sy = (np.concatenate(pool[k] or [np.array([])]) for k in ("x", "sx", "y", "sy"))
         fit = fit_through_origin(x, y, sy, sx)
         values["mu_f_thin"] = Value(fit.params[0], fit.stderr[0], VISC_UNITS,
                                     "-sigma^f_yx / gamma_dot at small gamma_dot, all pressures")
         n_points["mu_f_thin"] = fit.n
-    if scaled["x"] and sum(a.size for a in scaled["x"]) >= 2:
-        x, sx, y, sy, P = (np.concatenate(scaled[k]) for k in ("x", "sx", "y", "sy", "P"))
+    with skipping(skipped, "kinetic_collapse_slope"):
+        x, sx, y, sy, P = (np.concatenate(scaled[k] or [np.array([])]) for k in ("x", "sx", "y", "sy", "P"))
         fit = fit_through_origin(x, y, sy, sx)
         values["kinetic_collapse_slope"] = Value(
             fit.params[0], fit.stderr[0], "1",
@@ -116,7 +119,7 @@ def _thin(thin, params, values, residuals, ranges, n_points):
                                           "std/mean over pressures of -sigma^f_yx/gamma_dot slopes (all flowing)")
 
 
-def _deep(deep, params, values, residuals, ranges, n_points):
+def _deep(deep, params, values, residuals, ranges, n_points, skipped):
     cols = {k: [] for k in ("gd", "gd_se", "sf", "sf_se", "s", "nu", "rho")}
     for ds in deep:
         gd, gd_se = arr(ds, "gamma_dot"), se(ds, "gamma_dot")
@@ -133,14 +136,13 @@ def _deep(deep, params, values, residuals, ranges, n_points):
             "mu_full": (-arr(ds, "sigma_yx")[ok] / gd[ok]).tolist(),
             "mu_fluid": (-arr(ds, "sigma_f_yx")[ok] / gd[ok]).tolist()}
     c = {k: np.concatenate(v) for k, v in cols.items()}
-    if c["gd"].size < 2:
-        return
     small = small_points(c["gd"], np.ones(c["gd"].size, bool), float(params["small_fraction"]))
-    fit = fit_through_origin(c["gd"][small], c["sf"][small], c["sf_se"][small], c["gd_se"][small])
-    values["mu_f_deep"] = Value(fit.params[0], fit.stderr[0], VISC_UNITS,
-                                "-sigma^f_yx / gamma_dot at small gamma_dot, bed bins of all deep runs")
-    ranges["mu_f_deep"] = {"gamma_dot": finite_range(c["gd"][small]), "nu": finite_range(c["nu"])}
-    n_points["mu_f_deep"] = fit.n
+    with skipping(skipped, "mu_f_deep"):
+        fit = fit_through_origin(c["gd"][small], c["sf"][small], c["sf_se"][small], c["gd_se"][small])
+        values["mu_f_deep"] = Value(fit.params[0], fit.stderr[0], VISC_UNITS,
+                                    "-sigma^f_yx / gamma_dot at small gamma_dot, bed bins of all deep runs")
+        ranges["mu_f_deep"] = {"gamma_dot": finite_range(c["gd"][small]), "nu": finite_range(c["nu"])}
+        n_points["mu_f_deep"] = fit.n
     with np.errstate(all="ignore"):
         ratio = c["s"] / c["sf"]
     ok = np.isfinite(ratio) & np.isfinite(c["nu"])
@@ -158,9 +160,9 @@ def core(thin, deep, params):
     """Viscosity constants that the given data allow."""
     if not thin and not deep:
         raise ValueError("fit viscosity needs --thin and/or --deep files")
-    values, residuals, ranges, n_points = {}, {}, {}, {}
+    values, residuals, ranges, n_points, skipped = {}, {}, {}, {}, {}
     if thin:
-        _thin(thin, params, values, residuals, ranges, n_points)
+        _thin(thin, params, values, residuals, ranges, n_points, skipped)
     if deep:
-        _deep(deep, params, values, residuals, ranges, n_points)
-    return Core(values, ranges, residuals, n_points)
+        _deep(deep, params, values, residuals, ranges, n_points, skipped)
+    return Core(values, ranges, residuals, n_points, extra={"skipped": skipped})
