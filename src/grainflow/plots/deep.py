@@ -219,7 +219,7 @@ def plot_deep_viscosity(inp):
 
 def plot_gnu_deep(inp):
     """Measured G(nu) along the deep profiles with CS, FV and Luding."""
-    res = gnu_figure(inp, {r: ds for r, ds in inp.deep.items()}, "{}", DEEP_E)
+    res = gnu_figure(inp, {r: ds for r, ds in inp.deep.items()}, "{}", DEEP_E, "deep")
     if inp.missing_runs():
         res.notes.append("Runs not available: " + ", ".join(inp.missing_runs()) + ".")
     return res

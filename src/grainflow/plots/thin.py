@@ -418,11 +418,11 @@ def plot_viscosity_thin(inp):
 
 def plot_gnu_thin(inp):
     """Measured G(nu) = (1+e)^-1 (pi p_f/(4 nu T) - 1) with CS, FV and Luding; linear and semi-log."""
-    return gnu_figure(inp, inp.thin, "P = {}", THIN_E)
+    return gnu_figure(inp, inp.thin, "P = {}", THIN_E, "thin")
 
 
-def gnu_figure(inp, datasets, label_fmt, e_default):
-    """G(nu) panels for thin ramps or deep profiles (datasets: label key -> Dataset)."""
+def gnu_figure(inp, datasets, label_fmt, e_default, tag):
+    """G(nu) panels for thin ramps or deep profiles (datasets: label key -> Dataset; tag: thin | deep)."""
     fig, (ax_l, ax_s) = new_figure(2)
     res = FigureResult(fig)
     e_used = []
@@ -454,7 +454,7 @@ def gnu_figure(inp, datasets, label_fmt, e_default):
     ax_l.legend(fontsize=6)
     if not datasets:
         no_data(ax_l, "no reduced data available")
-    for k in ("rms_log_cs_thin", "rms_log_luding_thin", "rms_log_luding_deep"):
+    for k in (f"rms_log_cs_{tag}", f"rms_log_fv_{tag}", f"rms_log_luding_{tag}"):
         got = fit_constant(inp.fits, "gnu", k)
         if got is not None:
             res.facts[k] = got[0]
