@@ -104,3 +104,26 @@ def test_cli_reports_bad_input(tmp_path, thin_prep):
     assert missing.returncode == 1 and "nope.npz does not exist" in missing.stderr
     wrong = run_cli(scene, str(tmp_path / "x.npz"), thin_prep)
     assert wrong.returncode == 1 and "writes a .nc file" in wrong.stderr
+
+
+@pytest.mark.slow
+def test_sigterm_from_outside_then_resume(tmp_path, thin_prep):
+    """A real external kill at an arbitrary moment after the first checkpoint."""
+    import time
+
+    scene = make_scene("thin_ramp", delta_step=0.01)  # 81 ramp steps: long enough to be caught
+    ref = simulate(scene, str(tmp_path / "ref.nc"), prep=thin_prep)
+    out = str(tmp_path / "run.nc")
+    cmd = [sys.executable, "-m", "grainflow.cli", "simulate", "thin-ramp", "--scene", json.dumps(scene),
+           "--threads", "1", "--prep", thin_prep, "--out", out]
+    proc = subprocess.Popen(cmd, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while not os.path.exists(out + ".ckpt.json") and time.time() < deadline and proc.poll() is None:
+        time.sleep(0.01)
+    time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=60) == -signal.SIGTERM
+    assert not os.path.exists(out)
+    resumed = run_cli(scene, out, thin_prep)
+    assert resumed.returncode == 0 and "resume: from" in resumed.stderr, resumed.stderr[-2000:]
+    assert_same_trajectory(ref, out)
