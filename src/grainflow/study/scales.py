@@ -50,7 +50,7 @@ SCALES = {
         "skin": {"skins": (0.1, 0.3, 0.6), "n_grains": 100, "Lx": 10.0, "prep_time": 1.0,
                  "steps": 5000},
         "window": {"thin": _thin(100, 10, 2.0, 0.5, 2.0, 0.05, delta_step=0.1),
-                   "windows": (0.5, 1.0, 2.0), "settles": (0.0, 0.25, 0.5)},
+                   "windows": (0.5, 2.0), "settles": (0.0, 0.5)},
         "size": {"Lxs": (10, 20), "thin": _thin(100, 10, 2.0, 0.5, 1.0, 0.05)},
         "protocol": {"thin": _thin(100, 10, 2.0, 0.5, 1.0, 0.05),
                      "delta_steps": (0.1, 0.05), "settle_factors": (1.0, 2.0), "seeds": 2},
