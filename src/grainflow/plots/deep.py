@@ -12,7 +12,7 @@ from grainflow.plots.data import fit_constant, var
 from grainflow.plots.style import (
     LABEL, OURS_STYLE, PAPER_STYLE, FigureResult, colors, errorbar, new_figure, no_data,
 )
-from grainflow.plots.thin import _q_fit_curve, gnu_figure, ratio
+from grainflow.plots.thin import q_fit_curve, gnu_figure, ratio
 
 DEEP_E = 0.82  #: restitution of the deep-layer material (SPEC.md section 3), if a file does not say
 PROFILE_RUNS = ("P10V5", "P10V50", "P50V5", "P50V50")
@@ -125,7 +125,7 @@ def plot_q_deep(inp):
     ax_s.plot(rgrid, paper.q_shear(rgrid), **PAPER_STYLE, label=r"paper $(1-\rho)^{2.5}$")
     ax_n.plot(rgrid, paper.q_y(rgrid), **PAPER_STYLE, label=r"paper $(1-\rho^{1.2})^{1.9}$")
     for ax, key, beta in ((ax_s, "alpha_deep", None), (ax_n, "alpha_y_deep", "beta_y_deep")):
-        got = _q_fit_curve(inp, key, beta)
+        got = q_fit_curve(inp, key, beta)
         if got is not None:
             a, b, fn = got
             res.facts[key] = a

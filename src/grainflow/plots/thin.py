@@ -19,13 +19,13 @@ from grainflow.plots.style import (
 THIN_E = 0.92  #: restitution of the thin-layer material (SPEC.md section 3), if a file does not say
 
 
-def _directions(ds):
+def ramp_directions(ds):
     """Boolean masks (up, down) over the ramp steps."""
     d = np.asarray(ds["direction"].values).astype(str)
     return d == "up", d == "down"
 
 
-def _flowing(ds):
+def flowing_steps(ds):
     """Steps in which the layer flows (flow_state not 'jammed', or gamma_dot > 0)."""
     if "flow_state" in ds:
         return np.asarray(ds["flow_state"].values).astype(str) != "jammed"
@@ -95,7 +95,7 @@ def plot_hysteresis(inp):
             no_data(ax, "no reduced thin ramp available")
         res.notes.append("No thin ramp was reduced.")
         return res
-    up, down = _directions(ds)
+    up, down = ramp_directions(ds)
     sigma = np.asarray(ds["applied_delta"].values, dtype=float) * P
     g, g_se = var(ds, "gamma_dot")
     r, r_se = var(ds, "rho")
@@ -133,7 +133,7 @@ def plot_rho_vs_delta(inp):
         no_data(ax, "no reduced thin ramp available")
         return res
     for (P, ds), c in zip(inp.thin.items(), colors(len(inp.thin))):
-        up, down = _directions(ds)
+        up, down = ramp_directions(ds)
         delta = np.asarray(ds["applied_delta"].values, dtype=float)
         r, r_se = var(ds, "rho")
         for mask, mfc, lab in ((up, c, f"P = {P} up"), (down, "none", f"P = {P} down")):
@@ -172,8 +172,8 @@ def plot_nu_T_vs_rho(inp):
         return res
     spreads = []
     for (P, ds), c in zip(inp.thin.items(), colors(len(inp.thin))):
-        _, down = _directions(ds)
-        m = down & _flowing(ds)
+        _, down = ramp_directions(ds)
+        m = down & flowing_steps(ds)
         r, r_se = var(ds, "rho")
         n, n_se = var(ds, "nu")
         T, T_se = var(ds, "T")
@@ -263,7 +263,7 @@ def plot_relaxation(inp):
     return res
 
 
-def _q_fit_curve(inp, key, beta_key=None):
+def q_fit_curve(inp, key, beta_key=None):
     """Our fitted q(rho) = (1 - rho^beta)^alpha from q_exponents.json, or None."""
     a = fit_constant(inp.fits, "q_exponents", key)
     if a is None:
@@ -281,7 +281,7 @@ def plot_shear_vs_delta(inp):
     if ds is None:
         no_data(ax, "no reduced thin ramp available")
         return res
-    _, down = _directions(ds)
+    _, down = ramp_directions(ds)
     delta = np.asarray(ds["applied_delta"].values, dtype=float)
     order = np.argsort(delta)
     f, f_se = var(ds, "sigma_f_yx")
@@ -326,7 +326,7 @@ def plot_q_thin(inp):
     ax_n.plot(rgrid, paper.q_y(rgrid), color="k", ls="-.", lw=1.2, label=r"paper $q_y=(1-\rho^{1.2})^{1.9}$")
     for ax, key, beta, name in ((ax_s, "alpha_thin", None, "q"), (ax_n, "alpha_x_thin", None, "q_x"),
                                 (ax_n, "alpha_y_thin", "beta_y_thin", "q_y")):
-        got = _q_fit_curve(inp, key, beta)
+        got = q_fit_curve(inp, key, beta)
         if got is not None:
             a, b, fn = got
             res.facts[key] = a
@@ -383,7 +383,7 @@ def plot_viscosity_thin(inp):
     inset = ax_f.inset_axes([0.58, 0.1, 0.38, 0.38])
     gmax = 0.0
     for (P, ds), c in zip(inp.thin.items(), colors(len(inp.thin))):
-        m = _flowing(ds)
+        m = flowing_steps(ds)
         g, g_se = var(ds, "gamma_dot")
         f, f_se = var(ds, "sigma_f_yx")
         tot, tot_se = var(ds, "sigma_yx")
@@ -468,7 +468,7 @@ def plot_temperature(inp):
     _missing_note(inp, res)
     gs = []
     for (P, ds), c in zip(inp.thin.items(), colors(len(inp.thin))):
-        m = _flowing(ds)
+        m = flowing_steps(ds)
         g, g_se = var(ds, "gamma_dot")
         T, T_se = var(ds, "T")
         ok = m & (g > 0) & (T > 0)

@@ -7,17 +7,17 @@ missing; :func:`derived_metrics` collects those that can be computed.
 import numpy as np
 
 from grainflow.plots.data import var
-from grainflow.plots.thin import _directions, _flowing, relaxation_times
+from grainflow.plots.thin import ramp_directions, flowing_steps, relaxation_times
 
 
 def thin_nu_spread(thin):
     """Largest over P of std(nu)/mean(nu) on the flowing ramp-down steps with rho > 0.1."""
     spreads = []
     for ds in thin.values():
-        _, down = _directions(ds)
+        _, down = ramp_directions(ds)
         nu, _ = var(ds, "nu")
         rho, _ = var(ds, "rho")
-        sel = down & _flowing(ds) & (rho > 0.1)
+        sel = down & flowing_steps(ds) & (rho > 0.1)
         if np.count_nonzero(sel) >= 2:
             spreads.append(float(np.std(nu[sel]) / np.mean(nu[sel])))
     return (max(spreads), None) if spreads else None
@@ -33,7 +33,7 @@ def thin_T_over_P_spread(thin, n_grid=20):
     for P, ds in thin.items():
         rho, _ = var(ds, "rho")
         T, _ = var(ds, "T")
-        sel = _flowing(ds) & (T > 0) & np.isfinite(rho)
+        sel = flowing_steps(ds) & (T > 0) & np.isfinite(rho)
         if np.count_nonzero(sel) >= 2:
             order = np.argsort(rho[sel])
             curves.append((rho[sel][order], np.log(T[sel][order] / P)))
@@ -66,7 +66,7 @@ def thin_fluid_normal_anisotropy(thin):
         fyy, _ = var(ds, "sigma_f_yy")
         if fxx is None or fyy is None:
             continue
-        sel = _flowing(ds) & (np.abs(fyy) > 0)
+        sel = flowing_steps(ds) & (np.abs(fyy) > 0)
         vals.extend(np.abs(fxx[sel] / fyy[sel] - 1.0))
     return (float(np.median(vals)), None) if vals else None
 
@@ -77,7 +77,7 @@ def thin_full_stress_at_stop(thin):
     for P, ds in thin.items():
         g, _ = var(ds, "gamma_dot")
         s, _ = var(ds, "sigma_yx")
-        sel = _flowing(ds) & (g > 0)
+        sel = flowing_steps(ds) & (g > 0)
         if np.any(sel):
             i = np.nonzero(sel)[0][np.argmin(g[sel])]
             vals.append(abs(s[i]) / P)
