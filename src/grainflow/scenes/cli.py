@@ -17,6 +17,13 @@ import os
 from grainflow.scenes.config import KINDS
 
 NEEDS_PREP = ("thin_ramp", "relax", "deep")
+HELP = {
+    "thin_prep": "compact the thin layer between its plates under P (writes an engine checkpoint .npz)",
+    "thin_ramp": "thin Couette ramp of delta = F/(P Lx) up and down (writes a trajectory .nc)",
+    "relax": "kick a jammed thin layer held below yield, record rho(t) per kick amplitude (.nc)",
+    "deep_prep": "settle the deep layer under gravity and the plate load P_e (engine checkpoint .npz)",
+    "deep": "deep layer driven at V or F_t: transient to steady state, production window (.nc)",
+}
 
 
 def register(subparsers):
@@ -25,7 +32,7 @@ def register(subparsers):
                                 description=__doc__.split("\n\n")[0])
     kinds = sim.add_subparsers(dest="kind", metavar="KIND")
     for kind in KINDS:
-        p = kinds.add_parser(kind.replace("_", "-"), help=f"scene kind {kind}")
+        p = kinds.add_parser(kind.replace("_", "-"), help=HELP[kind], description=HELP[kind])
         p.add_argument("--scene", required=True, help="resolved scene: JSON text or a .json file")
         p.add_argument("--threads", type=int, default=1, help="Numba threads (default 1)")
         if kind in NEEDS_PREP:
