@@ -26,6 +26,7 @@ def test_claim_ids_are_unique_and_well_formed():
     ("equal", 11.0, 0.35, 12.6, 1.0, "pass"),      # 1.6 <= 1.0 + 0.7
     ("equal", 12.0, 0.6, 12.6, 1.0, "fail"),       # close, but 2 se = 1.2 > tolerance: too uncertain
     ("equal", 11.0, None, 12.6, 1.0, "fail"),      # no uncertainty counts as 0
+    ("equal", 12.6, float("inf"), 12.6, 1.0, "fail"),  # undetermined (a fit at its bound)
     ("equal", float("nan"), 0.1, 12.6, 1.0, "not-run"),
     ("equal", None, None, 12.6, 1.0, "not-run"),
     ("at_least", 1.5, None, 1.0, 0.0, "pass"),
@@ -67,6 +68,9 @@ def test_values_come_from_fits_continuum_and_derived(tree):
     assert rows["thin.rho_star"]["uncertainty"] == pytest.approx(0.022)  # larger of stderr, bootstrap
     assert rows["thin.rho_star"]["status"] == "pass"
     assert rows["deep.D_P50V50"]["reproduced"] == pytest.approx(12.0)
+    cont["P10V5"].attrs["D_fit_at_bound"] = 1
+    again = {r["id"]: r for r in evaluate(fits, cont, {})}
+    assert again["deep.D_P10V5"]["status"] == "fail" and "too uncertain" in again["deep.D_P10V5"]["reason"]
     assert rows["thin.relaxation_ratio"]["status"] == "fail"  # jamming slower than flowing: fails the bound
     assert rows["deep.sigma_yx_P50V5L"]["status"] == "not-run"  # run not in the synthetic preset
     assert rows["deep.top_layer_P10V50"]["status"] == "not-run"  # qualitative

@@ -6,6 +6,7 @@ vertical axis, as in the paper.
 """
 
 import numpy as np
+from matplotlib.ticker import NullFormatter
 
 from grainflow.plots import paper
 from grainflow.plots.data import fit_constant, var
@@ -273,6 +274,7 @@ def plot_continuum_profiles(inp):
         elif D_p is not None:
             row[0].plot([], [], " ", label=f"paper D = {D_p:g}")
         row[2].set_xscale("log")
+        row[2].xaxis.set_minor_formatter(NullFormatter())
         pos = u_md[np.isfinite(u_md) & (u_md > 0)]
         if pos.size:
             row[2].set_xlim(max(pos.min(), 1e-4 * pos.max()), 2 * pos.max())

@@ -171,7 +171,7 @@ def judge(kind, ours, unc, paper_value, tolerance):
         return "not-run", "qualitative in the paper: judged from the figure"
     if ours is None or _finite(paper_value) is None:
         return "not-run", "no value in this preset's files"
-    s = _finite(unc) or 0.0
+    s = math.inf if unc is not None and unc == math.inf else (_finite(unc) or 0.0)
     p, t = float(paper_value), float(tolerance)
     if kind == "equal":
         if 2.0 * s > t:
@@ -200,6 +200,8 @@ def lookup(claim, fits, continuum, derived):
         if ds is None or _finite(ds.attrs.get(src[2])) is None:
             return None
         unc = _finite(ds.attrs.get(src[2] + "_se"))
+        if int(ds.attrs.get(src[2] + "_at_bound", 0) or 0):
+            unc = math.inf  # a fit that ran into its bound has not determined the value
         return float(ds.attrs[src[2]]), unc
     if src[0] == "derived":
         got = derived.get(src[1])
