@@ -13,14 +13,15 @@ from .synthetic import TRUE, make_thin
 def test_recovers_the_constants_within_their_uncertainty(thin_files, tmp_path):
     out = tmp_path / "order_parameter.json"
     params = check_params({"n_boot": 30}, order_parameter.PARAMS)
-    run_fit("order_parameter", order_parameter.core, thin_files, [], params, order_parameter.METHOD, out)
+    run_fit("order_parameter", order_parameter.core, thin_files, [], params, order_parameter.METHOD, out,
+            groups=order_parameter.GROUPS)
     rec = json.loads(out.read_text())
     for key in ("rho_star", "A", "delta_star"):
         c = rec["constants"][key]
         assert abs(c["value"] - TRUE[key]) < 3 * c["stderr"], (key, c)
         assert 0 < c["stderr"] < 0.05 * TRUE[key]
         assert 0.25 < c["bootstrap_stderr"] / c["stderr"] < 4, (key, c)
-    assert rec["n_points"] > 20 and rec["absent"] == ["deep"]
+    assert rec["n_points"] > 20 and rec["absent"] == []      # this fit reads no deep files
     assert len(rec["residuals"]["rho_minus_fit"]) == rec["n_points"]
 
 

@@ -52,6 +52,6 @@ def _handler(name, modname):
             params["table"] = args.table
         params = check_params(params, getattr(module, "PARAMS", {}))
         run_fit(name, module.core, args.thin, args.deep, params, module.METHOD, args.out,
-                log=lambda msg: print(msg, file=sys.stderr))
+                log=lambda msg: print(msg, file=sys.stderr), groups=module.GROUPS)
         return 0
     return run

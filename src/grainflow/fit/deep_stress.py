@@ -19,10 +19,12 @@ from grainflow.fit.common import skipping, weighted_fit
 from grainflow.fit.data import STRESS_UNITS, arr, deep_bins, deep_run, se
 from grainflow.fit.driver import Core, Value, finite_range
 
-__all__ = ["core", "METHOD", "PARAMS", "read_table1", "reynolds_points"]
+__all__ = ["core", "METHOD", "PARAMS", "GROUPS", "read_table1", "reynolds_points"]
 
 METHOD = ("-sigma_yx from the top plate force per run vs Table 1; profile mean of -sigma_yx; "
           "log-log weighted fit of the Reynolds shear stress vs gamma_dot (Bagnold exponent)")
+#: the groups of reduced files this fit reads
+GROUPS = ("deep",)
 PARAMS = {"table": None}
 
 

@@ -67,8 +67,11 @@ def check_params(params, allowed):
     return p
 
 
-def run_fit(name, core, thin_paths, deep_paths, params, method, out, log=None):
-    """Fit, bootstrap and write ``out``; returns the record (dict)."""
+def run_fit(name, core, thin_paths, deep_paths, params, method, out, log=None, groups=("thin", "deep")):
+    """Fit, bootstrap and write ``out``; returns the record (dict).
+
+    groups: the groups of files the fit reads; those given no files are listed as ``absent``.
+    """
     thin = load_group(thin_paths)
     deep = load_group(deep_paths)
     base = core(thin, deep, params)
@@ -81,7 +84,7 @@ def run_fit(name, core, thin_paths, deep_paths, params, method, out, log=None):
     boot, good = bootstrap(values_of, [thin, deep], n_boot, params["seed"]) if n_boot else ({}, 0)
     constants = {k: constant(v.value, v.stderr, boot.get(k) if v.boot else None, v.units, v.description)
                  for k, v in base.values.items()}
-    absent = [g for g, data in (("thin", thin), ("deep", deep)) if not data]
+    absent = [g for g, data in (("thin", thin), ("deep", deep)) if g in groups and not data]
     rec = record(name, list(thin_paths or []) + list(deep_paths or []), code_hash("fit", "theory"), method,
                  constants, base.data_range, base.residuals, base.n_points,
                  bootstrap={"n_boot": n_boot, "good_replicates": good, "seed": params["seed"],

@@ -22,10 +22,12 @@ from grainflow.fit.data import arr, deep_bins, se, thin_steps
 from grainflow.fit.driver import Core, Value, finite_range
 from grainflow.theory.kinetic import g_carnahan_starling, g_free_volume, g_luding, g_measured
 
-__all__ = ["core", "METHOD", "PARAMS", "measured_points"]
+__all__ = ["core", "METHOD", "PARAMS", "GROUPS", "measured_points"]
 
 METHOD = ("G from the equation of state with p_f, nu, T; rms of ln(G/G_model) for CS (nu < nu_split), "
           "FV (nu >= nu_split) and Luding (all); nu_c of G_FV fitted in log space at nu >= nu_split")
+#: the groups of reduced files this fit reads
+GROUPS = ("thin", "deep")
 PARAMS = {"e_thin": 0.92, "e_deep": 0.82, "nu_split": 0.67, "nu_c": 0.82}
 
 

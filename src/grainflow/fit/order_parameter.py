@@ -19,12 +19,14 @@ from grainflow.fit.data import arr, se, thin_steps
 from grainflow.fit.driver import Core, Value, finite_range
 from grainflow.theory.order_parameter import A_PAPER, DELTA_STAR, RHO_STAR, fluid_branch
 
-__all__ = ["core", "METHOD", "PARAMS", "branch_model"]
+__all__ = ["core", "METHOD", "PARAMS", "GROUPS", "branch_model"]
 
 METHOD = ("weighted least squares of rho vs applied delta over the flowing steps of all pressures to the "
           "fluid branch rho_*(1 - sqrt(1 - exp(-A(delta^2 - delta_*^2)))) (rho_* below delta_*)")
 
 
+#: the groups of reduced files this fit reads
+GROUPS = ("thin",)
 PARAMS = {"p0": None}
 
 

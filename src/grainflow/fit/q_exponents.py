@@ -20,11 +20,13 @@ from grainflow.fit.common import skipping, weighted_fit
 from grainflow.fit.data import arr, deep_bins, se, thin_steps
 from grainflow.fit.driver import Core, Value, finite_range
 
-__all__ = ["core", "METHOD", "PARAMS", "q_power", "q_beta", "ratio_points"]
+__all__ = ["core", "METHOD", "PARAMS", "GROUPS", "q_power", "q_beta", "ratio_points"]
 
 METHOD = ("weighted least squares (effective variance, errors in rho and in the ratio) of "
           "sigma^f_ab/sigma_ab vs rho to (1 - rho)^alpha or (1 - rho^beta)^alpha; thin: down-branch steps; "
           "deep: bed bins")
+#: the groups of reduced files this fit reads
+GROUPS = ("thin", "deep")
 PARAMS = {"thin_branch": "down"}
 
 

@@ -13,8 +13,10 @@ from grainflow.fit.common import fit_through_origin, pressure_key, skipping, wei
 from grainflow.fit.data import arr, deep_bins, se, thin_steps
 from grainflow.fit.driver import Core, Value, finite_range
 
-__all__ = ["core", "METHOD", "PARAMS", "sqrt_T"]
+__all__ = ["core", "METHOD", "PARAMS", "GROUPS", "sqrt_T"]
 
+#: the groups of reduced files this fit reads
+GROUPS = ("thin", "deep")
 PARAMS = {}
 
 METHOD = ("sqrt(T) = A_T gamma_dot through the origin (errors in both coordinates) over the flowing thin "

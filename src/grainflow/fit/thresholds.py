@@ -28,8 +28,10 @@ from grainflow.fit.common import pressure_key
 from grainflow.fit.data import RATE_UNITS, STRESS_UNITS, arr, se, thin_steps
 from grainflow.fit.driver import Core, Value, finite_range
 
-__all__ = ["core", "METHOD", "PARAMS", "branch_thresholds"]
+__all__ = ["core", "METHOD", "PARAMS", "GROUPS", "branch_thresholds"]
 
+#: the groups of reduced files this fit reads
+GROUPS = ("thin",)
 PARAMS = {}
 
 METHOD = ("sigma_1/sigma_2: midpoint of the applied |sigma_yx| = delta P between the last non-flowing and "

@@ -25,11 +25,13 @@ from grainflow.fit.data import STRESS_UNITS, arr, deep_bins, deep_run, se, thin_
 from grainflow.fit.driver import Core, Value, finite_range
 from grainflow.theory.kinetic import g_luding, shear_viscosity
 
-__all__ = ["core", "METHOD", "PARAMS", "small_points"]
+__all__ = ["core", "METHOD", "PARAMS", "GROUPS", "small_points"]
 
 METHOD = ("-sigma^f_yx = mu_f gamma_dot through the origin over the smallest-gamma_dot flowing steps "
           "(thin, per P and pooled) or significant-gamma_dot bed bins (deep); kinetic collapse with "
           "mu_kin(nu, T, G_L); full/fluid viscosity ratio in the densest and most dilute bed bins")
+#: the groups of reduced files this fit reads
+GROUPS = ("thin", "deep")
 PARAMS = {"e_thin": 0.92, "small_fraction": 0.5}
 VISC_UNITS = "m / (d sqrt(g d)) (stress per strain rate)"
 
