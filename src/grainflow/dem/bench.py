@@ -308,6 +308,9 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
     functions by own time go into ``profile`` (name, seconds, calls, share).
     The dict has ``engine = "grainflow"``, ``n``, ``threads``, ``steps``,
     ``warmup``, ``seconds``, ``particle_steps_per_s``, ``peak_rss_bytes``,
+    ``cpu_seconds`` (CPU time of the process in the timed run, all its threads)
+    and ``particle_steps_per_cpu_s`` (on one thread, much less disturbed by
+    other load on the machine than the wall-clock figure),
     ``array_bytes`` and ``bytes_per_grain`` (NumPy arrays held by the
     Simulation), ``setup_seconds`` (reading, building, first step: compile or
     cache load), ``plate_vx`` (check that the drive held).
@@ -319,14 +322,15 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
     setup = time.perf_counter() - t0
     if warmup > 1:
         sim.run(int(warmup) - 1)
-    start = time.perf_counter()
+    start, cpu0 = time.perf_counter(), time.process_time()
     sim.run(int(steps))
-    seconds = time.perf_counter() - start
+    seconds, cpu = time.perf_counter() - start, time.process_time() - cpu0
     n = data.n
     nbytes = array_bytes(sim)
     sample = sim.sample(contacts=False)
     out = {"engine": "grainflow", "n": n, "threads": int(threads), "steps": int(steps),
            "warmup": int(warmup), "seconds": seconds, "particle_steps_per_s": n * steps / seconds,
+           "cpu_seconds": cpu, "particle_steps_per_cpu_s": n * steps / cpu,
            "peak_rss_bytes": peak_rss_bytes(),
            "array_bytes": nbytes, "bytes_per_grain": nbytes / n, "setup_seconds": setup,
            "plate_vx": float(np.asarray(sample.plate_vx)[1])}
@@ -490,8 +494,9 @@ def summarize(results):
     (median particle-steps/s, None when not run), ``grainflow_best`` and
     ``lammps_best`` (the fastest repeat: on a shared machine the least disturbed
     one), ``*_spread`` ((max - min) / median over the repeats), ``ratio`` (of
-    medians), ``ratio_best`` (of bests), ``*_repeats``, ``*_peak_rss_bytes`` and
-    the grainflow ``bytes_per_grain``.
+    medians), ``ratio_best`` (of bests), ``*_per_cpu_s`` (median particle-steps per
+    CPU second) and ``ratio_cpu``, ``*_repeats``, ``*_peak_rss_bytes`` and the
+    grainflow ``bytes_per_grain``.
     """
     keys = sorted({(r["n"], r["threads"]) for r in results})
     out = []
@@ -513,6 +518,13 @@ def summarize(results):
         row["ratio"] = row["grainflow"] / row["lammps"] if row["grainflow"] and row["lammps"] else None
         row["ratio_best"] = (row["grainflow_best"] / row["lammps_best"]
                              if row["grainflow_best"] and row["lammps_best"] else None)
+        cpu = {eng: [r["particle_steps_per_cpu_s"] for r in results if r["engine"] == eng
+                     and r["n"] == n and r["threads"] == t and r.get("particle_steps_per_cpu_s")]
+               for eng in ("grainflow", "lammps")}
+        for eng, vals in cpu.items():
+            row[f"{eng}_per_cpu_s"] = float(np.median(vals)) if vals else None
+        row["ratio_cpu"] = (row["grainflow_per_cpu_s"] / row["lammps_per_cpu_s"]
+                            if row["grainflow_per_cpu_s"] and row["lammps_per_cpu_s"] else None)
         out.append(row)
     return out
 
@@ -523,7 +535,7 @@ def format_table(summary, note=""):
         return "-" if v is None else format(v, fmt)
 
     head = (f"{'N':>6} {'thr':>3} {'grainflow p-steps/s':>20} {'LAMMPS p-steps/s':>17} "
-            f"{'ratio':>6} {'best gf':>9} {'best lmp':>9} {'ratio':>6} {'spread gf/lmp':>14} "
+            f"{'ratio':>6} {'best gf':>9} {'best lmp':>9} {'ratio':>6} {'CPU ratio':>9} {'spread gf/lmp':>14} "
             f"{'peak RSS MiB gf/lmp':>20} {'B/grain':>8}")
     lines = [f"{'':>11}{'median of repeats':^46}{'best of repeats':^26}", head, "-" * len(head)]
     for r in summary:
@@ -534,10 +546,11 @@ def format_table(summary, note=""):
         lines.append(f"{r['n']:>6} {r['threads']:>3} {num(r['grainflow'], '20.3e')} "
                      f"{num(r['lammps'], '17.3e')} {num(r['ratio'], '6.2f')} "
                      f"{num(r['grainflow_best'], '9.2e')} {num(r['lammps_best'], '9.2e')} "
-                     f"{num(r['ratio_best'], '6.2f')} {spread:>14} "
+                     f"{num(r['ratio_best'], '6.2f')} {num(r.get('ratio_cpu'), '9.2f')} {spread:>14} "
                      f"{rss:>20} {num(r['bytes_per_grain'], '8.0f')}")
-    lines.append(f"particle-steps/s, all grains counted; spread = (max - min) / median; "
-                 f"LAMMPS threads = MPI ranks (or -sf omp threads without mpirun)")
+    lines.append("particle-steps/s, all grains counted; spread = (max - min) / median; CPU ratio: of "
+                 "particle-steps per CPU second (medians); LAMMPS threads = MPI ranks (or -sf omp "
+                 "threads without mpirun)")
     if note:
         lines.append(f"LAMMPS: {note}")
     return "\n".join(lines)

@@ -243,6 +243,8 @@ def run_lammps(data_file, scene, warmup, steps, ranks=1, omp_threads=1, trace=No
     The dict has ``engine = "lammps"``, ``n``, ``threads`` (ranks x omp threads),
     ``ranks``, ``omp_threads``, ``steps``, ``seconds`` (wall time of the timed
     run), ``particle_steps_per_s`` (N steps / seconds, all grains counted),
+    ``cpu_seconds`` (CPU time of the timed run, summed over ranks) and
+    ``particle_steps_per_cpu_s``,
     ``peak_rss_bytes`` (sum over ranks of each process's RSS high-water mark),
     ``version``, and the plate's final x velocity (a check that the drive held).
     trace: optional (samples, every): after the timed run, record the plate's
@@ -290,8 +292,10 @@ def run_lammps(data_file, scene, warmup, steps, ranks=1, omp_threads=1, trace=No
     out = {"engine": "lammps", "n": n, "threads": ranks * omp_threads, "ranks": ranks,
            "omp_threads": omp_threads, "steps": head["steps"], "warmup": head["warmup"],
            "seconds": head["seconds"], "particle_steps_per_s": n * head["steps"] / head["seconds"],
+           "cpu_seconds": sum(r["cpu_seconds"] for r in rows),
            "peak_rss_bytes": sum(r["peak_rss_bytes"] for r in rows),
            "plate_vx": head["plate_vx"], "version": head["version"]}
+    out["particle_steps_per_cpu_s"] = n * head["steps"] / out["cpu_seconds"]
     if trace:
         out["trace_plate_y"], out["trace_plate_fx"] = head["trace_plate_y"], head["trace_plate_fx"]
     return out
@@ -317,9 +321,9 @@ def _worker(job):
         if job["warmup"] > 0:
             lmp.command(f"run {job['warmup']} post no")
         lmp.command("run 0 post no")  # neighbour lists and forces set up outside the timing
-        start = time.perf_counter()
+        start, cpu0 = time.perf_counter(), time.process_time()
         lmp.command(f"run {job['steps']} pre no post no")
-        seconds = time.perf_counter() - start
+        seconds, cpu = time.perf_counter() - start, time.process_time() - cpu0
         lmp.command("variable gf_pvx equal vcm(plate,x)")
         plate_vx = lmp.extract_variable("gf_pvx")
         trace_y, trace_fx = [], []
@@ -331,7 +335,7 @@ def _worker(job):
                 trace_y.append(lmp.extract_variable("gf_py"))
         out = {"rank": lmp.extract_setting("world_rank"), "world_size": lmp.extract_setting("world_size"),
                "n": lmp.get_natoms(), "steps": job["steps"], "warmup": job["warmup"],
-               "seconds": seconds, "plate_vx": plate_vx, "version": lmp.version(),
+               "seconds": seconds, "cpu_seconds": cpu, "plate_vx": plate_vx, "version": lmp.version(),
                "peak_rss_bytes": peak_rss_bytes(), "trace_plate_y": trace_y, "trace_plate_fx": trace_fx}
     finally:
         lmp.close()
