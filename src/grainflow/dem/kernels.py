@@ -33,6 +33,11 @@ P_DT, P_KN, P_KT, P_GN, P_MU, P_G, P_MAXOV, P_HSKIN2, P_LX = range(9)
 I_INTEG, I_CLAMP = range(2)
 
 
+#: Numba indexes arrays with unsigned integers without the negative-index
+#: fix-up (a 2-3x difference in these loops), so hot loops index with U(...).
+U = np.uint64
+
+
 @jit
 def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
                 Lx, k_n, k_t, gamma_n, mu, clamp, h, t_eval, maxov):
@@ -48,12 +53,13 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
     vy = pa[Y1]
     w = pa[T1]
     rad = pa[RAD]
-    mass = pa[MASS]
+    invm = pa[INVM]
     hLx = 0.5 * Lx
     nbad = 0
-    for i in range(lo, hi):
-        k0 = start[i]
-        k1 = start[i + 1]
+    one = U(1)
+    for i in range(U(lo), U(hi)):
+        k0 = U(start[i])
+        k1 = U(start[i + one])
         if k0 == k1:
             continue
         xi = x[i]
@@ -62,12 +68,12 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
         vyi = vy[i]
         wi = w[i]
         ri = rad[i]
-        mi = mass[i]
+        im_i = invm[i]
         fxi = 0.0
         fyi = 0.0
         tqi = 0.0
         for k in range(k0, k1):
-            j = nbr[k]
+            j = U(nbr[k])
             dx = xi - x[j]
             if dx > hLx:
                 dx -= Lx
@@ -84,8 +90,11 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
                     cfn[k] = 0.0
                 continue
             r = math.sqrt(r2)
-            nx = dx / r
-            ny = dy / r
+            # one division for both 1/r and m_e = 1/(1/m_i + 1/m_j)
+            sinv = im_i + invm[j]
+            q = 1.0 / (r * sinv)
+            nx = dx * (q * sinv)
+            ny = dy * (q * sinv)
             delta = rsum - r
             if delta > maxov * rsum:
                 nbad += 1
@@ -93,8 +102,7 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
             dvy = vyi - vy[j]
             vn = dvx * nx + dvy * ny
             vt = dvx * ny - dvy * nx + ri * wi + rj * w[j]
-            mj = mass[j]
-            fn = normal_force(delta, vn, mi * mj / (mi + mj), k_n, gamma_n, clamp)
+            fn = normal_force(delta, vn, q * r, k_n, gamma_n, clamp)
             if cst[k] == 0:
                 ct0[k] = t_eval
                 d0 = 0.0
@@ -128,13 +136,14 @@ def _wrap(v, Lx):
 
 
 @jit
-def _disp2(pa, i, Lx):
-    dx = pa[X0, i] - pa[XREF, i]
+def _disp2(x, y, xr, yr, i, Lx):
+    """Squared displacement of particle i since the last build (minimum image in x)."""
+    dx = x[i] - xr[i]
     if dx > 0.5 * Lx:
         dx -= Lx
     elif dx < -0.5 * Lx:
         dx += Lx
-    dy = pa[Y0, i] - pa[YREF, i]
+    dy = y[i] - yr[i]
     return dx * dx + dy * dy
 
 
@@ -142,80 +151,95 @@ def _disp2(pa, i, Lx):
 def drift_verlet(lo, hi, pa, body, dt, g, Lx):
     """First Verlet half: v += dt/2 a, x += dt v for free grains lo..hi-1; zeroes
     their forces.  Returns (largest squared displacement since the build, bad)."""
+    return _verlet_pass(lo, hi, pa, body, dt, g, Lx, False)
+
+
+@jit
+def kick_drift_verlet(lo, hi, pa, body, dt, g, Lx):
+    """The second Verlet half of one step fused with the first half of the
+    next, for free grains lo..hi-1: the same operations as ``kick_verlet``
+    then ``drift_verlet`` (bitwise), in one pass over memory."""
+    return _verlet_pass(lo, hi, pa, body, dt, g, Lx, True)
+
+
+@jit
+def _verlet_pass(lo, hi, pa, body, dt, g, Lx, finish_previous):
     hdt = 0.5 * dt
+    hLx = 0.5 * Lx
+    x = pa[X0]
+    y = pa[Y0]
+    th = pa[T0]
+    vx = pa[X1]
+    vy = pa[Y1]
+    w = pa[T1]
+    fx = pa[FX]
+    fy = pa[FY]
+    tq = pa[TQ]
+    invm = pa[INVM]
+    invi = pa[INVI]
+    xr = pa[XREF]
+    yr = pa[YREF]
     d2max = 0.0
-    bad = False
-    for i in range(lo, hi):
+    d2sum = 0.0
+    for i in range(U(lo), U(hi)):
         if body[i] != 0:
             continue
-        im = pa[INVM, i]
-        vx = pa[X1, i] + hdt * pa[FX, i] * im
-        vy = pa[Y1, i] + hdt * (pa[FY, i] * im - g)
-        w = pa[T1, i] + hdt * pa[TQ, i] * pa[INVI, i]
-        pa[FX, i] = 0.0
-        pa[FY, i] = 0.0
-        pa[TQ, i] = 0.0
-        pa[X1, i] = vx
-        pa[Y1, i] = vy
-        pa[T1, i] = w
-        pa[X0, i] = _wrap(pa[X0, i] + dt * vx, Lx)
-        pa[Y0, i] += dt * vy
-        pa[T0, i] += dt * w
-        d2 = _disp2(pa, i, Lx)
-        if d2 > d2max:
-            d2max = d2
-        if not d2 < 1e300:
-            bad = True
-    return d2max, bad
+        im = invm[i]
+        ax = hdt * fx[i] * im
+        ay = hdt * (fy[i] * im - g)
+        aw = hdt * tq[i] * invi[i]
+        vxi = vx[i]
+        vyi = vy[i]
+        wi = w[i]
+        if finish_previous:
+            vxi += ax
+            vyi += ay
+            wi += aw
+        vxi += ax
+        vyi += ay
+        wi += aw
+        fx[i] = 0.0
+        fy[i] = 0.0
+        tq[i] = 0.0
+        vx[i] = vxi
+        vy[i] = vyi
+        w[i] = wi
+        xi = _wrap(x[i] + dt * vxi, Lx)
+        yi = y[i] + dt * vyi
+        x[i] = xi
+        y[i] = yi
+        th[i] += dt * wi
+        dx = xi - xr[i]
+        if dx > hLx:
+            dx -= Lx
+        elif dx < -hLx:
+            dx += Lx
+        dy = yi - yr[i]
+        d2 = dx * dx + dy * dy
+        d2sum += d2
+        d2max = max(d2max, d2)
+    return d2max, not d2sum < 1e300
 
 
 @jit
 def kick_verlet(lo, hi, pa, body, dt, g):
     """Second Verlet half: v += dt/2 a for free grains lo..hi-1."""
     hdt = 0.5 * dt
-    for i in range(lo, hi):
+    vx = pa[X1]
+    vy = pa[Y1]
+    w = pa[T1]
+    fx = pa[FX]
+    fy = pa[FY]
+    tq = pa[TQ]
+    invm = pa[INVM]
+    invi = pa[INVI]
+    for i in range(U(lo), U(hi)):
         if body[i] != 0:
             continue
-        im = pa[INVM, i]
-        pa[X1, i] += hdt * pa[FX, i] * im
-        pa[Y1, i] += hdt * (pa[FY, i] * im - g)
-        pa[T1, i] += hdt * pa[TQ, i] * pa[INVI, i]
-
-
-@jit
-def predict_gear(lo, hi, pa, body, dt, Lx):
-    """Gear predictor (Taylor series of the derivatives) for free grains
-    lo..hi-1; zeroes their forces.  Returns (largest squared displacement, bad)."""
-    c2 = dt * dt / 2.0
-    c3 = c2 * dt / 3.0
-    c4 = c3 * dt / 4.0
-    c5 = c4 * dt / 5.0
-    d2max = 0.0
-    bad = False
-    for i in range(lo, hi):
-        if body[i] != 0:
-            continue
-        for r in (X0, Y0, T0):
-            a1 = pa[r + 1, i]
-            a2 = pa[r + 2, i]
-            a3 = pa[r + 3, i]
-            a4 = pa[r + 4, i]
-            a5 = pa[r + 5, i]
-            pa[r, i] += dt * a1 + c2 * a2 + c3 * a3 + c4 * a4 + c5 * a5
-            pa[r + 1, i] = a1 + dt * a2 + c2 * a3 + c3 * a4 + c4 * a5
-            pa[r + 2, i] = a2 + dt * a3 + c2 * a4 + c3 * a5
-            pa[r + 3, i] = a3 + dt * a4 + c2 * a5
-            pa[r + 4, i] = a4 + dt * a5
-        pa[X0, i] = _wrap(pa[X0, i], Lx)
-        pa[FX, i] = 0.0
-        pa[FY, i] = 0.0
-        pa[TQ, i] = 0.0
-        d2 = _disp2(pa, i, Lx)
-        if d2 > d2max:
-            d2max = d2
-        if not d2 < 1e300:
-            bad = True
-    return d2max, bad
+        im = invm[i]
+        vx[i] += hdt * fx[i] * im
+        vy[i] += hdt * (fy[i] * im - g)
+        w[i] += hdt * tq[i] * invi[i]
 
 
 @jit
@@ -230,27 +254,93 @@ def _gear_coefficients(dt):
 
 
 @jit
+def _gear_dof(r0, r1, r2, r3, r4, r5, i, acc, correct, predict, gc, dt, c2, c3, c4, c5):
+    """Corrector (with the new acceleration acc) and/or Taylor predictor of
+    one degree of freedom of particle i; r0..r5 are the derivative rows."""
+    a0 = r0[i]
+    a1 = r1[i]
+    a2 = r2[i]
+    a3 = r3[i]
+    a4 = r4[i]
+    a5 = r5[i]
+    if correct:
+        da = acc - a2
+        a0 += gc[0] * da
+        a1 += gc[1] * da
+        a2 = acc
+        a3 += gc[3] * da
+        a4 += gc[4] * da
+        a5 += gc[5] * da
+    if predict:
+        a0 = a0 + (dt * a1 + c2 * a2 + c3 * a3 + c4 * a4 + c5 * a5)
+        a1 = a1 + dt * a2 + c2 * a3 + c3 * a4 + c4 * a5
+        a2 = a2 + dt * a3 + c2 * a4 + c3 * a5
+        a3 = a3 + dt * a4 + c2 * a5
+        a4 = a4 + dt * a5
+    r0[i] = a0
+    r1[i] = a1
+    r2[i] = a2
+    r3[i] = a3
+    r4[i] = a4
+    r5[i] = a5
+
+
+@jit
+def _gear_pass(lo, hi, pa, body, gc, g, dt, Lx, correct, predict):
+    c2 = dt * dt / 2.0
+    c3 = c2 * dt / 3.0
+    c4 = c3 * dt / 4.0
+    c5 = c4 * dt / 5.0
+    x0, x1, x2, x3, x4, x5 = pa[X0], pa[X0 + 1], pa[X0 + 2], pa[X0 + 3], pa[X0 + 4], pa[X0 + 5]
+    y0, y1, y2, y3, y4, y5 = pa[Y0], pa[Y0 + 1], pa[Y0 + 2], pa[Y0 + 3], pa[Y0 + 4], pa[Y0 + 5]
+    t0, t1, t2, t3, t4, t5 = pa[T0], pa[T0 + 1], pa[T0 + 2], pa[T0 + 3], pa[T0 + 4], pa[T0 + 5]
+    fx = pa[FX]
+    fy = pa[FY]
+    tq = pa[TQ]
+    invm = pa[INVM]
+    invi = pa[INVI]
+    xr = pa[XREF]
+    yr = pa[YREF]
+    d2max = 0.0
+    d2sum = 0.0
+    for i in range(U(lo), U(hi)):
+        if body[i] != 0:
+            continue
+        im = invm[i]
+        _gear_dof(x0, x1, x2, x3, x4, x5, i, fx[i] * im, correct, predict, gc, dt, c2, c3, c4, c5)
+        _gear_dof(y0, y1, y2, y3, y4, y5, i, fy[i] * im - g, correct, predict, gc, dt, c2, c3, c4, c5)
+        _gear_dof(t0, t1, t2, t3, t4, t5, i, tq[i] * invi[i], correct, predict, gc, dt, c2, c3, c4, c5)
+        if predict:
+            x0[i] = _wrap(x0[i], Lx)
+            fx[i] = 0.0
+            fy[i] = 0.0
+            tq[i] = 0.0
+            d2 = _disp2(x0, y0, xr, yr, i, Lx)
+            d2sum += d2
+            d2max = max(d2max, d2)
+    return d2max, not d2sum < 1e300
+
+
+@jit
+def predict_gear(lo, hi, pa, body, dt, Lx):
+    """Gear predictor (Taylor series of the derivatives) for free grains
+    lo..hi-1; zeroes their forces.  Returns (largest squared displacement, bad)."""
+    return _gear_pass(lo, hi, pa, body, _gear_coefficients(dt), 0.0, dt, Lx, False, True)
+
+
+@jit
 def correct_gear(lo, hi, pa, body, gc, g):
     """Gear corrector for free grains lo..hi-1 with the new accelerations
     (F/m - g along y, torque/I)."""
-    for i in range(lo, hi):
-        if body[i] != 0:
-            continue
-        im = pa[INVM, i]
-        for r in (X0, Y0, T0):
-            if r == X0:
-                acc = pa[FX, i] * im
-            elif r == Y0:
-                acc = pa[FY, i] * im - g
-            else:
-                acc = pa[TQ, i] * pa[INVI, i]
-            da = acc - pa[r + 2, i]
-            pa[r, i] += gc[0] * da
-            pa[r + 1, i] += gc[1] * da
-            pa[r + 2, i] = acc
-            pa[r + 3, i] += gc[3] * da
-            pa[r + 4, i] += gc[4] * da
-            pa[r + 5, i] += gc[5] * da
+    _gear_pass(lo, hi, pa, body, gc, g, 1.0, 1.0, True, False)
+
+
+@jit
+def correct_predict_gear(lo, hi, pa, body, gc, g, dt, Lx):
+    """Gear corrector of one step fused with the predictor of the next, for
+    free grains lo..hi-1: the same operations as ``correct_gear`` then
+    ``predict_gear`` (bitwise), in one pass.  Returns what predict_gear returns."""
+    return _gear_pass(lo, hi, pa, body, gc, g, dt, Lx, True, True)
 
 
 @jit
@@ -305,7 +395,7 @@ def plates_drift(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, Lx):
             pa[FX, i] = 0.0
             pa[FY, i] = 0.0
             pa[TQ, i] = 0.0
-            d2 = _disp2(pa, i, Lx)
+            d2 = _disp2(pa[X0], pa[Y0], pa[XREF], pa[YREF], i, Lx)
             if d2 > d2max:
                 d2max = d2
             if not d2 < 1e300:
@@ -370,12 +460,20 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
     clamp = iprm[I_CLAMP] != 0
     gc = _gear_coefficients(dt)
     done = 0
+    pending = False  # the free grains' finishing half of the previous step is still to do
     while done < nsteps:
         if not mid_step:
             if integ == GEAR:
-                d2, bad = predict_gear(0, N, pa, body, dt, Lx)
+                if pending:
+                    d2, bad = correct_predict_gear(0, N, pa, body, gc, g, dt, Lx)
+                else:
+                    d2, bad = predict_gear(0, N, pa, body, dt, Lx)
             else:
-                d2, bad = drift_verlet(0, N, pa, body, dt, g, Lx)
+                if pending:
+                    d2, bad = kick_drift_verlet(0, N, pa, body, dt, g, Lx)
+                else:
+                    d2, bad = drift_verlet(0, N, pa, body, dt, g, Lx)
+            pending = False
             d2p, badp = plates_drift(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, Lx)
             if bad or badp:
                 return BLOWUP_NAN, done, 0
@@ -388,7 +486,9 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
                            t_eval, prm[P_MAXOV])
         if nbad > 0:
             return BLOWUP_OVERLAP, done, nbad
-        if integ == GEAR:
+        if done + 1 < nsteps:
+            pending = True
+        elif integ == GEAR:
             correct_gear(0, N, pa, body, gc, g)
         else:
             kick_verlet(0, N, pa, body, dt, g)
@@ -448,7 +548,7 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
         if nbad > 0:
             return BLOWUP_OVERLAP, done, nbad
         for c in prange(T):
-            for i in range(pl[c], pl[c + 1]):
+            for i in range(U(pl[c]), U(pl[c + 1])):
                 sx = 0.0
                 sy = 0.0
                 st = 0.0

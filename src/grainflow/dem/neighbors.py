@@ -18,38 +18,42 @@ from grainflow.dem.layout import NROW, RAD, X0, XREF, Y0, YREF
 
 @jit
 def _old_history(pid, start, nbr, cdt, ct0, cfn, cst):
-    """Active contacts of the old list keyed by (min pid, max pid), sorted.
+    """Active contacts of the old list bucketed by the smaller original id
+    (CSR: hstart over ids, partner id, delta_t, start time, F_n, state).
 
     delta_t needs no reorientation: v_t, hence delta_t and F_t, are unchanged
     when i and j swap (n and t both change sign)."""
     n = start.shape[0] - 1
-    big = np.int64(pid.shape[0])
-    nact = 0
-    for k in range(start[n]):
-        if cst[k] != 0:
-            nact += 1
-    keys = np.empty(nact, np.int64)
-    vd = np.empty(nact)
-    vt0 = np.empty(nact)
-    vfn = np.empty(nact)
-    vst = np.empty(nact, np.uint8)
-    m = 0
+    hstart = np.zeros(n + 1, np.int64)
     for i in range(n):
         a = pid[i]
         for k in range(start[i], start[i + 1]):
             if cst[k] != 0:
                 b = pid[nbr[k]]
-                if a < b:
-                    keys[m] = a * big + b
-                else:
-                    keys[m] = b * big + a
+                hstart[min(a, b) + 1] += 1
+    for c in range(n):
+        hstart[c + 1] += hstart[c]
+    nact = hstart[n]
+    fill = hstart[:n].copy()
+    hb = np.empty(nact, np.int64)
+    vd = np.empty(nact)
+    vt0 = np.empty(nact)
+    vfn = np.empty(nact)
+    vst = np.empty(nact, np.uint8)
+    for i in range(n):
+        a = pid[i]
+        for k in range(start[i], start[i + 1]):
+            if cst[k] != 0:
+                b = pid[nbr[k]]
+                lo = min(a, b)
+                m = fill[lo]
+                fill[lo] += 1
+                hb[m] = max(a, b)
                 vd[m] = cdt[k]
                 vt0[m] = ct0[k]
                 vfn[m] = cfn[k]
                 vst[m] = cst[k]
-                m += 1
-    order = np.argsort(keys)
-    return keys[order], vd[order], vt0[order], vfn[order], vst[order]
+    return hstart, hb, vd, vt0, vfn, vst
 
 
 @jit
@@ -62,8 +66,7 @@ def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
     Returns (pa, body, pid, start, nbr, cdt, ct0, cfn, cst) in the new order.
     """
     N = pa.shape[1]
-    keys, vd, vt0, vfn, vst = _old_history(pid, start, nbr, cdt, ct0, cfn, cst)
-    nact = keys.shape[0]
+    hstart, hb, vd, vt0, vfn, vst = _old_history(pid, start, nbr, cdt, ct0, cfn, cst)
 
     cs = 2.0 * rmax_free + skin
     ncx = int(Lx // cs)
@@ -122,6 +125,9 @@ def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
         pa2[XREF, k] = x[k]
         pa2[YREF, k] = y[k]
 
+    cellsy = np.empty(ncell, np.int64)  # row of each cell (avoids integer division per grain)
+    for c in range(ncell):
+        cellsy[c] = c // ncx
     hLx = 0.5 * Lx
     cap = max(64, start[start.shape[0] - 1] + N)
     nb = np.empty(cap, np.int32)
@@ -130,8 +136,8 @@ def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
     for i in range(N):
         st[i] = n
         ci = cell2[i]
-        cx = ci % ncx
-        cy = ci // ncx
+        cy = cellsy[ci]
+        cx = ci - cy * ncx
         xi = x[i]
         yi = y[i]
         ri = rad[i]
@@ -152,7 +158,11 @@ def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
                 if allx:
                     xx = ox
                 else:
-                    xx = (cx - rx + ox) % ncx
+                    xx = cx - rx + ox
+                    if xx < 0:
+                        xx += ncx
+                    elif xx >= ncx:
+                        xx -= ncx
                 c = yy * ncx + xx
                 for j in range(cstart[c], cstart[c + 1]):
                     if body2[j] != 0:
@@ -181,22 +191,20 @@ def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
     nt0 = np.zeros(n)
     nfn = np.zeros(n)
     nst = np.zeros(n, np.uint8)
-    if nact > 0:
-        big = np.int64(N)
+    if hb.shape[0] > 0:
         for i in range(N):
             a = pid2[i]
             for k in range(st[i], st[i + 1]):
                 b = pid2[nb[k]]
-                if a < b:
-                    key = a * big + b
-                else:
-                    key = b * big + a
-                p = np.searchsorted(keys, key)
-                if p < nact and keys[p] == key:
-                    ndt[k] = vd[p]
-                    nt0[k] = vt0[p]
-                    nfn[k] = vfn[p]
-                    nst[k] = vst[p]
+                lo = min(a, b)
+                hi = max(a, b)
+                for m in range(hstart[lo], hstart[lo + 1]):
+                    if hb[m] == hi:
+                        ndt[k] = vd[m]
+                        nt0[k] = vt0[m]
+                        nfn[k] = vfn[m]
+                        nst[k] = vst[m]
+                        break
     return pa2, body2, pid2, st, nb, ndt, nt0, nfn, nst
 
 
