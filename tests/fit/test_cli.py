@@ -62,3 +62,13 @@ def test_errors_are_reported_not_raised(thin_files, tmp_path):
     assert main(["fit", "thresholds", "--thin", *thin_files, "--params", '{"nboot": 3}', "--out", out]) == 1
     assert main(["fit", "order-parameter", "--thin", "--out", out]) == 1
     assert not (tmp_path / "x.json").exists()
+
+
+def test_no_bootstrap_when_n_boot_is_zero(thin_files, tmp_path):
+    # the speed-accuracy study runs the fits this way
+    out = tmp_path / "v.json"
+    assert main(["fit", "viscosity", "--thin", *thin_files, "--params", '{"n_boot": 0}', "--out", str(out)]) == 0
+    rec = json.loads(out.read_text())
+    assert rec["bootstrap"]["n_boot"] == 0 and rec["absent"] == ["deep"]
+    assert all(c["bootstrap_stderr"] is None for c in rec["constants"].values())
+    assert rec["constants"]["mu_f_P40"]["stderr"] > 0
