@@ -15,7 +15,7 @@ def test_valid_scenes_resolve_with_defaults(kind):
     assert "gamma_n" not in s["material"] and s["material"]["e"] == 0.92
     assert isinstance(s["geometry"]["Lx"], float)
     if kind == "deep":
-        assert s["protocol"]["steady_blocks"] == 4 and "F_t" not in s["geometry"]
+        assert s["protocol"]["steady_blocks"] == 6 and "F_t" not in s["geometry"]
     if kind == "relax":
         assert s["protocol"]["pre_kick_time"] == 0.1 and s["protocol"]["format"] == "netcdf4"
     if kind == "thin_prep":

@@ -99,12 +99,12 @@ def test_deep_run_has_a_transient_then_a_production_window(tmp_path, deep_prep):
     assert phase[0] == 0 and phase[-1] == 1 and np.all(np.diff(phase) >= 0)
     assert np.sum(phase == 1) == 8  # window / sample_interval
     n0 = int(np.sum(phase == 0))
-    assert 4 <= n0 <= 5  # one frame per block; >= steady_blocks blocks, <= max_time / block_time
+    assert n0 == 5  # one frame per block; max_time / block_time = 5 < steady_blocks = 6 blocks
     t = ds["time"].values
     t0 = ds.attrs["drive_start_time"]
     np.testing.assert_allclose(t[:n0] - t0, 0.2 * np.arange(1, n0 + 1), atol=1e-9)
     assert ds.attrs["steady_time"] == pytest.approx(t[n0 - 1])
-    assert ds.attrs["transient_blocks"] == n0 and ds.attrs["steady_reached"] in (0, 1)
+    assert ds.attrs["transient_blocks"] == n0 and ds.attrs["steady_reached"] == 0  # max_time ended it
     np.testing.assert_allclose(ds["plate_vx"].values[:, 1], 2.0)  # velocity drive
     np.testing.assert_allclose(ds["applied_fy"].values[:, 1], -10.0 * 10)
     assert np.all(ds["plate_y"].values[:, 0] == ds["plate_y"].values[0, 0])

@@ -96,7 +96,7 @@ PROTOCOL = {
               "checkpoint_interval": _CKPT, "format": _FORMAT},
     "deep": {"block_time": _pos(1e6), "max_time": _pos(1e7), "window": _pos(1e7),
              "sample_interval": _pos(1e6), "steady_tolerance": _pos(1e3),
-             "steady_blocks": Key("int", 2, 1000, default=4),
+             "steady_blocks": Key("int", 2, 1000, default=6),
              "bin_height": Key("float", 0.1, 100.0, default=1.0),
              "checkpoint_interval": _CKPT, "format": _FORMAT},
 }
