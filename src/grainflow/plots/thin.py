@@ -16,6 +16,7 @@ from grainflow.plots.style import (
     LABEL, OURS_STYLE, PAPER_STYLE, FigureResult, colors, errorbar, new_figure, no_data,
 )
 
+G_LINEAR_MAX = 150.0  #: top of the linear G(nu) panel; larger G show on the semi-log panel
 THIN_E = 0.92  #: restitution of the thin-layer material (SPEC.md section 3), if a file does not say
 
 
@@ -139,12 +140,13 @@ def plot_rho_vs_delta(inp):
         for mask, mfc, lab in ((up, c, f"P = {P} up"), (down, "none", f"P = {P} down")):
             errorbar(ax, delta[mask], r[mask], r_se[mask] if r_se is not None else None, color=c, mfc=mfc,
                      label=lab)
-    dgrid = np.linspace(paper.DELTA_STAR, max(0.6, ax.get_xlim()[1]), 300)
+    consts = [fit_constant(inp.fits, "order_parameter", k) for k in ("rho_star", "A", "delta_star")]
+    d_hi = max(0.6, ax.get_xlim()[1], (consts[2][0] + 0.2) if consts[2] is not None else 0.0)
+    dgrid = np.linspace(paper.DELTA_STAR, d_hi, 300)
     stable, unstable = paper.rho_branches(dgrid)
     ax.plot(dgrid, stable, **PAPER_STYLE, label=r"paper: $\rho_*=0.6, A=25, \delta_*=0.26$")
     ax.plot(dgrid, unstable, color="k", ls=":", lw=1)
     ax.axhline(1.0, color="0.6", lw=0.8)
-    consts = [fit_constant(inp.fits, "order_parameter", k) for k in ("rho_star", "A", "delta_star")]
     if all(c is not None for c in consts):
         rs, A, ds_ = (c[0] for c in consts)
         res.facts.update(rho_star=rs, A=A, delta_star=ds_)
@@ -425,7 +427,7 @@ def gnu_figure(inp, datasets, label_fmt, e_default, tag):
     """G(nu) panels for thin ramps or deep profiles (datasets: label key -> Dataset; tag: thin | deep)."""
     fig, (ax_l, ax_s) = new_figure(2)
     res = FigureResult(fig)
-    e_used = []
+    e_used, g_max = [], 0.0
     for (key, ds), c in zip(datasets.items(), colors(len(datasets))):
         nu, nu_se = var(ds, "nu")
         T, _ = var(ds, "T")
@@ -438,6 +440,8 @@ def gnu_figure(inp, datasets, label_fmt, e_default, tag):
         e_used.append(e)
         ok = (T > 0) & (nu > 0)
         G = paper.measured_g(0.5 * (fxx + fyy), nu, T, e)
+        if np.any(ok & np.isfinite(G)):
+            g_max = max(g_max, float(np.nanmax(G[ok])))
         for ax in (ax_l, ax_s):
             errorbar(ax, nu[ok], G[ok], xerr=nu_se[ok] if nu_se is not None else None, color=c,
                      label=label_fmt.format(key))
@@ -450,7 +454,11 @@ def gnu_figure(inp, datasets, label_fmt, e_default, tag):
         ax.set_xlabel(LABEL["nu"])
         ax.set_ylabel(LABEL["G"])
     ax_s.set_yscale("log")
-    ax_l.set_ylim(0, 60)
+    top = min(max(60.0, 1.1 * g_max), G_LINEAR_MAX)
+    ax_l.set_ylim(0, top)
+    if g_max > top:
+        res.notes.append(f"Linear panel clipped at G = {top:g} (largest measured G = {g_max:.3g}); "
+                         "the semi-log panel shows every point.")
     ax_l.legend(fontsize=6)
     if not datasets:
         no_data(ax_l, "no reduced data available")
