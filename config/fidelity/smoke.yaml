@@ -19,6 +19,6 @@ deep:
   run: {block_time: 1.0, max_time: 4.0, window: 1.0, sample_interval: 0.1,
         steady_tolerance: 2.0, checkpoint_interval: 5.0}
 reduce: {bin_height: 1.0, bulk_margin: 1.5, min_blocks: 4, chunk_frames: 64}
-continuum: {modes: 32, dt: 0.01, tol: 1.0e-6, max_time: 1000.0}
+continuum: {modes: 32, dt: 0.5, tol: 1.0e-6, max_time: 1000.0}
 # minutes per job, for cluster schedulers (measured on 2 cores, with margin)
 runtime: {prep: 5, thin_ramp: 5, relax: 5, deep: 5, reduce: 5, fit: 5, plot: 5}

@@ -172,6 +172,8 @@ def check_study(config, preset, table):
     for run in config["theory"]["D_paper"]:
         if run not in ids:
             raise ValueError(f"theory.D_paper.{run}: not a Table 1 run; allowed: {', '.join(ids)}")
+    for which in ("thin", "deep"):
+        check_material(config["material"][which], preset["engine"]["dt"], f"material.{which}")
     geometry = preset["thin"]["geometry"]
     if geometry["Lx"] % 2:
         raise ValueError(f"preset thin.geometry.Lx = {geometry['Lx']}: must be even "
@@ -183,6 +185,37 @@ def check_study(config, preset, table):
         raise ValueError(f"preset thin.geometry: {geometry['n_grains']} grains in "
                          f"{geometry['Lx']} x {geometry['Ly']} fill {fill:.2f} of the box; "
                          "allowed at most 0.9")
+
+
+def material_of(mat_config):
+    """The engine's Material for a config entry (``polydispersity`` is geometry, not material)."""
+    from grainflow.dem.material import material_from_config
+
+    return material_from_config({k: v for k, v in mat_config.items() if k != "polydispersity"})
+
+
+def restitution_of(mat_config):
+    """Restitution coefficient of the mean pair (m_e = 1/2) of a material config entry."""
+    return material_of(mat_config).restitution()
+
+
+def check_material(mat_config, dt, where):
+    """Refuse overdamped contacts and a dt that cannot resolve the shortest collision.
+
+    The pairs range from two of the smallest grains (m_e = d_min^2/2) to a grain of the
+    largest diameter on a plate grain of diameter 2 (mass 4).
+    """
+    try:
+        material = material_of(mat_config)
+        d_min = 1.0 - mat_config["polydispersity"] / 2
+        d_max = 1.0 + mat_config["polydispersity"] / 2
+        material.check_underdamped(d_max ** 2 * 4.0 / (d_max ** 2 + 4.0))
+        t_c = material.collision_time(d_min ** 2 / 2)
+    except ValueError as err:
+        raise ValueError(f"{where}: {err}") from None
+    if dt > t_c / 10:
+        raise ValueError(f"{where} with preset engine.dt = {dt}: the shortest collision lasts "
+                         f"t_c = {t_c:.4g}; allowed dt <= t_c/10 = {t_c / 10:.4g}")
 
 
 def to_json(obj):

@@ -110,7 +110,8 @@ def continuum_params(wildcards):
         "q_exponent": theory["q_exponent"], "mu_f": theory["mu_f"], **PRESET["continuum"]})
 
 
-GNU_PARAMS = gfconfig.to_json({"e_thin": config["material"]["thin"].get("e"),
-                               "e_deep": config["material"]["deep"].get("e"),
-                               "nu_c": 0.82})
+E_THIN = gfconfig.restitution_of(config["material"]["thin"])
+E_DEEP = gfconfig.restitution_of(config["material"]["deep"])
+GNU_PARAMS = gfconfig.to_json({"e_thin": E_THIN, "e_deep": E_DEEP, "nu_c": 0.82})
+VISCOSITY_PARAMS = gfconfig.to_json({"e_thin": E_THIN})
 TABLE_SIGMA = gfconfig.to_json({run: float(TABLE_ROWS[run]["minus_sigma_yx"]) for run in RUNS})

@@ -73,6 +73,7 @@ rule fit_viscosity:
         f"{RES}/logs/fits/viscosity.log",
     params:
         code=code_hash("fit", "theory"),
+        viscosity=VISCOSITY_PARAMS,
     threads: 1
     resources:
         runtime=RUNTIME["fit"],
@@ -80,7 +81,8 @@ rule fit_viscosity:
     conda:
         ENV
     shell:
-        "grainflow fit viscosity --thin {input.thin} --deep {input.deep} --out {output} 2> {log}"
+        "grainflow fit viscosity --thin {input.thin} --deep {input.deep} --params {params.viscosity:q} "
+        "--out {output} 2> {log}"
 
 
 rule fit_gnu:

@@ -95,3 +95,28 @@ def test_unknown_preset_lists_choices():
 def test_pressure_names():
     assert gc.fmt_pressure(40) == "40" and gc.fmt_pressure(22.5) == "22.5"
     assert not math.isnan(float(gc.fmt_pressure(1e-3)))
+
+
+def test_overdamped_material_refused_at_config_time(study):
+    config, preset, table = study
+    config = copy.deepcopy(config)
+    del config["material"]["deep"]["e"]
+    config["material"]["deep"]["gamma_n"] = 700.0   # sqrt(k_n/m_e) ~ 632 for the mean pair
+    with pytest.raises(ValueError, match=r"material\.deep: gamma_n = 700.0 is overdamped"):
+        gc.check_study(config, preset, table)
+
+
+def test_time_step_beyond_tc_over_10_refused(study):
+    config, preset, table = study
+    preset = copy.deepcopy(preset)
+    preset["engine"]["dt"] = 1e-3      # t_c ~ 4.5e-3 for the smallest pair
+    with pytest.raises(ValueError, match=r"engine\.dt = 0.001.*allowed dt <= t_c/10"):
+        gc.check_study(config, preset, table)
+
+
+def test_restitution_of_gamma_n_reading():
+    # the paper's printed deep set: gamma_n = 16.7 gives e = 0.92, not 0.82 (SPEC.md section 3)
+    mat = {"mu": 0.3, "gamma_n": 16.7, "k_n": 2e5, "kt_over_kn": 1 / 3, "clamp_fn": True,
+           "polydispersity": 0.2}
+    assert gc.restitution_of(mat) == pytest.approx(0.92, abs=0.005)
+    assert gc.restitution_of({**{k: v for k, v in mat.items() if k != "gamma_n"}, "e": 0.82}) == pytest.approx(0.82)
