@@ -175,16 +175,32 @@ def provenance(paths_by_kind, fits, preset_text):
         out.append("</table>")
     if fits:
         out.append("<h3>Fit files</h3><table><tr><th>fit</th><th>method</th><th>code hash</th><th>points</th>"
-                   "<th>inputs</th></tr>")
+                   "<th>bootstrap</th><th>absent inputs</th><th>inputs</th></tr>")
         for key, fit in fits.items():
             for dkey in DECISION_ATTRS:
                 if fit.get(dkey):
                     recorded.append((f"fits/{key}", json.dumps(fit[dkey])))
             out.append(f"<tr><td>{_esc(key)}</td><td>{_esc(fit.get('method', ''))}</td>"
-                       f"<td>{_esc(str(fit.get('code_hash', ''))[:16])}</td><td>{_esc(fit.get('n_points', ''))}</td>"
+                       f"<td>{_esc(str(fit.get('code_hash', ''))[:16])}</td>"
+                       f"<td>{_esc(_points(fit.get('n_points', '')))}</td>"
+                       f"<td>{_esc(_bootstrap(fit.get('bootstrap')))}</td>"
+                       f"<td>{_esc(', '.join(map(str, fit.get('absent', []) or [])))}</td>"
                        f"<td>{_esc(', '.join(map(str, fit.get('inputs', []))))}</td></tr>")
         out.append("</table>")
     return "\n".join(out), recorded
+
+
+def _points(n):
+    """n_points of a fit record: a number, or a dict per constant summed."""
+    if isinstance(n, dict):
+        return str(sum(v for v in n.values() if isinstance(v, (int, float))))
+    return str(n)
+
+
+def _bootstrap(b):
+    if not isinstance(b, dict):
+        return ""
+    return f"{b.get('good_replicates', '?')}/{b.get('n_boot', '?')} replicates, seed {b.get('seed', '?')}"
 
 
 def _material_choices(trajectories):
