@@ -58,14 +58,19 @@ def read_snapshot(path, frame=None):
 
 
 def _scene_pressure(path):
+    """The thin-layer pressure of a trajectory: global attribute P, else the scene's, else None."""
     with netCDF4.Dataset(path) as nc:
+        if "P" in nc.ncattrs():
+            return float(nc.getncattr("P"))
         scene = nc.getncattr("scene") if "scene" in nc.ncattrs() else "{}"
     try:
         scene = json.loads(scene)
     except (TypeError, json.JSONDecodeError):
         scene = {}
-    P = scene.get("P", scene.get("pressure"))
-    return float(P) if P is not None else None
+    for where in (scene, scene.get("geometry", {}) if isinstance(scene, dict) else {}):
+        if isinstance(where, dict) and where.get("P") is not None:
+            return float(where["P"])
+    return None
 
 
 def _disks(ax, snap, values, cmap, vmin, vmax):

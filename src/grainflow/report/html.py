@@ -23,7 +23,7 @@ from grainflow.report.derived import derived_metrics
 STATUS_COLOUR = {"pass": "#c8ecc8", "fail": "#f6c4c4", "not-run": "#e6e6e6"}
 #: attributes that record decisions or deviations, collected from every input file
 DECISION_ATTRS = ("deviations", "decisions", "warnings")
-TIMING_HINTS = ("wall", "cpu", "elapsed", "runtime", "run_time", "seconds")
+TIMING_HINTS = ("wall", "cpu", "elapsed", "runtime", "seconds", "time")  # wall-clock and simulated times
 
 CSS = """
 body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222;line-height:1.35}
@@ -158,7 +158,7 @@ def provenance(paths_by_kind, fits, preset_text):
         if not paths:
             continue
         out.append(f"<h3>{_esc(kind.capitalize())} files</h3><table><tr><th>file</th><th>seed</th><th>code hash</th>"
-                   "<th>version</th><th>timing</th><th>configuration</th></tr>")
+                   "<th>version</th><th>times</th><th>configuration</th></tr>")
         for p in paths:
             a = _nc_attrs(p)
             for key in DECISION_ATTRS:
@@ -168,7 +168,7 @@ def provenance(paths_by_kind, fits, preset_text):
             cfg = {k: _json_or_text(a[k]) for k in ("scene", "material", "engine", "config", "params") if k in a}
             out.append(f"<tr><td>{_esc(p)}</td><td>{_esc(a.get('seed', ''))}</td>"
                        f"<td>{_esc(str(a.get('code_hash', ''))[:16])}</td>"
-                       f"<td>{_esc(a.get('programVersion', a.get('grainflow_version', '')))}</td>"
+                       f"<td>{_esc(a.get('programVersion', ''))} {_esc(str(a.get('git_commit', ''))[:12])}</td>"
                        f"<td>{_esc(timing)}</td>"
                        f"<td><details><summary>config</summary><pre>{_esc(json.dumps(cfg, indent=1, default=str))}"
                        "</pre></details></td></tr>")
@@ -204,15 +204,36 @@ def _bootstrap(b):
 
 
 def _material_choices(trajectories):
-    """Sentences on how each deep trajectory's material was configured (e or gamma_n)."""
+    """Sentences on how each deep trajectory's material was configured (e or gamma_n) and resolved."""
     out = []
     for p in trajectories:
-        mat = _json_or_text(_nc_attrs(p).get("material", ""))
-        if isinstance(mat, dict):
-            given = "e = {}".format(mat["e"]) if mat.get("e") is not None else f"gamma_n = {mat.get('gamma_n')}"
-            out.append(f"{Path(p).name}: configured by {given}" +
-                       (f" (gamma_n = {mat['gamma_n']:.4g})" if mat.get("e") is not None and
-                        isinstance(mat.get("gamma_n"), (int, float)) else ""))
+        a = _nc_attrs(p)
+        scene = _json_or_text(a.get("scene", ""))
+        given = scene.get("material", {}) if isinstance(scene, dict) else {}
+        resolved = _json_or_text(a.get("material", ""))
+        resolved = resolved if isinstance(resolved, dict) else {}
+        if given.get("e") is not None:
+            how = f"configured by e = {given['e']}"
+        elif given.get("gamma_n") is not None:
+            how = f"configured by gamma_n = {given['gamma_n']}"
+        elif resolved.get("e") is not None:
+            how = f"configured by e = {resolved['e']}"
+        else:
+            continue
+        extra = [f"{k} = {resolved[k]:.4g}" for k in ("gamma_n", "e_mean_pair", "t_c_mean_pair")
+                 if isinstance(resolved.get(k), (int, float))]
+        out.append(f"{Path(p).name}: {how}" + (f" (resolved: {', '.join(extra)})" if extra else ""))
+    return out
+
+
+def _run_flags(paths):
+    """(file, text) for runs whose attributes say they did not reach a steady state."""
+    out = []
+    for p in paths:
+        a = _nc_attrs(p)
+        if "steady_reached" in a and not int(a["steady_reached"]):
+            out.append((str(p), "steady state not reached within the preset's max_time; the profiles average "
+                                 "the last window regardless"))
     return out
 
 
@@ -250,7 +271,7 @@ def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(
     deep_traj = [t for t in trajectories if "/deep/" in str(t).replace(os.sep, "/")]
     decisions = [f"<li><b>{_esc(k)}.</b> {_esc(v)}</li>" for k, v in DECISIONS]
     decisions += [f"<li><b>Material as run.</b> {_esc(s)}.</li>" for s in _material_choices(deep_traj)]
-    decisions += [f"<li><b>Recorded in {_esc(f)}.</b> {_esc(t)}</li>" for f, t in recorded]
+    decisions += [f"<li><b>Recorded in {_esc(f)}.</b> {_esc(t)}</li>" for f, t in recorded + _run_flags(deep_traj)]
     body = [
         f"<h1>{title}</h1>",
         "<h2 id='claims'>Claims: paper vs ours</h2>",
