@@ -51,15 +51,19 @@ def _fmt(x):
     return str(x)
 
 
-def claims_table(rows):
-    """HTML of the claims table, one colour per status."""
+def claims_table(rows, figures=()):
+    """HTML of the claims table, one colour per status; quantities link to their figure
+    when it is in ``figures`` (names)."""
     head = "".join(f"<th>{_esc(c)}</th>" for c in COLUMNS)
     body = []
     for r in rows:
         cells = []
         for c in COLUMNS:
             cls = ' class="num"' if c in ("paper", "reproduced", "uncertainty", "tolerance") else ""
-            cells.append(f"<td{cls}>{_esc(_fmt(r[c]))}</td>")
+            text = _esc(_fmt(r[c]))
+            if c == "quantity" and r.get("figure") in figures:
+                text = f'<a href="#fig-{_esc(r["figure"])}">{text}</a>'
+            cells.append(f"<td{cls}>{text}</td>")
         cells.append(f"<td>{_esc(r.get('reason', ''))}</td>")
         body.append(f'<tr id="claim-{_esc(r["id"])}" style="background:{STATUS_COLOUR[r["status"]]}">'
                     + "".join(cells) + "</tr>")
@@ -67,12 +71,14 @@ def claims_table(rows):
 
 
 def summary(rows):
-    """Counts per status, coloured."""
-    parts = []
-    for status in ("pass", "fail", "not-run"):
-        n = sum(r["status"] == status for r in rows)
-        parts.append(f'<span style="background:{STATUS_COLOUR[status]}">{status}: {n}</span>')
-    return f'<p class="summary">{"".join(parts)} of {len(rows)} claims</p>'
+    """Counts per status, coloured: all claims, then per section."""
+    lines = []
+    for label, sel in (("all", rows), ("thin layer", [r for r in rows if r["section"] == "thin"]),
+                       ("deep layer", [r for r in rows if r["section"] == "deep"])):
+        parts = [f'<span style="background:{STATUS_COLOUR[st]}">{st}: {sum(r["status"] == st for r in sel)}</span>'
+                 for st in ("pass", "fail", "not-run")]
+        lines.append(f'<p class="summary"><b>{label}</b> ({len(sel)} claims): {"".join(parts)}</p>')
+    return "".join(lines)
 
 
 def _claim_sentence(r):
@@ -277,7 +283,7 @@ def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(
         "<h2 id='claims'>Claims: paper vs ours</h2>",
         summary(rows),
         f"<p>{_esc(VERDICT_RULE)}</p>",
-        claims_table(rows),
+        claims_table(rows, [Path(p).stem for p in figures]),
         "<h2 id='figures'>Figures</h2>",
         *[figure_block(p, rows) for p in figures],
         "<h2 id='decisions'>Deviations and decisions</h2><ul>" + "".join(decisions) + "</ul>",
