@@ -127,3 +127,16 @@ def test_sigterm_from_outside_then_resume(tmp_path, thin_prep):
     resumed = run_cli(scene, out, thin_prep)
     assert resumed.returncode == 0 and "resume: from" in resumed.stderr, resumed.stderr[-2000:]
     assert_same_trajectory(ref, out)
+
+
+@pytest.mark.slow
+def test_a_damaged_partial_file_makes_the_rerun_start_afresh(tmp_path, thin_prep):
+    scene = make_scene("thin_ramp")
+    ref = simulate(scene, str(tmp_path / "ref.nc"), prep=thin_prep)
+    out = str(tmp_path / "run.nc")
+    assert run_cli(scene, out, thin_prep, fault="commit:2").returncode == -signal.SIGKILL
+    data = open(out + ".part", "rb").read()
+    open(out + ".part", "wb").write(data[: len(data) // 3])
+    done = run_cli(scene, out, thin_prep)
+    assert done.returncode == 0 and "cannot resume" in done.stderr, done.stderr[-2000:]
+    assert_same_trajectory(ref, out)

@@ -27,6 +27,7 @@ import sys
 from tqdm import tqdm
 
 from grainflow.io.provenance import config_hash
+from grainflow.io.trajectory import TrajectoryError
 
 #: suffixes of the files a run keeps next to its output until it completes
 SIDECAR = ".ckpt.json"
@@ -125,6 +126,12 @@ class Runner:
     def run(self):
         p = self.protocol
         record = read_sidecar(self.out, p.scene)
+        if record is not None:
+            try:
+                p.resume(record["slot"], record["frames"], record["protocol"])
+            except (TrajectoryError, ValueError, KeyError) as err:
+                log(f"resume: cannot resume ({err}); starting afresh")
+                record = None
         if record is None:
             cleanup(self.out)
             p.start()
@@ -132,7 +139,6 @@ class Runner:
             self.slot = 0
             log(f"start: {p.describe()}")
         else:
-            p.resume(record["slot"], record["frames"], record["protocol"])
             self.last_checkpoint = record["progress"]
             self.slot = 1 - SLOTS.index(record["slot"][len(self.out):])
             log(f"resume: from {record['slot']} at t = {p.sim.time:.4f} "
