@@ -15,7 +15,7 @@ def register(subparsers):
     p.add_argument("--continuum", nargs="*", default=[], help="continuum netCDF files")
     p.add_argument("--reduced", nargs="*", default=[], help="reduced netCDF files")
     p.add_argument("--trajectories", nargs="*", default=[], help="trajectory files (provenance only)")
-    p.add_argument("--study", nargs="*", default=[], help="speed-accuracy study CSVs (optional)")
+    p.add_argument("--study", nargs="*", default=[], help="speed-accuracy study CSVs, PNGs and recommendation JSON (optional)")
     p.add_argument("--preset", default="", help="the resolved preset and config as JSON (provenance)")
     p.add_argument("--params", default="{}", help='JSON: {"pressures": [...], "runs": [...]}')
     p.add_argument("--out", required=True, help="output report.html")

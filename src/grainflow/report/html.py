@@ -243,17 +243,27 @@ def _run_flags(paths):
     return out
 
 
-def study_tables(paths):
-    """The speed-accuracy study CSVs as HTML tables."""
+def study_section(paths):
+    """The speed-accuracy study: recommendation JSONs as text, CSVs as tables, PNGs embedded."""
     out = []
-    for p in paths:
-        with open(p, newline="") as fh:
-            rows = list(csv.reader(fh))
-        if not rows:
-            continue
-        head = "".join(f"<th>{_esc(c)}</th>" for c in rows[0])
-        body = "".join("<tr>" + "".join(f"<td>{_esc(c)}</td>" for c in r) + "</tr>" for r in rows[1:])
-        out.append(f"<h3>{_esc(Path(p).stem)}</h3><table><tr>{head}</tr>{body}</table>")
+    for p in sorted(paths, key=lambda q: (Path(q).suffix != ".json", str(q))):
+        p = Path(p)
+        if p.suffix == ".json":
+            data = json.loads(p.read_text())
+            out.append(f"<h3>{_esc(p.stem)}</h3><pre>{_esc(json.dumps(data, indent=1, sort_keys=True))}</pre>")
+        elif p.suffix == ".csv":
+            with open(p, newline="") as fh:
+                rows = list(csv.reader(fh))
+            if rows:
+                head = "".join(f"<th>{_esc(c)}</th>" for c in rows[0])
+                body = "".join("<tr>" + "".join(f"<td>{_esc(c)}</td>" for c in r) + "</tr>" for r in rows[1:])
+                out.append(f"<h3>{_esc(p.stem)}</h3><table><tr>{head}</tr>{body}</table>")
+        elif p.suffix == ".png":
+            data = base64.b64encode(p.read_bytes()).decode("ascii")
+            out.append(f'<figure><img alt="{_esc(p.stem)}" src="data:image/png;base64,{data}">'
+                       f"<figcaption>{_esc(p.stem)}: cost against error</figcaption></figure>")
+        else:
+            raise ValueError(f"study input {p}: suffix {p.suffix!r} not one of .json, .csv, .png")
     return "\n".join(out)
 
 
@@ -262,7 +272,8 @@ def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(
     """Evaluate the claims and write ``out_csv`` and the self-contained ``out_html``.
 
     figures: PNG paths written by ``grainflow plot``; fits, continuum, reduced,
-    trajectories, study: input paths; preset_text: the resolved preset as JSON.
+    trajectories: input paths; study: the speed-accuracy study's CSVs, PNGs and
+    recommendation JSON (optional); preset_text: the resolved preset as JSON.
     Returns the claims rows.
     """
     inp = load_inputs(reduced, fits, continuum, (), expected)
@@ -289,7 +300,7 @@ def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(
         "<h2 id='decisions'>Deviations and decisions</h2><ul>" + "".join(decisions) + "</ul>",
     ]
     if study:
-        body += ["<h2 id='study'>Speed-accuracy study</h2>", study_tables(study)]
+        body += ["<h2 id='study'>Speed-accuracy study and recommended settings</h2>", study_section(study)]
     body.append(prov)
     doc = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>grainflow report</title>"
            f"<style>{CSS}</style></head><body>" + "\n".join(body) + "</body></html>")
