@@ -1,5 +1,6 @@
 # The report: the claims table (paper vs ours) first, then every figure with its
-# caption, the deviations and decisions, and the provenance of every run.
+# caption, the deviations and decisions, the speed-accuracy study with its
+# recommended settings, and the provenance of every run.
 
 
 rule render_report:
@@ -14,6 +15,9 @@ rule render_report:
         thin_traj=THIN_TRAJ,
         relax_traj=RELAX_TRAJ,
         deep_traj=DEEP_TRAJ,
+        study=STUDY_FILES,
+        study_plots=expand(f"{RES}/study/{{knob}}.png", knob=STUDY_KNOBS),
+        recommendation=f"{RES}/study/recommendation.json",
     output:
         html=report(f"{RES}/report/report.html", caption="../report/report.rst", category="Report"),
         claims=report(f"{RES}/report/claims.csv", caption="../report/claims.rst", category="Report"),
@@ -35,5 +39,6 @@ rule render_report:
         "grainflow report --figures {input.figures} --fits {input.fits} --continuum {input.continuum} "
         "--reduced {input.thin} {input.relax} {input.deep} "
         "--trajectories {input.thin_traj} {input.relax_traj} {input.deep_traj} "
+        "--study {input.recommendation} {input.study} {input.study_plots} "
         "--preset {params.preset:q} --params {params.figure:q} --code {params.code} "
         "--out {output.html} --claims {output.claims} 2> {log}"
