@@ -39,11 +39,11 @@ def test_study_section_is_embedded(tree, tmp_path):
     import json
 
     rec = tmp_path / "recommendation.json"
-    rec.write_text(json.dumps({"smoke": {"dt": 1e-4, "integrator": "verlet"}}))
+    rec.write_text(json.dumps({"per_preset": {"smoke": {"skin": {"recommended": {"skin": 0.3}, "candidates": []}}}}))
     table = tmp_path / "timestep.csv"
     table.write_text("dt,cpu_s,error\n1e-4,2.0,0.01\n")
     html_path = tmp_path / "r.html"
     build_report(html_path, tmp_path / "c.csv", tree["figures"][:1], study=[table, rec, tree["figures"][0]])
     text = html_path.read_text()
-    assert "id='study'" in text and "integrator" in text and "<td>cpu_s</td>" not in text
+    assert "id='study'" in text and "<td>skin = 0.3</td>" in text and "<td>cpu_s</td>" not in text
     assert "<th>cpu_s</th>" in text and text.count("data:image/png;base64,") == 2

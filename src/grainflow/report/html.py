@@ -243,6 +243,24 @@ def _run_flags(paths):
     return out
 
 
+def recommendation_table(data):
+    """Preset x knob table of the ``recommended`` settings in a study recommendation record
+    (``per_preset[preset][knob]["recommended"]``); empty if the record has no such entries."""
+    per = data.get("per_preset") if isinstance(data, dict) else None
+    if not isinstance(per, dict):
+        return ""
+    knobs = sorted({k for v in per.values() if isinstance(v, dict) for k in v})
+    rows = []
+    for preset, v in per.items():
+        cells = []
+        for k in knobs:
+            rec = v.get(k, {}).get("recommended") if isinstance(v.get(k), dict) else None
+            cells.append(", ".join(f"{a} = {b}" for a, b in rec.items()) if isinstance(rec, dict) else "")
+        rows.append(f"<tr><td>{_esc(preset)}</td>" + "".join(f"<td>{_esc(c)}</td>" for c in cells) + "</tr>")
+    head = "<th>preset</th>" + "".join(f"<th>{_esc(k)}</th>" for k in knobs)
+    return f"<p>Recommended settings per preset:</p><table><tr>{head}</tr>{''.join(rows)}</table>"
+
+
 def study_section(paths):
     """The speed-accuracy study: recommendation JSONs as text, CSVs as tables, PNGs embedded."""
     out = []
@@ -250,7 +268,9 @@ def study_section(paths):
         p = Path(p)
         if p.suffix == ".json":
             data = json.loads(p.read_text())
-            out.append(f"<h3>{_esc(p.stem)}</h3><pre>{_esc(json.dumps(data, indent=1, sort_keys=True))}</pre>")
+            out.append(f"<h3>{_esc(p.stem)}</h3>" + recommendation_table(data)
+                       + f"<details><summary>full record</summary><pre>"
+                       f"{_esc(json.dumps(data, indent=1, sort_keys=True))}</pre></details>")
         elif p.suffix == ".csv":
             with open(p, newline="") as fh:
                 rows = list(csv.reader(fh))
