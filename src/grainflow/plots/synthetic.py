@@ -165,7 +165,7 @@ def fits(pressures=(20, 30, 40), runs=("P10V5", "P10V50", "P50V5", "P50V50", "P2
                         "alpha_y_deep": _const(1.9, 0.2), "beta_y_deep": _const(1.2, 0.1)},
         "viscosity": {"mu_f_thin": _const(11.5, 0.5), "mu_f_deep": _const(12.5, 1.0),
                       **{f"mu_f_P{P}": _const(12.0 + 0.1 * P / 10, 0.6) for P in pressures},
-                      "kinetic_collapse_slope": _const(1.05, 0.05)},
+                      "kinetic_collapse_slope": _const(1.05, 0.05), "full_over_fluid_dense": _const(40.0, 5.0)},
         "gnu": {"rms_log_cs_thin": _const(0.08, 0.02), "rms_log_luding_thin": _const(0.1, 0.02),
                 "rms_log_luding_deep": _const(0.15, 0.03)},
         "temperature": {"A_T": _const(1.5, 0.05, "1"), "savage_exponent": _const(1.02, 0.04)},

@@ -129,8 +129,9 @@ def _deep_claims():
               ("derived", "deep_normal_anisotropy"), figure="deep_stress"),
         Claim("deep.mu_f", "deep", "mu_f at small local gamma_dot (deep profiles)", paper.MU_F, 3.0,
               ("fit", "viscosity", "mu_f_deep"), figure="deep_rates"),
-        Claim("deep.full_viscosity_diverges", "deep", "full viscosity diverges as nu -> nu_c, mu_f stays finite",
-              None, 0.0, None, kind="qualitative", figure="deep_viscosity"),
+        Claim("deep.full_viscosity_diverges", "deep", "mu/mu_f = sigma_yx/sigma^f_yx over the densest quarter of "
+              "the bed (full viscosity diverges, mu_f finite: we ask >= 10)", 10.0, 0.0,
+              ("fit", "viscosity", "full_over_fluid_dense"), kind="at_least", figure="deep_viscosity"),
         Claim("deep.bagnold", "deep", "exponent of the Reynolds stress vs gamma_dot (Bagnold: 2)", 2.0, 0.3,
               ("fit", "deep_stress", "bagnold_exponent"), figure="deep_rates"),
         Claim("deep.gnu_luding", "deep", "rms of ln(G/G_L) along the profiles", 0.0, 0.3,
