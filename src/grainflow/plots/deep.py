@@ -212,7 +212,7 @@ def plot_deep_viscosity(inp):
         ax.axhline(paper.MU_F, **PAPER_STYLE, label=r"paper $\mu_f = 12$")
         ax.set_yscale("log")
         ax.set_xlabel(xl)
-        ax.set_ylabel(r"$-\sigma_{yx}/\dot\gamma$, $-\sigma^f_{yx}/\dot\gamma$")
+        ax.set_ylabel(r"$-\sigma_{yx}/\dot\gamma$, $-\sigma^f_{yx}/\dot\gamma$ " + LABEL["viscosity"])
     ax_n.axvline(paper.NU_C, color="0.5", ls=":", lw=1)
     ax_n.legend(fontsize=5, ncol=2)
     return res

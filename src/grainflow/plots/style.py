@@ -19,20 +19,16 @@ import numpy as np  # noqa: E402
 #: axis labels, symbols with units; stresses are forces per length in 2D
 LABEL = {
     "sigma_yx": r"$-\sigma_{yx}$ [$mg/d$]",
-    "sigma": r"$|\sigma_{yx}|$ [$mg/d$]",
-    "stress": r"stress [$mg/d$]",
     "delta": r"$\delta = |\sigma_{yx}|/P$",
     "gamma_dot": r"$\dot\gamma$ [$\sqrt{g/d}$]",
     "rho": r"order parameter $\rho$",
     "nu": r"area fraction $\nu$",
     "T": r"$T$ [$gd$]",
     "T_over_P": r"$T/P$ [$d^2$]",
-    "time": r"$t$ [$\sqrt{d/g}$]",
     "y": r"$y$ [$d$]",
-    "x": r"$x$ [$d$]",
     "u": r"$u$ [$\sqrt{gd}$]",
     "G": r"$G(\nu)$",
-    "viscosity": r"viscosity [$m/\sqrt{gd}\,/d$]",
+    "viscosity": r"[$m\sqrt{g/d}$]",
 }
 
 PAPER_STYLE = {"color": "k", "ls": "--", "lw": 1.2}
