@@ -39,9 +39,7 @@ def run_knob(knob, params, out, plot=None, keep_workdir=False):
     directory = os.path.dirname(os.path.abspath(out))
     os.makedirs(directory, exist_ok=True)
     workdir = tempfile.mkdtemp(prefix=f".{knob}.work.", dir=directory)
-    from grainflow.dem import warm_cache
-
-    warm_cache()  # compile/load every kernel before timing anything
+    _warm_once()
     t0, c0 = time.perf_counter(), time.process_time()
     log(f"{knob}: preset {params['preset']}, scale {sc}")
     try:
@@ -57,6 +55,18 @@ def run_knob(knob, params, out, plot=None, keep_workdir=False):
         pareto_plot(frame, plot, f"{knob} ({params['preset']}): cost vs error", group=group)
     log(f"{knob}: {len(frame)} rows -> {out} ({meta['total_wall_s']:.1f} s wall)")
     return frame
+
+
+_WARM = []
+
+
+def _warm_once():
+    """Compile/load every engine kernel once per process, before anything is timed."""
+    if not _WARM:
+        from grainflow.dem import warm_cache
+
+        warm_cache()
+        _WARM.append(True)
 
 
 def _code_hash():

@@ -24,14 +24,24 @@ REDUCE = {"bin_height": 1.0, "bulk_margin": 1.5, "min_blocks": 4, "chunk_frames"
 CHECKPOINT_INTERVAL = 1e6
 
 
+_PARSER = []
+
+
+def _parser():
+    """The grainflow argument parser, built once per process."""
+    if not _PARSER:
+        from grainflow.cli import build_parser
+
+        _PARSER.append(build_parser())
+    return _PARSER[0]
+
+
 def cli(argv):
     """Run ``grainflow ARGV`` in this process, letting its errors propagate
     (ValueError from a refused setting keeps its message); RuntimeError on a
     non-zero status."""
-    from grainflow.cli import build_parser
-
     argv = [str(a) for a in argv]
-    args = build_parser().parse_args(argv)
+    args = _parser().parse_args(argv)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # dt > t_c/20 notes: the study measures that
         rc = args.func(args) or 0
