@@ -69,11 +69,20 @@ def steps_of(time, dt):
     return int(round(time / dt))
 
 
+def thin_scene(kind, geometry, material, engine, protocol, seed):
+    """A resolved thin-layer scene (scenes package shape): kind thin_prep or thin_ramp."""
+    return {"kind": kind, "seed": int(seed), "geometry": geometry,
+            "material": contact_material(material), "engine": engine, "protocol": protocol}
+
+
+def prep_protocol(prep_time):
+    """Scene protocol of a thin preparation of ``prep_time``."""
+    return {"time": float(prep_time), "checkpoint_interval": CHECKPOINT_INTERVAL}
+
+
 def prepare_thin(workdir, name, geometry, material, engine, prep_time, seed):
     """Compact a thin layer (``grainflow simulate thin-prep``); returns (path, Cost)."""
-    scene = {"kind": "thin_prep", "seed": int(seed), "geometry": geometry,
-             "material": contact_material(material), "engine": engine,
-             "protocol": {"time": float(prep_time), "checkpoint_interval": CHECKPOINT_INTERVAL}}
+    scene = thin_scene("thin_prep", geometry, material, engine, prep_protocol(prep_time), seed)
     out = os.path.join(workdir, f"{name}_prep.npz")
     cost = Cost()
     n = geometry["n_grains"] + int(geometry["Lx"])  # two plates of Lx/2 grains
@@ -100,8 +109,7 @@ def ramp_thin(workdir, name, prep, geometry, material, engine, protocol, seed):
     """
     from grainflow.scenes.protocols import ramp_deltas
 
-    scene = {"kind": "thin_ramp", "seed": int(seed), "geometry": geometry,
-             "material": contact_material(material), "engine": engine, "protocol": protocol}
+    scene = thin_scene("thin_ramp", geometry, material, engine, protocol, seed)
     out = os.path.join(workdir, f"{name}_ramp.nc")
     nsteps = len(ramp_deltas(protocol)) * (steps_of(protocol["settle_time"], engine["dt"])
                                            + steps_of(protocol["sample_time"], engine["dt"]))

@@ -61,7 +61,7 @@ SCALES = {
     "quick": {
         "timestep": {"ratios": DT_RATIOS, "integrators": ("verlet", "gear"),
                      "drift": {"n_grains": 120, "Lx": 20.0, "Ly": 10.0, "time": 5.0, "v_rms": 0.5},
-                     "probe": _probe(250, 24, 10.0, 2.0, 3.0, 0.05), "probe_ratios": DT_RATIOS[:4]},
+                     "probe": _probe(250, 24, 10.0, 2.0, 20.0, 0.05), "probe_ratios": DT_RATIOS[:4]},
         "skin": {"skins": (0.1, 0.2, 0.3, 0.5, 0.8), "n_grains": 500, "Lx": 50.0, "prep_time": 10.0,
                  "steps": 20000},
         "window": {"thin": _thin(250, 24, 10.0, 3.0, 12.0, 0.1, delta_step=0.05),
@@ -72,7 +72,7 @@ SCALES = {
         "deep_length": {"run": "P10V5", "size_scale": 0.25, "prep_time": 20.0, "transient": 20.0,
                         "window": 80.0, "sample_interval": 0.5,
                         "fractions": (0.0625, 0.125, 0.25, 0.5, 1.0)},
-        "contact_model": {"probe": _probe(250, 24, 10.0, 2.0, 4.0, 0.05)},
+        "contact_model": {"probe": _probe(250, 24, 10.0, 2.0, 20.0, 0.05)},
     },
     "paper": {
         "timestep": {"ratios": DT_RATIOS, "integrators": ("verlet", "gear"),
