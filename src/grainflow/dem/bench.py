@@ -369,7 +369,9 @@ def kernel_breakdown(sim, reps=200):
     (``evaluate_forces``, ``drift_verlet``, ``kick_verlet``) and the
     neighbour-list ``rebuild`` directly on copies, ``reps`` times each, one
     thread, and compares with the per-step cost of ``Simulation.run`` measured
-    just before.  Returns a dict of microseconds per step: ``step`` (whole
+    just before.  Times are CPU times of this one-thread process, which other
+    load on the machine disturbs less than wall time.  Returns a dict of CPU
+    microseconds per step: ``step`` (whole
     step, rebuilds included), ``forces``, ``drift``, ``kick``, ``rebuild`` (one
     call) and ``rebuild_per_step`` (times the rebuild rate), ``other`` (the rest:
     plates, loop), plus ``pairs`` in the neighbour list and ``contacts``
@@ -389,17 +391,17 @@ def kernel_breakdown(sim, reps=200):
         raise RuntimeError(f"kernel breakdown needs engine internals that are gone: {err}") from err
     n = pa.shape[1]
     before_steps, before_rebuilds = sim.step, sim.n_rebuilds
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     sim.run(reps)
-    step = (time.perf_counter() - t0) / reps
+    step = (time.process_time() - t0) / reps
     rebuild_rate = (sim.n_rebuilds - before_rebuilds) / max(sim.step - before_steps, 1)
 
     def clock(fn, *args):
         fn(*args)
-        t = time.perf_counter()
+        t = time.process_time()
         for _ in range(reps):
             fn(*args)
-        return (time.perf_counter() - t) / reps
+        return (time.process_time() - t) / reps
 
     p2 = pa.copy()
     h2 = tuple(a.copy() for a in hist)
@@ -410,10 +412,10 @@ def kernel_breakdown(sim, reps=200):
             *(a.copy() for a in hist), float(Lx), float(sim.settings.skin), sim._rmax_free)
     rebuild(*args)
     reb_reps = max(1, reps // 20)
-    t = time.perf_counter()
+    t = time.process_time()
     for _ in range(reb_reps):
         rebuild(*args)
-    reb = (time.perf_counter() - t) / reb_reps
+    reb = (time.process_time() - t) / reb_reps
     us = 1e6
     out = {"step": step * us, "forces": forces * us, "drift": drift_t * us, "kick": kick_t * us,
            "rebuild": reb * us, "rebuild_per_step": reb * rebuild_rate * us,
