@@ -50,10 +50,10 @@ def warm_cache(verbose=True):
                             state = make_state(state.x[free], state.y[free], state.radius[free],
                                                state.Lx, vx=state.vx[free])
                             plates = {}
-                        settings = EngineSettings(dt=1e-4, integrator=integrator, skin=0.05,
+                        settings = EngineSettings(dt=1e-4, integrator=integrator, skin=0.01,
                                                   threads=nthreads, gravity=gravity)
                         sim = Simulation(state, mat, settings, plates)
-                        sim.run(300)
+                        sim.run(60)
                         sim.kick(0.1, 0.1, seed=1)
                         sim.sample(contacts=True)
                         path = os.path.join(tmp, "warm.npz")
