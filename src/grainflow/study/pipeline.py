@@ -191,13 +191,25 @@ def run_probe(workdir, name, prep, probe, material, engine, seed, polydispersity
     return layer_probe(reduced), cost
 
 
+def _runs(frames):
+    """Maximal runs [a, b) of consecutive integers in a sorted index array."""
+    if frames.size == 0:
+        return []
+    breaks = np.flatnonzero(np.diff(frames) != 1)
+    starts = np.concatenate([[frames[0]], frames[breaks + 1]])
+    ends = np.concatenate([frames[breaks] + 1, [frames[-1] + 1]])
+    return list(zip(starts.tolist(), ends.tolist()))
+
+
 def subset_trajectory(src, dst, keep):
     """Copy trajectory ``src`` to ``dst`` keeping only frames where ``keep`` is True.
 
     keep: bool array of shape (frames,).  Per-frame variables are sliced, the
     ragged contacts re-packed (contact_start/contact_count rebuilt); global and
-    variable attributes are kept.  Written whole (temporary name + os.replace).
-    Used to emulate shorter averaging windows from one long run.
+    variable attributes are kept.  Copies run by run of consecutive kept frames
+    (contiguous slices, so memory stays bounded and netCDF reads stay fast).
+    Written whole (temporary name + os.replace).  Used to emulate shorter
+    averaging windows from one long run.
     """
     import netCDF4
 
@@ -207,20 +219,17 @@ def subset_trajectory(src, dst, keep):
         nf = a.dimensions["frame"].size
         if keep.shape != (nf,):
             raise ValueError(f"keep has shape {keep.shape}, expected ({nf},) frames of {src}")
-        frames = np.flatnonzero(keep)
+        runs = _runs(np.flatnonzero(keep))
         has_contacts = "contact_start" in a.variables
         if has_contacts:
-            start = a["contact_start"][:].astype(np.int64)
-            count = a["contact_count"][:].astype(np.int64)
-            rows = np.concatenate([np.arange(start[f], start[f] + count[f]) for f in frames]) \
-                if frames.size else np.zeros(0, np.int64)
-            new_count = count[frames]
-            new_start = np.concatenate([[0], np.cumsum(new_count)[:-1]]) if frames.size else new_count
+            start = np.asarray(a["contact_start"][:], np.int64)
+            count = np.asarray(a["contact_count"][:], np.int64)
+            new_count = np.concatenate([count[f0:f1] for f0, f1 in runs]) if runs else count[:0]
+            new_start = np.concatenate([[0], np.cumsum(new_count)[:-1]]) if runs else new_count
+            contact_runs = [(int(start[f0]), int(start[f1 - 1] + count[f1 - 1])) for f0, f1 in runs]
         b.setncatts({k: a.getncattr(k) for k in a.ncattrs()})
         for name, dim in a.dimensions.items():
-            unlimited = dim.isunlimited()
-            size = None if unlimited else dim.size
-            b.createDimension(name, size)
+            b.createDimension(name, None if dim.isunlimited() else dim.size)
         for name, var in a.variables.items():
             fill = var.getncattr("_FillValue") if "_FillValue" in var.ncattrs() else None
             filters = var.filters() or {}
@@ -232,12 +241,13 @@ def subset_trajectory(src, dst, keep):
                 w[:] = new_start.astype(var.datatype)
             elif name == "contact_count":
                 w[:] = new_count.astype(var.datatype)
-            elif dims and dims[0] == "frame":
-                if frames.size:
-                    w[0:frames.size] = var[frames]
-            elif dims and dims[0] == "contact":
-                if has_contacts and rows.size:
-                    w[0:rows.size] = var[rows]
+            elif dims and dims[0] in ("frame", "contact"):
+                pieces = runs if dims[0] == "frame" else (contact_runs if has_contacts else [])
+                at = 0
+                for lo, hi in pieces:
+                    if hi > lo:
+                        w[at:at + hi - lo] = var[lo:hi]
+                        at += hi - lo
             else:
                 w[...] = var[...]
     os.replace(tmp, dst)
