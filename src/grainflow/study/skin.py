@@ -9,7 +9,6 @@ difference of grain positions and velocities from the reference skin after
 one grows with the run length and measures chaos, not an error of the list).
 """
 
-import math
 import warnings
 
 import numpy as np
