@@ -263,3 +263,17 @@ def test_grainflow_and_lammps_run_the_same_scene():
     (m_g, se_g), (m_l, se_l) = mean_se(fx), mean_se(fx_l)
     assert -0.6 < m_g < -0.05 and -0.6 < m_l < -0.05  # the plate is held back by the layer
     assert abs(m_g - m_l) < 4 * np.hypot(se_g, se_l) + 0.02
+
+
+@needs_engine
+@pytest.mark.skipif(not BED500.is_file(), reason="shared/bench beds not present")
+def test_profile_and_kernel_breakdown():
+    r = bench.time_grainflow(BED500, bench.SCENE, warmup=10, steps=50, threads=1, profile=40)
+    names = [p["name"] for p in r["profile"]]
+    assert any(name.startswith("advance ") for name in names)  # the stepping kernel, by name
+    assert 0 < sum(p["share"] for p in r["profile"]) <= 1.0 + 1e-9
+    k = r["kernels_us"]
+    for key in ("step", "forces", "drift", "kick", "rebuild"):
+        assert k[key] > 0, key
+    assert k["pairs_per_grain"] >= k["contacts_per_grain"] >= 0
+    assert r["cpu_seconds"] > 0 and r["particle_steps_per_cpu_s"] == pytest.approx(500 * 50 / r["cpu_seconds"])
