@@ -24,8 +24,8 @@ from numba import prange
 from grainflow._numba import jit, pjit
 from grainflow.dem.contact import normal_force, tangential_force
 from grainflow.dem.layout import (
-    BLOWUP_NAN, BLOWUP_OVERLAP, FX, FY, GEAR, GEAR_C, INVI, INVM, MASS, OFFX, OFFY, OK, RAD,
-    REBUILD, T0, T1, TQ, X0, X1, X2, X_FORCE, X_FREE, X_VELOCITY, XREF, Y0, Y1, Y2, Y_LOAD, YREF,
+    BLOWUP_NAN, BLOWUP_OVERLAP, FX, FY, GEAR, GEAR_C, INVI, INVM, OFFX, OFFY, OK, RAD, REBUILD,
+    T0, T1, TQ, X0, X1, X_FORCE, X_FREE, X_VELOCITY, XREF, Y0, Y1, Y_LOAD, YREF,
 )
 
 # parameter vector slots (float64 prm, int64 iprm)
