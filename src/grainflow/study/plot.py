@@ -79,7 +79,7 @@ def pareto_plot(frame, path, title, group=None, cost="cpu_s", error="rel_error")
                       fontsize=8)
         ax.tick_params(labelsize=7)
         if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=6)
+            ax.legend(fontsize=6, title=group, title_fontsize=6)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     directory = os.path.dirname(os.path.abspath(path))
