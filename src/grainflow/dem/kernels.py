@@ -505,7 +505,9 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
     """``advance`` with the particle and pair loops split over threads.
 
     bounds (T+1): row ranges of the pair list per thread; buf (T, 3, N):
-    per-thread force buffers, summed in thread order (deterministic).
+    per-thread force buffers, summed in thread order (deterministic).  Two
+    parallel regions per step: forces, then (fused) force sum + finishing half
+    of this step + first half of the next.
     """
     N = pa.shape[1]
     T = bounds.shape[0] - 1
@@ -522,15 +524,28 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
     badc = np.zeros(T, np.bool_)
     nbadc = np.zeros(T, np.int64)
     done = 0
+    pending = False  # the previous step's force sum and finishing half are still to do
     while done < nsteps:
         if not mid_step:
+            # one parallel region: finish the previous step and start this one
             for c in prange(T):
+                if pending:
+                    _sum_buffers(pl[c], pl[c + 1], pa, buf)
                 if integ == GEAR:
-                    d2, bad = predict_gear(pl[c], pl[c + 1], pa, body, dt, Lx)
+                    if pending:
+                        d2, bad = correct_predict_gear(pl[c], pl[c + 1], pa, body, gc, g, dt, Lx)
+                    else:
+                        d2, bad = predict_gear(pl[c], pl[c + 1], pa, body, dt, Lx)
                 else:
-                    d2, bad = drift_verlet(pl[c], pl[c + 1], pa, body, dt, g, Lx)
+                    if pending:
+                        d2, bad = kick_drift_verlet(pl[c], pl[c + 1], pa, body, dt, g, Lx)
+                    else:
+                        d2, bad = drift_verlet(pl[c], pl[c + 1], pa, body, dt, g, Lx)
                 d2c[c] = d2
                 badc[c] = bad
+            if pending:
+                plates_finish(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, gc)
+            pending = False
             d2p, badp = plates_drift(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, Lx)
             if badc.any() or badp:
                 return BLOWUP_NAN, done, 0
@@ -547,27 +562,38 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
         nbad = nbadc.sum()
         if nbad > 0:
             return BLOWUP_OVERLAP, done, nbad
-        for c in prange(T):
-            for i in range(U(pl[c]), U(pl[c + 1])):
-                sx = 0.0
-                sy = 0.0
-                st = 0.0
-                for t in range(T):
-                    sx += buf[t, 0, i]
-                    sy += buf[t, 1, i]
-                    st += buf[t, 2, i]
-                pa[FX, i] = sx
-                pa[FY, i] = sy
-                pa[TQ, i] = st
-            if integ == GEAR:
-                correct_gear(pl[c], pl[c + 1], pa, body, gc, g)
-            else:
-                kick_verlet(pl[c], pl[c + 1], pa, body, dt, g)
-        plates_finish(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, gc)
+        if done + 1 < nsteps:
+            pending = True
+        else:
+            for c in prange(T):
+                _sum_buffers(pl[c], pl[c + 1], pa, buf)
+                if integ == GEAR:
+                    correct_gear(pl[c], pl[c + 1], pa, body, gc, g)
+                else:
+                    kick_verlet(pl[c], pl[c + 1], pa, body, dt, g)
+            plates_finish(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, gc)
         clock[0] = t_eval
         stepc[0] += 1
         done += 1
     return OK, done, 0
+
+
+@jit
+def _sum_buffers(lo, hi, pa, buf):
+    """Forces and torques of particles lo..hi-1 = sum of the per-thread buffers,
+    in thread order."""
+    T = buf.shape[0]
+    for i in range(U(lo), U(hi)):
+        sx = 0.0
+        sy = 0.0
+        st = 0.0
+        for t in range(T):
+            sx += buf[t, 0, i]
+            sy += buf[t, 1, i]
+            st += buf[t, 2, i]
+        pa[FX, i] = sx
+        pa[FY, i] = sy
+        pa[TQ, i] = st
 
 
 @jit
