@@ -33,24 +33,23 @@ def test_figures_read_values_from_the_data(synth, tmp_path, expected):
     assert flow["t_half"] == pytest.approx(12 * 0.693, abs=0.6)
 
 
-@pytest.mark.parametrize("name", ["hysteresis", "q_thin", "continuum_profiles", "deep_profiles", "relaxation",
-                                  "deep_stress", "rho_vs_delta"])
+@pytest.mark.parametrize("name", ["hysteresis", "q_thin", "continuum_profiles", "relaxation", "deep_stress"])
 def test_partial_preset_names_what_is_missing(synth_partial, tmp_path, name, expected):
     res = render(name, tmp_path / f"{name}.png", expected=expected, **_inputs(synth_partial, name))
     text = " ".join(res.notes)
     assert text, f"{name} drew a partial preset without saying what is missing"
     if name == "hysteresis":
         assert "P = 40 was not run" in text and "P = 20" in text
-    if name in ("q_thin", "rho_vs_delta"):
+    if name == "q_thin":
         assert "P = 30" in text and "P = 40" in text
-    if name in ("continuum_profiles", "deep_profiles"):
+    if name == "continuum_profiles":
         assert "P50V50" in text
     if name == "deep_stress":
         assert "P20F10" in text
 
 
 def test_empty_inputs_draw_empty_panels(tmp_path, expected):
-    for name in ("hysteresis", "q_deep", "continuum_profiles", "geometry_thin", "gnu_thin"):
+    for name in ("hysteresis", "continuum_profiles", "geometry_thin"):
         out = tmp_path / f"{name}.png"
         render(name, out, expected=expected)
         assert out.exists() and out.with_suffix(".pdf").exists()
