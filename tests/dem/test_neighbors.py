@@ -67,6 +67,20 @@ def test_small_period_uses_every_column():
     assert listed_pairs(sim)[0] == brute_pairs(state, 0.3)
 
 
+@pytest.mark.parametrize("Lx, skin", [(5.0, 1.0), (7.5, 1.0), (40.0, 0.2)])
+def test_free_grains_any_cell_count(Lx, skin):
+    """Two cells across the period (full stencil, j > i), three and many (half stencil)."""
+    rng = np.random.default_rng(9)
+    ncol = int(Lx)
+    x = np.tile((np.arange(ncol) + 0.5) * Lx / ncol, 6) + rng.uniform(-0.2, 0.2, 6 * ncol)
+    y = np.repeat(np.arange(6.0), ncol) + rng.uniform(-0.2, 0.2, 6 * ncol)
+    state = make_state(x, y, rng.uniform(0.3, 0.4, x.size), Lx)
+    sim = Simulation(state, Material(), EngineSettings(skin=skin))
+    pairs, count = listed_pairs(sim)
+    assert count == len(pairs)
+    assert pairs == brute_pairs(state, skin)
+
+
 def test_rebuild_keeps_contact_history():
     state, plates = random_bed(spacing=0.93, jitter=0.02)
     sim = Simulation(state, Material(mu=0.5), EngineSettings(skin=0.3), plates)

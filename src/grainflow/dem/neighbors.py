@@ -3,7 +3,8 @@
 ``rebuild`` sorts the particles by cell (cache locality), builds the list of
 pairs closer than R_i + R_j + skin (minimum image in x) and carries the
 contact history over from the previous list.  Free-free pairs appear once
-(row i, j > i); plate-grain rows list their free neighbours; pairs of two
+(forward half stencil of cells, or j > i for a period under 3 cells);
+plate-grain rows list their free neighbours; pairs of two
 plate grains never appear.  The list stays valid while no particle has moved
 more than skin/2 since the build.
 """
@@ -132,6 +133,10 @@ def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
     cap = max(64, start[start.shape[0] - 1] + N)
     nb = np.empty(cap, np.int32)
     st = np.empty(N + 1, np.int64)
+    # cells to scan for one row: cell index and first candidate
+    cl_c = np.empty(ncell + 5, np.int64)
+    cl_j0 = np.empty(ncell + 5, np.int64)
+    half = ncx >= 3  # forward half stencil is exact once the x period spans 3 cells
     n = 0
     for i in range(N):
         st[i] = n
@@ -142,48 +147,75 @@ def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
         yi = y[i]
         ri = rad[i]
         free_i = body2[i] == 0
-        if free_i:
-            rx = 1
-            ry = 1
-        else:
-            cut = ri + rmax_free + skin
-            rx = int(math.ceil(cut / wx))
-            ry = int(math.ceil(cut / cs))
-        y0 = max(0, cy - ry)
-        y1 = min(ncy - 1, cy + ry)
-        allx = 2 * rx + 1 >= ncx
-        nxs = ncx if allx else 2 * rx + 1
-        for yy in range(y0, y1 + 1):
-            for ox in range(nxs):
-                if allx:
-                    xx = ox
-                else:
-                    xx = cx - rx + ox
-                    if xx < 0:
-                        xx += ncx
-                    elif xx >= ncx:
-                        xx -= ncx
+        ncl = 0
+        if free_i and half:
+            # free-free pairs once: later grains of the own cell, then the
+            # forward cells (x+1, y), (x-1, y+1), (x, y+1), (x+1, y+1)
+            cl_c[0] = ci
+            cl_j0[0] = i + 1
+            ncl = 1
+            for q in range(4):
+                yy = cy + (0 if q == 0 else 1)
+                if yy >= ncy:
+                    continue
+                xx = cx + (1 if q == 0 or q == 3 else (-1 if q == 1 else 0))
+                if xx < 0:
+                    xx += ncx
+                elif xx >= ncx:
+                    xx -= ncx
                 c = yy * ncx + xx
-                for j in range(cstart[c], cstart[c + 1]):
-                    if body2[j] != 0:
-                        continue
-                    if free_i and j <= i:
-                        continue
-                    dx = xi - x[j]
-                    if dx > hLx:
-                        dx -= Lx
-                    elif dx < -hLx:
-                        dx += Lx
-                    dy = yi - y[j]
-                    cut = ri + rad[j] + skin
-                    if dx * dx + dy * dy < cut * cut:
-                        if n == cap:
-                            cap *= 2
-                            tmp = np.empty(cap, np.int32)
-                            tmp[:n] = nb[:n]
-                            nb = tmp
-                        nb[n] = j
-                        n += 1
+                cl_c[ncl] = c
+                cl_j0[ncl] = cstart[c]
+                ncl += 1
+            lower_only = False
+        else:
+            if free_i:
+                rx = 1
+                ry = 1
+            else:
+                cut = ri + rmax_free + skin
+                rx = int(math.ceil(cut / wx))
+                ry = int(math.ceil(cut / cs))
+            y0 = max(0, cy - ry)
+            y1 = min(ncy - 1, cy + ry)
+            allx = 2 * rx + 1 >= ncx
+            nxs = ncx if allx else 2 * rx + 1
+            for yy in range(y0, y1 + 1):
+                for ox in range(nxs):
+                    if allx:
+                        xx = ox
+                    else:
+                        xx = cx - rx + ox
+                        if xx < 0:
+                            xx += ncx
+                        elif xx >= ncx:
+                            xx -= ncx
+                    c = yy * ncx + xx
+                    cl_c[ncl] = c
+                    cl_j0[ncl] = cstart[c]
+                    ncl += 1
+            lower_only = free_i  # small period: full stencil, keep j > i
+        for q in range(ncl):
+            for j in range(cl_j0[q], cstart[cl_c[q] + 1]):
+                if body2[j] != 0:
+                    continue
+                if lower_only and j <= i:
+                    continue
+                dx = xi - x[j]
+                if dx > hLx:
+                    dx -= Lx
+                elif dx < -hLx:
+                    dx += Lx
+                dy = yi - y[j]
+                cut = ri + rad[j] + skin
+                if dx * dx + dy * dy < cut * cut:
+                    if n == cap:
+                        cap *= 2
+                        tmp = np.empty(cap, np.int32)
+                        tmp[:n] = nb[:n]
+                        nb = tmp
+                    nb[n] = j
+                    n += 1
     st[N] = n
     nb = nb[:n].copy()
 
