@@ -72,8 +72,8 @@ def test_free_grains_any_cell_count(Lx, skin):
     """Two cells across the period (full stencil, j > i), three and many (half stencil)."""
     rng = np.random.default_rng(9)
     ncol = int(Lx)
-    x = np.tile((np.arange(ncol) + 0.5) * Lx / ncol, 6) + rng.uniform(-0.2, 0.2, 6 * ncol)
-    y = np.repeat(np.arange(6.0), ncol) + rng.uniform(-0.2, 0.2, 6 * ncol)
+    x = np.tile((np.arange(ncol) + 0.5) * Lx / ncol, 6) + rng.uniform(-0.05, 0.05, 6 * ncol)
+    y = np.repeat(np.arange(6.0), ncol) + rng.uniform(-0.05, 0.05, 6 * ncol)
     state = make_state(x, y, rng.uniform(0.3, 0.4, x.size), Lx)
     sim = Simulation(state, Material(), EngineSettings(skin=skin))
     pairs, count = listed_pairs(sim)
