@@ -72,3 +72,17 @@ def test_files_round_trip(tmp_path):
         recommend.recommend_files([str(csv)], str(out), json.dumps({"preset": "paper"}))
     with pytest.raises(FileNotFoundError):
         recommend.recommend_files([str(tmp_path / "nope.csv")], str(out))
+
+
+def test_window_bias_must_be_within_budget_outright():
+    # sub-windows of one run share its noise: a bias of one ramp step is not excused by the se
+    rows = []
+    for W, s2 in ((1.5, 9.0), (6.0, 11.0), (12.0, 11.0)):
+        for obs, v, ref in (("sigma_1", 13.0, 13.0), ("sigma_2", s2, 11.0), ("mu_f", 12.0, 12.0),
+                            ("q_exponent", 2.0, 2.0)):
+            se = 1.0 if obs.startswith("sigma") else 0.1
+            rows.append(row(setting=f"W{W}", observable=obs, units="1", value=v, stderr=se,
+                            reference=ref, window=W, settle=0.0))
+    rec = recommend.recommend_window(pd.DataFrame(rows), recommend.BUDGETS["quick"])
+    assert rec["recommended"]["sample_time"] == 6.0
+    assert rec["recommended"]["precision_within_budget"] is True  # largest se / |reference| = 1 / 11 < 0.1

@@ -9,6 +9,9 @@ for it is within that budget:
   |error| <= budget * |reference| + SE_FACTOR * sqrt(se^2 + se_ref^2), i.e. the
   bias is not resolved beyond the budget; the precision se / |reference| is
   reported beside it (and whether it meets the budget);
+- same-realisation comparisons (window: sub-windows of one run; deep_length:
+  prefixes of one production window) share their noise with the reference,
+  so their bias must be within the budget outright: |error| <= budget |reference|;
 - a row with no value (refused by the engine, fit impossible) never supports.
 
 Among supported settings the cheapest is recommended: the largest dt (per
@@ -57,6 +60,12 @@ def _stat_ok(r, budget):
         return False
     se = r["stderr"] if np.isfinite(r["stderr"]) else 0.0
     return abs(v - ref) <= budget * abs(ref) + SE_FACTOR * math.sqrt(2.0) * se
+
+
+def _bias_ok(r, budget):
+    """Same-realisation criterion: |value - reference| <= budget |reference|."""
+    v, ref = r["value"], r["reference"]
+    return bool(np.isfinite(v) and np.isfinite(ref) and abs(v - ref) <= budget * abs(ref))
 
 
 def _det_ok(r, budget):
@@ -110,7 +119,7 @@ def recommend_window(frame, budget):
     out = {"candidates": []}
     for (S, W), sub in frame.groupby(["settle", "window"]):
         rows = sub.to_dict("records")
-        failing = [r["observable"] for r in rows if not _stat_ok(
+        failing = [r["observable"] for r in rows if not _bias_ok(
             r, budget["thresholds"] if r["observable"] in ("sigma_1", "sigma_2") else budget["mu_f_q"])]
         out["candidates"].append({"settle": float(S), "window": float(W), "supported": not failing,
                                   "failing": failing, "precision": _precision(rows),
@@ -173,7 +182,8 @@ def recommend(tables, measured_at):
     """Recommendation dict from {knob: DataFrame}; see the module docstring."""
     out = {"measured_at": measured_at, "se_factor": SE_FACTOR,
            "criterion": {"deterministic": "rel_error <= budget",
-                         "statistical": "|error| <= budget |reference| + se_factor sqrt(2) se"},
+                         "statistical": "|error| <= budget |reference| + se_factor sqrt(2) se",
+                         "same_realisation": "|error| <= budget |reference| (window, deep_length)"},
            "budgets": BUDGETS, "budget_meaning": BUDGET_MEANING,
            "knobs_measured": sorted(tables), "per_preset": {}}
     for preset, budget in BUDGETS.items():
