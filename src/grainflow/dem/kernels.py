@@ -254,63 +254,68 @@ def _gear_coefficients(dt):
 
 
 @jit
-def _gear_dof(r0, r1, r2, r3, r4, r5, i, acc, correct, predict, gc, dt, c2, c3, c4, c5):
-    """Corrector (with the new acceleration acc) and/or Taylor predictor of
-    one degree of freedom of particle i; r0..r5 are the derivative rows."""
-    a0 = r0[i]
-    a1 = r1[i]
-    a2 = r2[i]
-    a3 = r3[i]
-    a4 = r4[i]
-    a5 = r5[i]
-    if correct:
-        da = acc - a2
-        a0 += gc[0] * da
-        a1 += gc[1] * da
-        a2 = acc
-        a3 += gc[3] * da
-        a4 += gc[4] * da
-        a5 += gc[5] * da
-    if predict:
-        a0 = a0 + (dt * a1 + c2 * a2 + c3 * a3 + c4 * a4 + c5 * a5)
-        a1 = a1 + dt * a2 + c2 * a3 + c3 * a4 + c4 * a5
-        a2 = a2 + dt * a3 + c2 * a4 + c3 * a5
-        a3 = a3 + dt * a4 + c2 * a5
-        a4 = a4 + dt * a5
-    r0[i] = a0
-    r1[i] = a1
-    r2[i] = a2
-    r3[i] = a3
-    r4[i] = a4
-    r5[i] = a5
-
-
-@jit
-def _gear_pass(lo, hi, pa, body, gc, g, dt, Lx, correct, predict):
+def _gear_rows(lo, hi, body, f, inv, shift, r0, r1, r2, r3, r4, r5, correct, predict, gc, dt):
+    """Corrector (acceleration f inv - shift) and/or Taylor predictor of one
+    degree of freedom for free grains lo..hi-1; r0..r5 are its derivative rows."""
     c2 = dt * dt / 2.0
     c3 = c2 * dt / 3.0
     c4 = c3 * dt / 4.0
     c5 = c4 * dt / 5.0
-    x0, x1, x2, x3, x4, x5 = pa[X0], pa[X0 + 1], pa[X0 + 2], pa[X0 + 3], pa[X0 + 4], pa[X0 + 5]
-    y0, y1, y2, y3, y4, y5 = pa[Y0], pa[Y0 + 1], pa[Y0 + 2], pa[Y0 + 3], pa[Y0 + 4], pa[Y0 + 5]
-    t0, t1, t2, t3, t4, t5 = pa[T0], pa[T0 + 1], pa[T0 + 2], pa[T0 + 3], pa[T0 + 4], pa[T0 + 5]
+    g0, g1, g3, g4, g5 = gc[0], gc[1], gc[3], gc[4], gc[5]
+    for i in range(U(lo), U(hi)):
+        if body[i] != 0:
+            continue
+        a0 = r0[i]
+        a1 = r1[i]
+        a2 = r2[i]
+        a3 = r3[i]
+        a4 = r4[i]
+        a5 = r5[i]
+        if correct:
+            acc = f[i] * inv[i] - shift
+            da = acc - a2
+            a0 += g0 * da
+            a1 += g1 * da
+            a2 = acc
+            a3 += g3 * da
+            a4 += g4 * da
+            a5 += g5 * da
+        if predict:
+            a0 = a0 + (dt * a1 + c2 * a2 + c3 * a3 + c4 * a4 + c5 * a5)
+            a1 = a1 + dt * a2 + c2 * a3 + c3 * a4 + c4 * a5
+            a2 = a2 + dt * a3 + c2 * a4 + c3 * a5
+            a3 = a3 + dt * a4 + c2 * a5
+            a4 = a4 + dt * a5
+        r0[i] = a0
+        r1[i] = a1
+        r2[i] = a2
+        r3[i] = a3
+        r4[i] = a4
+        r5[i] = a5
+
+
+@jit
+def _gear_pass(lo, hi, pa, body, gc, g, dt, Lx, correct, predict):
     fx = pa[FX]
     fy = pa[FY]
     tq = pa[TQ]
     invm = pa[INVM]
-    invi = pa[INVI]
-    xr = pa[XREF]
-    yr = pa[YREF]
+    _gear_rows(lo, hi, body, fx, invm, 0.0, pa[X0], pa[X0 + 1], pa[X0 + 2], pa[X0 + 3],
+               pa[X0 + 4], pa[X0 + 5], correct, predict, gc, dt)
+    _gear_rows(lo, hi, body, fy, invm, g, pa[Y0], pa[Y0 + 1], pa[Y0 + 2], pa[Y0 + 3],
+               pa[Y0 + 4], pa[Y0 + 5], correct, predict, gc, dt)
+    _gear_rows(lo, hi, body, tq, pa[INVI], 0.0, pa[T0], pa[T0 + 1], pa[T0 + 2], pa[T0 + 3],
+               pa[T0 + 4], pa[T0 + 5], correct, predict, gc, dt)
     d2max = 0.0
     d2sum = 0.0
-    for i in range(U(lo), U(hi)):
-        if body[i] != 0:
-            continue
-        im = invm[i]
-        _gear_dof(x0, x1, x2, x3, x4, x5, i, fx[i] * im, correct, predict, gc, dt, c2, c3, c4, c5)
-        _gear_dof(y0, y1, y2, y3, y4, y5, i, fy[i] * im - g, correct, predict, gc, dt, c2, c3, c4, c5)
-        _gear_dof(t0, t1, t2, t3, t4, t5, i, tq[i] * invi[i], correct, predict, gc, dt, c2, c3, c4, c5)
-        if predict:
+    if predict:
+        x0 = pa[X0]
+        y0 = pa[Y0]
+        xr = pa[XREF]
+        yr = pa[YREF]
+        for i in range(U(lo), U(hi)):
+            if body[i] != 0:
+                continue
             x0[i] = _wrap(x0[i], Lx)
             fx[i] = 0.0
             fy[i] = 0.0
