@@ -65,6 +65,9 @@ def pareto_plot(frame, path, title, group=None, cost="cpu_s", error="rel_error")
         if (finite & (y == 0)).any():
             ax.axhline(floor, color="0.7", lw=0.5, ls=":", label="reference (error 0)")
         if finite.any():
+            for values, setter in ((x[finite], ax.set_xlim), (yplot[finite], ax.set_ylim)):
+                lo, hi = float(np.min(values)), float(np.max(values))
+                setter(lo / 2, hi * 2)  # log axes need a range even when all points coincide
             ax.set_xscale("log")
             ax.set_yscale("log")
             for axis in (ax.xaxis, ax.yaxis):  # minor labels collide over short log ranges
