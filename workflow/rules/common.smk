@@ -59,6 +59,7 @@ FIGURE_FILES = expand(f"{RES}/figures/{{name}}.png", name=FIGURES)
 
 STUDY_KNOBS = ["timestep", "skin", "window", "size", "protocol", "deep_length", "contact_model"]
 STUDY_FILES = expand(f"{RES}/study/{{knob}}.csv", knob=STUDY_KNOBS)
+STUDY_RECOMMENDATION = f"{RES}/study/recommendation.json"
 STUDY_PARAMS = gfconfig.to_json({"preset": FID, "engine": PRESET["engine"],
                                  "material": config["material"], "seed": config["seed"]})
 

@@ -81,6 +81,7 @@ rule report:
 
 
 rule study:
-    """The speed-accuracy and extremes study."""
+    """The speed-accuracy and extremes study and the settings it recommends per preset."""
     input:
         STUDY_FILES,
+        STUDY_RECOMMENDATION,
