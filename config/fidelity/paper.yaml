@@ -2,7 +2,7 @@
 # long averages). Hours on 2 cores; meant for a cluster (workflow/profiles/slurm).
 name: paper
 description: the paper's sizes, all Table 1 runs, long averages
-engine: {integrator: gear, dt: 1.0e-4, skin: 0.3, max_overlap: 0.1}
+engine: {integrator: gear, dt: 1.0e-4, skin: 0.3, max_overlap: 0.3}
 threads: 2
 thin:
   geometry: {n_grains: 500, Lx: 50, Ly: 10}

@@ -2,7 +2,7 @@
 # the deep runs at full size, with shorter ramps and averages than the paper.
 name: quick
 description: paper sizes where affordable, short averages; every figure and claim
-engine: {integrator: verlet, dt: 1.0e-4, skin: 0.3, max_overlap: 0.1}
+engine: {integrator: verlet, dt: 1.0e-4, skin: 0.3, max_overlap: 0.3}
 threads: 1
 thin:
   geometry: {n_grains: 500, Lx: 50, Ly: 10}

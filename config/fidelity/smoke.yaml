@@ -2,7 +2,7 @@
 # What CI runs. Numbers from it say nothing about the paper's claims.
 name: smoke
 description: tiny systems and short times; checks that every step runs
-engine: {integrator: verlet, dt: 1.0e-4, skin: 0.3, max_overlap: 0.1}
+engine: {integrator: verlet, dt: 1.0e-4, skin: 0.3, max_overlap: 0.3}
 threads: 1
 thin:
   geometry: {n_grains: 100, Lx: 10, Ly: 10}
