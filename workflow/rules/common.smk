@@ -4,6 +4,7 @@
 # grainflow.config; nothing here reads a produced file, so --dry-run resolves.
 import os
 import sys
+from pathlib import Path
 
 import pandas as pd
 
@@ -68,6 +69,13 @@ wildcard_constraints:
     P=r"[0-9]+(\.[0-9]+)?",
     run="|".join(TABLE_ROWS),
     knob="|".join(STUDY_KNOBS),
+
+
+# The engine's modules: everything in grainflow.dem but the benchmark tooling, so
+# editing `grainflow bench` never reruns a simulation.
+_BENCH_TOOLS = {"bench", "lammps", "lammps_data", "cli"}
+ENGINE = ["_numba"] + sorted(f"dem.{path.stem}" for path in Path(gfconfig.__file__).parent.joinpath("dem").glob("*.py")
+                             if path.stem not in _BENCH_TOOLS)
 
 
 def code_hash(*subpackages):

@@ -13,7 +13,7 @@ rule study_knob:
         f"{RES}/logs/study/{{knob}}.log",
     params:
         study=STUDY_PARAMS,
-        code=code_hash("dem", "scenes", "reduce", "fit", "study"),
+        code=code_hash(*ENGINE, "scenes", "reduce", "fit", "study"),
     threads: THREADS
     resources:
         runtime=RUNTIME["deep"],
