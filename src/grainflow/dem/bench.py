@@ -53,8 +53,10 @@ D_MIN, D_MAX = 0.9, 1.1
 #: centre spacing of the rows of a built bed, and how far a grain may sit off the middle of
 #: its two supports; ROW_SPACING - 2 POCKET_SHIFT > D_MAX leaves room within every row
 ROW_SPACING, POCKET_SHIFT = 1.2, 0.045
+#: restitution coefficient of the contacts while a built bed settles
+SETTLE_E = 0.3
 #: version of the bed builder, part of the cache file name (bump when build_bed changes)
-BED_VERSION = 2
+BED_VERSION = 3
 
 
 def protocol(n, steps=None, warmup=None):
@@ -200,37 +202,48 @@ def data_from_state(state, template):
                       image=np.zeros((len(x), 3), dtype=np.int32))
 
 
-def make_simulation(data, scene=SCENE, threads=1, drive=True):
+def make_simulation(data, scene=SCENE, threads=1, drive=True, material=None, plate_mass=None):
     """The bench ``Simulation`` for a bed: frozen bottom row, loaded top plate.
 
     drive: True drags the plate at V (the timed runs); False holds it still in x
-    (settling).  threads: Numba threads of the engine.
+    (settling).  threads: Numba threads of the engine.  material, plate_mass:
+    overrides for settling (a material config dict; the top plate's mass).
     """
     from grainflow.dem import EngineSettings, PlateControl, Simulation, material_from_config
 
     state = state_from_data(data, scene["Lx"])
-    material = material_from_config(scene["material"])
+    material = material_from_config(scene["material"] if material is None else material)
     settings = EngineSettings(dt=scene["dt"], integrator=scene["integrator"], skin=scene["skin"],
                               threads=int(threads), gravity=scene["gravity"])
     load = scene["P"] * scene["Lx"]
-    top = PlateControl("velocity", scene["V"] if drive else 0.0, y_mode="load", y_value=load)
+    top = PlateControl("velocity", scene["V"] if drive else 0.0, y_mode="load", y_value=load,
+                       mass=plate_mass)
     plates = {1: PlateControl("fixed", y_mode="fixed"), 2: top}
     return Simulation(state, material, settings, plates=plates)
 
 
-def build_bed(n, scene=SCENE, seed=0, chunk=1000, v_settled=0.02, max_steps=300000, threads=1,
-              log=None):
+def build_bed(n, scene=SCENE, seed=0, chunk=1000, v_settled=0.02, max_steps=400000, threads=1,
+              settle_e=SETTLE_E, log=None):
     """A settled bench bed of n grains: :func:`deposit_bed`, then settled by the engine.
 
     The plate is loaded with P L_x and held still in x while gravity and the load
     compact the deposit (its regular rows are not stable: the grains slide into a
-    dense random packing).  The run goes on in chunks of ``chunk`` steps until the
-    rms velocity of the free grains and the plate's |v_y| are both below
+    dense random packing).  Settling only prepares the bed, so it uses a more
+    dissipative contact (restitution ``settle_e``, the scene's mu and stiffness)
+    and a plate of mass P L_x / g (it then falls with the grains, at g, instead of
+    at P L_x / m_plate ~ 6 g, which slams it into the bed and sets a tall column
+    ringing for 10^5 steps).  The run goes on in chunks of ``chunk`` steps until
+    the rms velocity of the free grains and the plate's |v_y| are both below
     ``v_settled``; RuntimeError after ``max_steps``.  ``log``: callable receiving
     a progress line per chunk.  Returns a LammpsData.
     """
     data = deposit_bed(n, scene["Lx"], seed=seed)
-    sim = make_simulation(data, scene, threads=threads, drive=False)
+    mat = {k: v for k, v in scene["material"].items() if k != "gamma_n"}
+    mat["e"] = float(settle_e)
+    heavy = scene["P"] * scene["Lx"] / max(float(scene["gravity"]), 1e-300)
+    m_plate = float(np.sum(data.diameter[data.type == 3] ** 2))
+    sim = make_simulation(data, scene, threads=threads, drive=False, material=mat,
+                          plate_mass=max(heavy, m_plate))
     free = data.type == 1
     steps = 0
     while True:
