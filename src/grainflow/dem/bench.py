@@ -56,7 +56,7 @@ ROW_SPACING, POCKET_SHIFT = 1.2, 0.045
 #: restitution coefficient of the contacts while a built bed settles
 SETTLE_E = 0.3
 #: version of the bed builder, part of the cache file name (bump when build_bed changes)
-BED_VERSION = 3
+BED_VERSION = 4
 
 
 def protocol(n, steps=None, warmup=None):
@@ -226,39 +226,83 @@ def build_bed(n, scene=SCENE, seed=0, chunk=1000, v_settled=0.02, max_steps=4000
               settle_e=SETTLE_E, log=None):
     """A settled bench bed of n grains: :func:`deposit_bed`, then settled by the engine.
 
-    The plate is loaded with P L_x and held still in x while gravity and the load
-    compact the deposit (its regular rows are not stable: the grains slide into a
-    dense random packing).  Settling only prepares the bed, so it uses a more
-    dissipative contact (restitution ``settle_e``, the scene's mu and stiffness)
-    and a plate of mass P L_x / g (it then falls with the grains, at g, instead of
-    at P L_x / m_plate ~ 6 g, which slams it into the bed and sets a tall column
-    ringing for 10^5 steps).  The run goes on in chunks of ``chunk`` steps until
-    the rms velocity of the free grains and the plate's |v_y| are both below
-    ``v_settled``; RuntimeError after ``max_steps``.  ``log``: callable receiving
-    a progress line per chunk.  Returns a LammpsData.
+    Settling only prepares the bed, so it uses a more dissipative contact
+    (restitution ``settle_e``, the scene's mu and stiffness).  Phase 1: the plate
+    is held still while gravity compacts the deposit (its regular rows are not
+    stable: the grains slide into a dense random packing, the top falling by
+    ~10 %).  Phase 2: the plate is lowered rigidly onto the settled surface (to
+    first contact) and loaded with P L_x, with a mass of P L_x / g so that it
+    does not slam into the bed; the grains settle under the load.  Each phase
+    runs in chunks of ``chunk`` steps until the rms velocity of the free grains
+    (and, in phase 2, the plate's |v_y|) are below ``v_settled``; RuntimeError
+    after ``max_steps`` in a phase.  ``log``: callable receiving a progress line
+    per chunk.  Returns a LammpsData.
     """
     data = deposit_bed(n, scene["Lx"], seed=seed)
     mat = {k: v for k, v in scene["material"].items() if k != "gamma_n"}
     mat["e"] = float(settle_e)
     heavy = scene["P"] * scene["Lx"] / max(float(scene["gravity"]), 1e-300)
     m_plate = float(np.sum(data.diameter[data.type == 3] ** 2))
-    sim = make_simulation(data, scene, threads=threads, drive=False, material=mat,
-                          plate_mass=max(heavy, m_plate))
     free = data.type == 1
-    steps = 0
-    while True:
-        sim.run(int(chunk))
-        steps += int(chunk)
-        s = sim.sample(contacts=False)
-        vrms = float(np.sqrt(np.mean(s.vx[free] ** 2 + s.vy[free] ** 2)))
-        vplate = abs(float(s.plate_vy[1]))
-        if log:
-            log(f"settling n={n}: step {steps}, v_rms = {vrms:.4f}, plate |v_y| = {vplate:.4f}")
-        if vrms < v_settled and vplate < v_settled:
-            return data_from_state(sim.state, data)
-        if steps >= max_steps:
-            raise RuntimeError(f"bed of n = {n} not settled after {steps} steps: v_rms = {vrms:.3g}, "
-                               f"plate |v_y| = {vplate:.3g}, allowed < {v_settled}")
+    for phase in (1, 2):
+        if phase == 1:
+            sim = make_simulation(data, scene, threads=threads, drive=False, material=mat)
+            sim.set_plate(2, _held_plate())
+        else:
+            data = _lower_plate(data)
+            sim = make_simulation(data, scene, threads=threads, drive=False, material=mat,
+                                  plate_mass=max(heavy, m_plate))
+        steps = 0
+        while True:
+            sim.run(int(chunk))
+            steps += int(chunk)
+            s = sim.sample(contacts=False)
+            vrms = float(np.sqrt(np.mean(s.vx[free] ** 2 + s.vy[free] ** 2)))
+            vplate = abs(float(s.plate_vy[1])) if phase == 2 else 0.0
+            if log:
+                log(f"settling n={n}, phase {phase}: step {steps}, v_rms = {vrms:.4f}, "
+                    f"plate |v_y| = {vplate:.4f}")
+            if vrms < v_settled and vplate < v_settled:
+                break
+            if steps >= max_steps:
+                raise RuntimeError(f"bed of n = {n} not settled after {steps} steps of phase {phase}: "
+                                   f"v_rms = {vrms:.3g}, plate |v_y| = {vplate:.3g}, "
+                                   f"allowed < {v_settled}")
+        data = data_from_state(sim.state, data)
+    return data
+
+
+def _held_plate():
+    """Top plate held in place (phase 1 of :func:`build_bed`)."""
+    from grainflow.dem import PlateControl
+
+    return PlateControl("fixed", y_mode="fixed")
+
+
+def _lower_plate(data, clearance=1e-3):
+    """The bed with its plate (type 3) moved straight down to ``clearance`` above first contact."""
+    Lx = data.Lx
+    plate, free = data.type == 3, data.type == 1
+    top = data.y[free].max()
+    cand = free & (data.y > top - 3.0)
+    R = data.diameter / 2
+    dx = data.x[plate][:, None] - data.x[cand][None, :]
+    dx -= Lx * np.round(dx / Lx)
+    rs = R[plate][:, None] + R[cand][None, :]
+    dy = data.y[plate][:, None] - data.y[cand][None, :]
+    reach = np.abs(dx) < rs
+    drop = dy - np.sqrt(np.where(reach, rs * rs - dx * dx, 0.0))
+    drop = float(drop[reach].min()) - clearance if reach.any() else 0.0
+    out = data_from_state_like(data)
+    if drop > 0:
+        out.y[plate] -= drop
+    return out
+
+
+def data_from_state_like(data):
+    """A deep copy of a LammpsData."""
+    return LammpsData(**{k: (v.copy() if isinstance(v, np.ndarray) else v)
+                         for k, v in data.__dict__.items()})
 
 
 def bed_file(n, init=None, seed=0, scene=SCENE):
