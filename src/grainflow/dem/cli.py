@@ -1,10 +1,10 @@
 """Command-line steps of the engine: ``grainflow bench`` and ``grainflow warm-cache``."""
 
 import json
-import os
 import sys
-import tempfile
 import time
+
+from grainflow.io.atomic import write_text
 
 
 def register(subparsers):
@@ -38,21 +38,6 @@ def register(subparsers):
     w.set_defaults(func=cmd_warm_cache)
 
 
-def _write_json(path, obj_or_lines):
-    """Write text whole or not at all (temporary name + os.replace)."""
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".", suffix=".part", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(obj_or_lines)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def cmd_bench(args):
     """``grainflow bench``: run the cases, print a table (or JSON lines)."""
     from grainflow.dem import bench
@@ -76,10 +61,17 @@ def cmd_bench(args):
         if args.json:
             print(json.dumps({k: v for k, v in r.items() if k != "profile"}), flush=True)
 
-    results, note = bench.run_bench(ns, threads, steps=args.steps, warmup=args.warmup,
-                                    init=args.init, repeats=args.repeats,
-                                    lammps=not args.no_lammps, profile=args.profile,
-                                    seed=args.seed, log=log)
+    try:
+        results, note = bench.run_bench(ns, threads, steps=args.steps, warmup=args.warmup,
+                                        init=args.init, repeats=args.repeats,
+                                        lammps=not args.no_lammps, profile=args.profile,
+                                        seed=args.seed, log=log)
+    except RuntimeError as err:
+        if "not settled" in str(err):
+            # the dispatcher reports ValueError cleanly; say what to do instead
+            raise ValueError(f"{err}; start from a settled bed instead: --init "
+                             "shared/bench/bed{N}_settled.data") from err
+        raise
     summary = bench.summarize(results)
     if not args.json:
         print(bench.format_table(summary, note))
@@ -99,7 +91,7 @@ def cmd_bench(args):
     if not any(r["engine"] == "lammps" for r in results):
         print(f"bench: LAMMPS not run: {note}", file=sys.stderr)
     if args.out:
-        _write_json(args.out, "".join(json.dumps(r) + "\n" for r in results))
+        write_text(args.out, "".join(json.dumps(r) + "\n" for r in results))
     return 0
 
 
@@ -118,5 +110,5 @@ def cmd_warm_cache(args):
     if args.out:
         record = {"grainflow": __version__, "seconds": seconds, "flags": engine_flags(),
                   "cache_dir": numba.config.CACHE_DIR or None, "warm_cache": info}
-        _write_json(args.out, json.dumps(record, indent=1, default=str) + "\n")
+        write_text(args.out, json.dumps(record, indent=1, default=str) + "\n")
     return 0
