@@ -1,43 +1,8 @@
 """Shared builders for the engine tests."""
 
-import numpy as np
 import pytest
-
-from grainflow.dem import EngineSettings, Material, Simulation, make_state
-
-
-def two_disks(R1=0.5, R2=0.5, v0=1.0, gap=0.01, Lx=20.0, omega=(0.0, 0.0), vy=(0.0, 0.0)):
-    """Two disks on the x axis approaching each other with relative speed 2 v0
-    (centre of mass at rest when the masses are equal)."""
-    x1 = Lx / 2 - R1 - gap / 2
-    x2 = Lx / 2 + R2 + gap / 2
-    return make_state([x1, x2], [5.0, 5.0], [R1, R2], Lx, vx=np.array([v0, -v0]),
-                      vy=np.array(vy, dtype=float), omega=np.array(omega, dtype=float))
-
-
-def track_collision(sim, max_steps=100000):
-    """Step until the two disks have touched and separated; returns
-    (contact duration from interpolated overlap crossings, state after)."""
-    R = sim.state.radius
-    st = sim.state
-    prev = R[0] + R[1] - abs(st.x[1] - st.x[0])
-    t_start = t_end = None
-    for _ in range(max_steps):
-        t_prev = sim.time
-        sim.run(1)
-        st = sim.state
-        dx = st.x[1] - st.x[0]
-        dy = st.y[1] - st.y[0]
-        delta = R[0] + R[1] - np.hypot(dx, dy)
-        if t_start is None and prev <= 0 < delta:
-            t_start = t_prev + (sim.time - t_prev) * (-prev) / (delta - prev)
-        elif t_start is not None and prev > 0 >= delta:
-            t_end = t_prev + (sim.time - t_prev) * prev / (prev - delta)
-            break
-        prev = delta
-    assert t_end is not None, "collision did not end"
-    sim.run(5)
-    return t_end - t_start, sim.state
+from grainflow.dem import EngineSettings, Material, Simulation
+from dem_helpers import two_disks, track_collision  # noqa: F401
 
 
 @pytest.fixture

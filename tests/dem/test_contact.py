@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import track_collision, two_disks
+from dem_helpers import track_collision, two_disks
 from grainflow.dem import EngineSettings, Material, Simulation
 from grainflow.dem.contact import coulomb_tangential, hooke_normal
 

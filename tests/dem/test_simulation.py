@@ -8,7 +8,7 @@ import numba
 import numpy as np
 import pytest
 
-from conftest import two_disks
+from dem_helpers import two_disks
 from grainflow.dem import BlowUpError, EngineSettings, Material, PlateControl, Simulation, make_state
 from grainflow.dem.warm import tiny_sheared_bed
 

@@ -34,7 +34,7 @@ def test_netcdf_roundtrip_and_missing_file(tmp_path):
 
 def test_code_hash_and_params():
     h = code_hash("fit", "theory")
-    assert len(h) == 16 and h == code_hash("theory", "fit") and h != code_hash("fit")
+    assert len(h) == 64 and h == code_hash("theory", "fit") and h != code_hash("fit")
     assert parse_params(None) == {} and parse_params('{"a": 1}') == {"a": 1}
     with pytest.raises(ValueError, match="JSON object"):
         parse_params("[1]")

@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import frame, plate_layer, write_trajectory
+from reduce_helpers import frame, plate_layer, write_trajectory
 
 
 def realistic_file(path, n_free=5000, nframes=200, contacts_per_grain=2.5, Lx=100, seed=0):

@@ -1,8 +1,9 @@
 """Writing reduced files: whole or not at all, every variable with units and long_name."""
 
-import os
 
 import numpy as np
+
+from grainflow.io.atomic import write_netcdf
 
 
 def put_estimate(ds, names, meta, mean, se, blocks, dims, block_dims):
@@ -22,18 +23,8 @@ def put_estimate(ds, names, meta, mean, se, blocks, dims, block_dims):
 
 
 def write_dataset(ds, path):
-    """Write ``ds`` to netCDF at ``path`` via a temporary name and os.replace."""
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    tmp = f"{path}.part"
-    encoding = {}
-    for name, var in ds.variables.items():
-        if var.dtype.kind == "f":
-            encoding[name] = {"zlib": True, "complevel": 4, "_FillValue": np.nan}
-    try:
-        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    """Write ``ds`` to compressed netCDF at ``path``, whole or not at all."""
+    encoding = {name: {"zlib": True, "complevel": 4, "_FillValue": np.nan}
+                for name, var in ds.variables.items() if var.dtype.kind == "f"}
+    write_netcdf(path, ds, engine="netcdf4", encoding=encoding)
     return path

@@ -16,10 +16,10 @@ unknown), the paper's value p and the tolerance t,
 
 import csv
 import math
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from grainflow.io.atomic import atomic_path
 from grainflow.plots import paper
 
 COLUMNS = ("id", "section", "quantity", "paper", "reproduced", "uncertainty", "tolerance", "status")
@@ -244,16 +244,10 @@ def evaluate(fits, continuum, derived, claims=CLAIMS):
 def write_claims_csv(rows, path):
     """Write the claims table (COLUMNS) to ``path``, whole or not at all."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".part")
-    try:
+    with atomic_path(path) as tmp:
         with open(tmp, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=COLUMNS, extrasaction="ignore")
             w.writeheader()
             for row in rows:
                 w.writerow({k: (f"{row[k]:.6g}" if isinstance(row[k], float) else row[k]) for k in COLUMNS})
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     return path

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import netCDF4
 
+from grainflow.io.atomic import write_text
 from grainflow.plots.data import load_inputs
 from grainflow.plots.style import read_png_info
 from grainflow.report.captions import DECISIONS, PAPER_FINDINGS, VERDICT_RULE
@@ -324,13 +325,5 @@ def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(
     body.append(prov)
     doc = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>grainflow report</title>"
            f"<style>{CSS}</style></head><body>" + "\n".join(body) + "</body></html>")
-    out_html = Path(out_html)
-    out_html.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_html.with_name(out_html.name + ".part")
-    try:
-        tmp.write_text(doc, encoding="utf-8")
-        os.replace(tmp, out_html)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    write_text(out_html, doc)
     return rows

@@ -10,13 +10,12 @@ import json
 import math
 import os
 import sys
-import tempfile
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
-import numpy as np
 
+from grainflow.io.atomic import to_jsonable, write_text
 from grainflow.study.scales import PRESETS
 
 #: result columns shared by every knob, with their meaning
@@ -179,34 +178,9 @@ def sidecar_path(csv_path):
     return root + ".json"
 
 
-def write_atomic(path, text, mode="w"):
-    """Write ``text`` to ``path`` whole or not at all (temporary name + os.replace)."""
-    directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix="." + os.path.basename(path), suffix=".tmp")
-    try:
-        with os.fdopen(fd, mode) as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def to_jsonable(obj):
-    """Plain JSON types (numpy scalars/arrays, tuples, NaN -> None)."""
-    if isinstance(obj, dict):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [to_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return to_jsonable(obj.tolist())
-    if isinstance(obj, (np.integer,)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        return None if not math.isfinite(float(obj)) else float(obj)
-    return obj
+def write_atomic(path, text):
+    """Write ``text`` to ``path`` whole or not at all."""
+    write_text(path, text)
 
 
 def log(msg):
