@@ -75,3 +75,40 @@ def test_changing_one_ramp_reruns_only_that_pressure(smoke_run):
     for rule in ("simulate_thin_prep", "simulate_relaxation", "simulate_deep", "simulate_deep_prep",
                  "reduce_deep_profiles", "solve_continuum"):
         assert rule not in jobs, (rule, jobs)
+
+
+def test_killed_simulation_resumes_through_the_workflow(smoke_run, tmp_path):
+    """SIGKILL the whole snakemake process group mid-simulation; --rerun-incomplete resumes it
+    from its checkpoint and the trajectory equals the uninterrupted one of the smoke run."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    import numpy as np
+    import xarray as xr
+    from workflow_helpers import copy_workflow
+
+    workdir = copy_workflow(tmp_path)
+    target = "results/smoke/sim/thin/P40_ramp.nc"
+    sidecar = workdir / (target + ".ckpt.json")
+    proc = subprocess.Popen([sys.executable, "-m", "snakemake", "--cores", "1", *SMOKE, target],
+                            cwd=workdir, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.time() + 900
+    while not sidecar.exists() and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.2)
+    assert sidecar.exists(), "no checkpoint was committed before the job ended"
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (workdir / target).exists(), "killed before the end, the final file must not exist"
+
+    out = snakemake(workdir, "--cores", "1", "--rerun-incomplete", *SMOKE, target, timeout=900)
+    assert out.returncode == 0, out.stdout[-3000:]
+    log = (workdir / "results/smoke/logs/sim/thin/P40_ramp.log").read_text()
+    assert "resume: from" in log
+    with xr.open_dataset(workdir / target) as resumed, xr.open_dataset(smoke_run / target) as whole:
+        np.testing.assert_array_equal(resumed["coordinates"].values, whole["coordinates"].values)
+        np.testing.assert_array_equal(resumed["time"].values, whole["time"].values)
+        np.testing.assert_array_equal(resumed["contact_fn"].values, whole["contact_fn"].values)
