@@ -104,6 +104,7 @@ def test_killed_simulation_resumes_through_the_workflow(smoke_run, tmp_path):
     proc.wait()
     assert not (workdir / target).exists(), "killed before the end, the final file must not exist"
 
+    assert snakemake(workdir, "--unlock", *SMOKE).returncode == 0   # the killed run's lock
     out = snakemake(workdir, "--cores", "1", "--rerun-incomplete", *SMOKE, target, timeout=900)
     assert out.returncode == 0, out.stdout[-3000:]
     log = (workdir / "results/smoke/logs/sim/thin/P40_ramp.log").read_text()
