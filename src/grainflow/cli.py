@@ -37,8 +37,8 @@ def build_parser():
         try:
             module = importlib.import_module(name)
         except ModuleNotFoundError as err:
-            if err.name == name:
-                continue  # that part of the package has no command-line steps
+            if err.name and (name == err.name or name.startswith(err.name + ".")):
+                continue  # that part of the package (or the package itself) is not there
             raise
         module.register(sub)
     return parser
