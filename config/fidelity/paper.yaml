@@ -10,7 +10,7 @@ thin:
   ramp: {delta_start: 0.1, delta_max: 0.5, delta_step: 0.01, delta_min: 0.1,
          settle_time: 20.0, sample_time: 50.0, sample_interval: 0.1, checkpoint_interval: 100.0}
   relax: {sigma_target: 12.0, approach_steps: 40, approach_time: 20.0, kick_fraction: 0.3,
-          kick_amplitudes: [3.0, 10.0], record_time: 100.0, sample_interval: 0.05, checkpoint_interval: 100.0}
+          kick_amplitudes: [10.0, 20.0], record_time: 100.0, sample_interval: 0.05, checkpoint_interval: 100.0}
 deep:
   runs: [P10V5, P10V50, P50V5, P50V50, P50V5L, P50V50L, P20F10, P20F20XL]
   size_scale: 1.0

@@ -10,7 +10,7 @@ thin:
   ramp: {delta_start: 0.1, delta_max: 0.5, delta_step: 0.025, delta_min: 0.1,
          settle_time: 3.0, sample_time: 6.0, sample_interval: 0.1, checkpoint_interval: 50.0}
   relax: {sigma_target: 12.0, approach_steps: 10, approach_time: 3.0, kick_fraction: 0.3,
-          kick_amplitudes: [3.0, 10.0], record_time: 15.0, sample_interval: 0.05, checkpoint_interval: 50.0}
+          kick_amplitudes: [10.0, 20.0], record_time: 15.0, sample_interval: 0.05, checkpoint_interval: 50.0}
 deep:
   runs: [P10V5, P10V50, P50V5, P50V50, P20F10]
   size_scale: 1.0

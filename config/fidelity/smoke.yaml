@@ -10,7 +10,7 @@ thin:
   ramp: {delta_start: 0.1, delta_max: 0.5, delta_step: 0.1, delta_min: 0.1,
          settle_time: 0.5, sample_time: 1.0, sample_interval: 0.1, checkpoint_interval: 5.0}
   relax: {sigma_target: 12.0, approach_steps: 3, approach_time: 0.5, kick_fraction: 0.3,
-          kick_amplitudes: [3.0, 10.0], record_time: 1.0, sample_interval: 0.05, checkpoint_interval: 5.0}
+          kick_amplitudes: [10.0, 20.0], record_time: 1.0, sample_interval: 0.05, checkpoint_interval: 5.0}
 deep:
   runs: [P10V5, P20F10]
   # fraction of Table 1's grain number; L_x and L_y scale with its square root
