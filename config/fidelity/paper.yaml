@@ -3,7 +3,7 @@
 name: paper
 description: the paper's sizes, all Table 1 runs, long averages
 engine: {integrator: gear, dt: 1.0e-4, skin: 0.3, max_overlap: 0.3}
-threads: 2
+threads: 1
 thin:
   geometry: {n_grains: 500, Lx: 50, Ly: 10}
   prep: {time: 100.0}
