@@ -196,16 +196,36 @@ def plot_nu_T_vs_rho(inp):
     return res
 
 
+#: strain rate above which a kicked layer still flows at the end of its record
+#: (the reductions' jam_rate default)
+FLOW_RATE = 0.02
+
+
+def ends_flowing(info):
+    """True if a kicked branch (a relaxation_times entry) ends flowing, False if it re-jams,
+    None if unknown: by its final strain rate, else by rho_final < 0.5."""
+    g = info.get("gamma_dot_final")
+    if g is not None and np.isfinite(g):
+        return g > FLOW_RATE
+    if info.get("rho_final") is None:
+        return None
+    return info["rho_final"] < 0.5
+
+
 def relaxation_times(relax, window=5):
     """Half-relaxation time of rho per kick branch.
 
     rho is smoothed by a running mean over ``window`` samples (single-frame values
-    are noisy); the start value is rho at the last sample at or before the kick
-    (t <= 0; else the first sample), the final value the mean of the last 10 % of
-    the record; t_1/2 is the first time after the kick at which rho has covered
-    half of that change.  relax: reduced relaxation dataset (rho(branch, time)).
-    Returns a list of dicts {kick_amplitude, rho_start, rho_final, t_half}
-    (t_half None if rho never gets there).
+    are noisy).  A kick knocks contacts loose, so rho just after the kick
+    (rho_kicked, the first sample after it) is the start of the relaxation toward
+    the final value (mean of the last 10 % of the record): back to ~1 when the
+    layer re-jams, to the fluid branch when it flows.  t_1/2 is the time from the
+    kick until rho has covered half of the way from rho_kicked to the final value.
+    gamma_dot_final (mean |strain rate| over the last 10 %, when the file has
+    gamma_dot) tells the two outcomes apart (:func:`ends_flowing`).
+    relax: reduced relaxation dataset (rho(branch, time)).  Returns a list of dicts
+    {kick_amplitude, rho_start (before the kick), rho_kicked, rho_final,
+    gamma_dot_final, t_half} (None where undefined).
     """
     t = np.asarray(relax["time"].values, dtype=float)
     out = []
@@ -213,7 +233,8 @@ def relaxation_times(relax, window=5):
     for b in range(relax.sizes["branch"]):
         r = np.asarray(relax["rho"].isel(branch=b).values, dtype=float)
         ok = np.isfinite(r)
-        info = {"kick_amplitude": float(amps[b]), "rho_start": None, "rho_final": None, "t_half": None}
+        info = {"kick_amplitude": float(amps[b]), "rho_start": None, "rho_kicked": None, "rho_final": None,
+                "gamma_dot_final": None, "t_half": None}
         out.append(info)
         if np.count_nonzero(ok) < 3:
             continue
@@ -225,15 +246,22 @@ def relaxation_times(relax, window=5):
         before = np.nonzero(tt <= 0)[0]
         i0 = before[-1] if before.size else 0
         tail = max(1, (rr.size - i0) // 10)
-        start, final = float(rr[i0]), float(np.mean(rr[-tail:]))
-        info.update(rho_start=start, rho_final=final)
-        if final == start:
+        final = float(np.mean(rr[-tail:]))
+        info.update(rho_start=float(rr[i0]), rho_final=final)
+        if "gamma_dot" in relax:
+            g = np.asarray(relax["gamma_dot"].isel(branch=b).values, dtype=float)[ok]
+            info["gamma_dot_final"] = float(np.nanmean(np.abs(g[-tail:])))
+        if i0 + 1 >= rr.size:
             continue
-        half = 0.5 * (start + final)
-        after = np.arange(rr.size) > i0
-        crossed = np.nonzero(after & ((rs - half) * np.sign(final - start) >= 0))[0]
+        j = i0 + 1
+        kicked = float(rr[j])
+        info["rho_kicked"] = kicked
+        if final == kicked:
+            continue
+        half = 0.5 * (kicked + final)
+        crossed = np.nonzero((np.arange(rr.size) > j) & ((rs - half) * np.sign(final - kicked) >= 0))[0]
         if crossed.size:
-            info["t_half"] = float(tt[crossed[0]] - max(tt[i0], 0.0))
+            info["t_half"] = float(tt[crossed[0]] - tt[j])
     return out
 
 
@@ -251,7 +279,7 @@ def plot_relaxation(inp):
     for b, info in enumerate(times):
         r = np.asarray(relax["rho"].isel(branch=b).values, dtype=float)
         ok = np.isfinite(r)  # branches are sampled on their own times: NaN elsewhere
-        end = "flows" if info["rho_final"] is not None and info["rho_final"] < 0.5 else "jams"
+        end = "flows" if ends_flowing(info) else "jams"
         th = f", $t_{{1/2}}$ = {info['t_half']:.2g}" if info["t_half"] is not None else ""
         ax.plot(t[ok], r[ok], ls="-" if end == "flows" else "--",
                 label=f"kick amplitude {info['kick_amplitude']:.3g} ({end}{th})")

@@ -7,7 +7,7 @@ missing; :func:`derived_metrics` collects those that can be computed.
 import numpy as np
 
 from grainflow.plots.data import var
-from grainflow.plots.thin import ramp_directions, flowing_steps, relaxation_times
+from grainflow.plots.thin import ends_flowing, flowing_steps, ramp_directions, relaxation_times
 
 
 def thin_nu_spread(thin):
@@ -51,8 +51,9 @@ def thin_T_over_P_spread(thin, n_grid=20):
 def relaxation_ratio(relax):
     """t_1/2 of the branch that goes to flow over t_1/2 of the branch that jams."""
     times = relaxation_times(relax)
-    flow = [t for t in times if t["rho_final"] is not None and t["rho_final"] < 0.5 and t["t_half"]]
-    jam = [t for t in times if t["rho_final"] is not None and t["rho_final"] >= 0.5 and t["t_half"]]
+    flows = [ends_flowing(t) for t in times]
+    flow = [t for t, f in zip(times, flows) if f is True and t["t_half"]]
+    jam = [t for t, f in zip(times, flows) if f is False and t["t_half"]]
     if not flow or not jam:
         return None
     return flow[0]["t_half"] / jam[0]["t_half"], None
