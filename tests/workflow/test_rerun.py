@@ -78,13 +78,9 @@ def test_changing_one_ramp_reruns_only_that_pressure(smoke_run):
 
 
 def test_killed_simulation_resumes_through_the_workflow(smoke_run, tmp_path):
-    """SIGKILL the whole snakemake process group mid-simulation; --rerun-incomplete resumes it
-    from its checkpoint and the trajectory equals the uninterrupted one of the smoke run."""
+    """A simulation job SIGKILLed right after its first checkpoint (the runner's fault hook)
+    is resumed by rerunning the workflow, and its trajectory equals the uninterrupted one."""
     import os
-    import signal
-    import subprocess
-    import sys
-    import time
 
     import numpy as np
     import xarray as xr
@@ -92,20 +88,18 @@ def test_killed_simulation_resumes_through_the_workflow(smoke_run, tmp_path):
 
     workdir = copy_workflow(tmp_path)
     target = "results/smoke/sim/thin/P40_ramp.nc"
-    sidecar = workdir / (target + ".ckpt.json")
-    proc = subprocess.Popen([sys.executable, "-m", "snakemake", "--cores", "1", *SMOKE, target],
-                            cwd=workdir, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
-    deadline = time.time() + 900
-    while not sidecar.exists() and proc.poll() is None and time.time() < deadline:
-        time.sleep(0.2)
-    assert sidecar.exists(), "no checkpoint was committed before the job ended"
-    os.killpg(proc.pid, signal.SIGKILL)
-    proc.wait()
-    assert not (workdir / target).exists(), "killed before the end, the final file must not exist"
+    prep = "results/smoke/sim/thin/P40_prep.npz"
+    assert snakemake(workdir, "--cores", "1", prep, *SMOKE, timeout=900).returncode == 0
+    os.environ["GRAINFLOW_FAULT"] = "commit:1"
+    try:
+        killed = snakemake(workdir, "--cores", "1", target, *SMOKE, timeout=900)
+    finally:
+        del os.environ["GRAINFLOW_FAULT"]
+    assert killed.returncode != 0, "the fault hook should have killed the job"
+    assert not (workdir / target).exists(), "a killed job must not leave its final file"
+    assert (workdir / (target + ".ckpt.json")).exists(), "the checkpoint survives the kill"
 
-    assert snakemake(workdir, "--unlock", *SMOKE).returncode == 0   # the killed run's lock
-    out = snakemake(workdir, "--cores", "1", "--rerun-incomplete", *SMOKE, target, timeout=900)
+    out = snakemake(workdir, "--cores", "1", "--rerun-incomplete", target, *SMOKE, timeout=900)
     assert out.returncode == 0, out.stdout[-3000:]
     log = (workdir / "results/smoke/logs/sim/thin/P40_ramp.log").read_text()
     assert "resume: from" in log
