@@ -1,8 +1,8 @@
 """Reading reduced files and writing fit outputs (whole or not at all)."""
 
-import json
 from pathlib import Path
 
+from grainflow.cli import parse_json_object
 from grainflow.io.atomic import to_jsonable, write_json, write_netcdf
 from grainflow.io.provenance import code_hash as _code_hash
 
@@ -32,12 +32,4 @@ def open_reduced(path):
 
 def parse_params(text, name="--params"):
     """A JSON object from the command line (ValueError naming the option if it is not one)."""
-    if text is None:
-        return {}
-    try:
-        value = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise ValueError(f"{name} is not valid JSON: {err}") from None
-    if not isinstance(value, dict):
-        raise ValueError(f"{name} must be a JSON object, got {type(value).__name__}")
-    return value
+    return parse_json_object(text, name)

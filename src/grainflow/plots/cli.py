@@ -1,8 +1,9 @@
 """``grainflow plot NAME ...``: draw one figure of the paper from reduced, fit,
 continuum and trajectory files; writes ``--out`` (PNG) and the PDF beside it."""
 
-import json
 import sys
+
+from grainflow.cli import parse_json_object
 
 
 def register(subparsers):
@@ -28,13 +29,7 @@ def register(subparsers):
 
 def parse_params(text):
     """The --params JSON as a dict; ValueError naming the problem otherwise."""
-    try:
-        params = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise ValueError(f"--params is not valid JSON ({err}): {text[:200]!r}") from None
-    if not isinstance(params, dict):
-        raise ValueError(f"--params must be a JSON object, got {type(params).__name__}")
-    return params
+    return parse_json_object(text, "--params")
 
 
 def run(args):
