@@ -9,9 +9,10 @@ scene that goes into the trajectory's ``scene`` attribute.
 """
 
 import copy
-import json
 import math
 from dataclasses import dataclass
+
+from grainflow.cli import parse_json_object
 
 KINDS = ("thin_prep", "thin_ramp", "relax", "deep_prep", "deep")
 THIN_KINDS = ("thin_prep", "thin_ramp", "relax")
@@ -156,10 +157,7 @@ def validate_scene(scene):
     area than the nominal ``Lx * Ly`` box holds at random close packing).
     """
     if isinstance(scene, (str, bytes)):
-        try:
-            scene = json.loads(scene)
-        except json.JSONDecodeError as err:
-            raise ValueError(f"scene is not valid JSON: {err}") from err
+        scene = parse_json_object(scene, "scene")
     if not isinstance(scene, dict):
         raise ValueError(f"scene must be a JSON object, got {type(scene).__name__}")
     top = {"kind", "seed", "geometry", "material", "engine", "protocol"}
