@@ -24,8 +24,10 @@ def assert_samples_identical(a, b):
 
 def sheared(integrator="verlet", threads=1, gravity=1.0, skin=0.1):
     state, plates = tiny_sheared_bed(Lx=12.0, rows=4, seed=2)
+    # grains_per_thread=1: the threaded loop runs even on this small bed
     return Simulation(state, Material(mu=0.5), EngineSettings(integrator=integrator, threads=threads,
-                                                              gravity=gravity, skin=skin), plates)
+                                                              gravity=gravity, skin=skin,
+                                                              grains_per_thread=1), plates)
 
 
 def dense_bed(Lx=12.0, rows=5, seed=6):
@@ -102,6 +104,17 @@ def test_two_threads_agree_with_one_to_round_off():
     s1, s2 = one.sample(), two.sample()
     for name in ("x", "y", "vx", "vy", "omega", "plate_fx", "plate_fy"):
         np.testing.assert_allclose(getattr(s1, name), getattr(s2, name), rtol=1e-9, atol=1e-9, err_msg=name)
+
+
+def test_threads_are_used_only_where_they_pay():
+    state, plates = tiny_sheared_bed(Lx=12.0, rows=4, seed=2)
+    n = state.n
+    for per, expected in ((1, 2), (n // 2, 2), (n // 2 + 1, 1), (2000, 1)):
+        sim = Simulation(state, Material(mu=0.5), EngineSettings(threads=2, grains_per_thread=per), plates)
+        assert sim.threads_used == expected, per
+    assert sheared(threads=2).threads_used == 2
+    with pytest.raises(ValueError, match=r"grains_per_thread = 0 out of range: allowed integer >= 1"):
+        EngineSettings(grains_per_thread=0)
 
 
 def test_dt_refused_above_tenth_of_collision_time():

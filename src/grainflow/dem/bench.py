@@ -368,6 +368,8 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
     ``cpu_seconds`` (CPU time of the process in the timed run, all its threads)
     and ``particle_steps_per_cpu_s`` (on one thread, much less disturbed by
     other load on the machine than the wall-clock figure),
+    ``threads_used`` (fewer than ``threads`` on a bed too small for them to
+    pay, see EngineSettings.grains_per_thread),
     ``array_bytes`` and ``bytes_per_grain`` (NumPy arrays held by the
     Simulation), ``setup_seconds`` (reading, building, first step: compile or
     cache load), ``plate_vx`` (check that the drive held).
@@ -385,7 +387,8 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
     n = data.n
     nbytes = array_bytes(sim)
     sample = sim.sample(contacts=False)
-    out = {"engine": "grainflow", "n": n, "threads": int(threads), "steps": int(steps),
+    out = {"engine": "grainflow", "n": n, "threads": int(threads),
+           "threads_used": int(sim.threads_used), "steps": int(steps),
            "warmup": int(warmup), "seconds": seconds, "particle_steps_per_s": n * steps / seconds,
            "cpu_seconds": cpu, "particle_steps_per_cpu_s": n * steps / cpu,
            "peak_rss_bytes": peak_rss_bytes(),
@@ -555,7 +558,7 @@ def summarize(results):
     one), ``*_spread`` ((max - min) / median over the repeats), ``ratio`` (of
     medians), ``ratio_best`` (of bests), ``*_per_cpu_s`` (median particle-steps per
     CPU second) and ``ratio_cpu``, ``*_repeats``, ``*_peak_rss_bytes`` and the
-    grainflow ``bytes_per_grain``.
+    grainflow ``bytes_per_grain`` and ``threads_used``.
     """
     keys = sorted({(r["n"], r["threads"]) for r in results})
     out = []
@@ -574,6 +577,7 @@ def summarize(results):
             row[f"{eng}_peak_rss_bytes"] = max(rss) if rss else None
         gf = [r for r in results if r["engine"] == "grainflow" and r["n"] == n and r["threads"] == t]
         row["bytes_per_grain"] = gf[0]["bytes_per_grain"] if gf else None
+        row["threads_used"] = gf[0].get("threads_used", t) if gf else None
         row["ratio"] = row["grainflow"] / row["lammps"] if row["grainflow"] and row["lammps"] else None
         row["ratio_best"] = (row["grainflow_best"] / row["lammps_best"]
                              if row["grainflow_best"] and row["lammps_best"] else None)
@@ -602,7 +606,9 @@ def format_table(summary, note=""):
         gf_rss = r["grainflow_peak_rss_bytes"]
         lm_rss = r["lammps_peak_rss_bytes"]
         rss = f"{num(gf_rss and gf_rss / 2**20, '.0f')}/{num(lm_rss and lm_rss / 2**20, '.0f')}"
-        lines.append(f"{r['n']:>6} {r['threads']:>3} {num(r['grainflow'], '20.3e')} "
+        used = r.get("threads_used")
+        thr = f"{r['threads']}" if used in (None, r["threads"]) else f"{r['threads']}*"
+        lines.append(f"{r['n']:>6} {thr:>3} {num(r['grainflow'], '20.3e')} "
                      f"{num(r['lammps'], '17.3e')} {num(r['ratio'], '6.2f')} "
                      f"{num(r['grainflow_best'], '9.2e')} {num(r['lammps_best'], '9.2e')} "
                      f"{num(r['ratio_best'], '6.2f')} {num(r.get('ratio_cpu'), '9.2f')} {spread:>14} "
@@ -610,6 +616,9 @@ def format_table(summary, note=""):
     lines.append("particle-steps/s, all grains counted; spread = (max - min) / median; CPU ratio: of "
                  "particle-steps per CPU second (medians); LAMMPS threads = MPI ranks (or -sf omp "
                  "threads without mpirun)")
+    if any(r.get("threads_used") not in (None, r["threads"]) for r in summary):
+        lines.append("*: grainflow ran fewer threads than asked, one per EngineSettings.grains_per_thread "
+                     "grains (more do not pay on a bed this small)")
     if note:
         lines.append(f"LAMMPS: {note}")
     return "\n".join(lines)

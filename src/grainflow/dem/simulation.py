@@ -35,9 +35,11 @@ class EngineSettings:
     """Numerical settings of a run.
 
     dt: time step (sqrt(d/g)); integrator: "verlet" or "gear"; skin: Verlet
-    skin of the neighbour list (d); threads: Numba threads; gravity: g along
+    skin of the neighbour list (d); threads: most Numba threads to use (the
+    run uses fewer where they do not pay, see :attr:`Simulation.threads_used`); gravity: g along
     -y acting on free grains (0 for none); max_overlap: blow-up threshold as a
-    fraction of the pair's summed radii.
+    fraction of the pair's summed radii; grains_per_thread: fewest grains per
+    thread (see below).
     """
 
     dt: float = 1e-4
@@ -46,6 +48,11 @@ class EngineSettings:
     threads: int = 1
     gravity: float = 0.0
     max_overlap: float = 0.1
+    #: the threaded loop runs one thread per at least this many grains: below
+    #: it splitting the step (force buffers, their sum, two parallel regions)
+    #: costs more than it saves.  Measured (docs/benchmark.md): N = 500 ran
+    #: 7.9e7 particle-steps/s on 1 thread and 3.1e7 on 2; N = 5000, 3.7e7 and 4.7e7.
+    grains_per_thread: int = 2000
 
     def __post_init__(self):
         if not (math.isfinite(self.dt) and self.dt > 0):
@@ -59,6 +66,8 @@ class EngineSettings:
             raise ValueError(f"threads = {self.threads} out of range: allowed 1..{limit}")
         if not (math.isfinite(self.gravity) and self.gravity >= 0):
             raise ValueError(f"gravity = {self.gravity} out of range: allowed >= 0")
+        if not (isinstance(self.grains_per_thread, (int, np.integer)) and self.grains_per_thread >= 1):
+            raise ValueError(f"grains_per_thread = {self.grains_per_thread} out of range: allowed integer >= 1")
         if not (0 < self.max_overlap < 1):
             raise ValueError(f"max_overlap = {self.max_overlap} out of range: allowed 0 < max_overlap < 1")
 
@@ -304,11 +313,22 @@ class Simulation:
                                          float(self.settings.skin), self._rmax_free)
         self._plate_index()
         self.n_rebuilds = getattr(self, "n_rebuilds", 0) + 1
-        if self.settings.threads > 1:
-            self._bounds = chunk_bounds(self._start, self.settings.threads)
+        self._split_pairs()
+
+    @property
+    def threads_used(self):
+        """Threads the run uses: settings.threads, but at most one per
+        settings.grains_per_thread grains (deterministic for a given count)."""
+        return max(1, min(self.settings.threads, self._pa.shape[1] // self.settings.grains_per_thread))
+
+    def _split_pairs(self):
+        """Pair-list ranges and force buffers of the threaded loop (none on one thread)."""
+        threads = self.threads_used
+        if threads > 1:
+            self._bounds = chunk_bounds(self._start, threads)
             n = self._pa.shape[1]
-            if getattr(self, "_buf", None) is None or self._buf.shape != (self.settings.threads, 3, n):
-                self._buf = np.zeros((self.settings.threads, 3, n))
+            if getattr(self, "_buf", None) is None or self._buf.shape != (threads, 3, n):
+                self._buf = np.zeros((threads, 3, n))
 
     def _initial_forces(self):
         nbad = K.evaluate_forces(self._pa, self._start, self._nbr, self._cdt, self._ct0, self._cfn,
@@ -337,7 +357,7 @@ class Simulation:
         nsteps = int(nsteps)
         if nsteps < 0:
             raise ValueError(f"nsteps = {nsteps} out of range: allowed >= 0")
-        threads = self.settings.threads
+        threads = self.threads_used
         set_threads(threads)
         remaining = nsteps
         mid = False
@@ -523,7 +543,6 @@ class Simulation:
         self.n_rebuilds = meta["n_rebuilds"]
         self._update_threads_layout()
         self._plate_index()
-        if self.settings.threads > 1:
-            self._bounds = chunk_bounds(self._start, self.settings.threads)
-            self._buf = np.zeros((self.settings.threads, 3, self._pa.shape[1]))
+        self._buf = None
+        self._split_pairs()
         return self
