@@ -1,12 +1,15 @@
 """Claims as data, the verdict rule, and not-run for every claim without a number."""
 
 import csv
+import math
 
+import numpy as np
 import pytest
 
 from grainflow.plots import FIGURES
 from grainflow.plots.paper import SIGMA_YX_TABLE1
-from grainflow.report.claims import CLAIMS, COLUMNS, KINDS, evaluate, verdict, write_claims_csv
+from grainflow.report.claims import (CLAIMS, COLUMNS, KINDS, evaluate, threshold_context, verdict,
+                                     write_claims_csv)
 
 
 def test_claim_ids_are_unique_and_well_formed():
@@ -85,3 +88,45 @@ def test_csv_has_the_designed_columns(tmp_path):
     nu = next(r for r in read if r["id"] == "deep.nu_bulk")
     assert nu["status"] == "pass" and float(nu["reproduced"]) == pytest.approx(0.81)
     assert not list(tmp_path.glob("*.part"))
+
+
+def _protocol_files(tmp_path, sigma_1=(13.0, 15.0, 15.0), source="thin_base (the claims' run)"):
+    from grainflow.study.common import Table
+
+    base = {"n_grains": 500, "Lx": 50.0, "Ly": 10.0, "P": 40.0, "prep_time": 20.0, "delta_start": 0.1,
+            "delta_max": 0.5, "delta_min": 0.1, "delta_step": 0.025, "settle_time": 3.0,
+            "sample_time": 6.0, "sample_interval": 0.1}
+    t = Table("protocol", {"variant": "", "seed": "", "delta_step": "", "settle_time": "", "preparation": ""})
+    for k, v in enumerate(sigma_1):
+        t.add(setting=f"s{k}", observable="sigma_1", units="m g / d", value=v, stderr=0.5, reference=14.0,
+              variant="base" if k == 0 else "seed", seed=k, delta_step=0.025, settle_time=3.0,
+              preparation="compacted")
+    # a variant that is not a seed of the base protocol must not enter the spread
+    t.add(setting="step", observable="sigma_1", units="m g / d", value=30.0, stderr=0.5, reference=14.0,
+          variant="step", seed=0, delta_step=0.05, settle_time=3.0, preparation="compacted")
+    t.notes.update(base=base, base_source=source)
+    path = tmp_path / "protocol.csv"
+    t.write(str(path), {"preset": "tiny"})
+    return path
+
+
+def test_thresholds_carry_their_protocol_and_seed_spread(tmp_path):
+    ctx = threshold_context(_protocol_files(tmp_path))
+    c = ctx["thin.sigma_1_P40"]
+    assert c["seeds"] == 3 and c["seed_sd"] == pytest.approx(np.std([13, 15, 15], ddof=1))
+    assert "steps of 0.025" in c["protocol"] and "L_x = 50" in c["protocol"]
+    assert "study's own scale" not in c["protocol"]
+    fits = {"thresholds": {"constants": {"sigma_1_P40": {"value": 12.6, "stderr": 0.25}}}}
+    plain = {r["id"]: r for r in evaluate(fits, {}, {})}
+    with_ctx = {r["id"]: r for r in evaluate(fits, {}, {}, context=ctx)}
+    assert plain["thin.sigma_1_P40"]["status"] == "pass" and plain["thin.sigma_1_P40"]["protocol"] == ""
+    row = with_ctx["thin.sigma_1_P40"]
+    assert row["uncertainty"] == pytest.approx(math.hypot(0.25, c["seed_sd"]))
+    # one realisation scatters by 1.15 over seeds: too uncertain for a tolerance of 1
+    assert row["status"] == "fail" and "too uncertain" in row["reason"]
+    assert "over 3 seeds" in row["seed_spread"] and row["protocol"] == c["protocol"]
+    assert threshold_context(tmp_path / "absent.csv") == {}
+    other = tmp_path / "other"
+    other.mkdir()
+    assert "study's own scale" in threshold_context(
+        _protocol_files(other, source="study scale"))["thin.sigma_1_P40"]["protocol"]

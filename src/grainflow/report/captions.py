@@ -86,5 +86,8 @@ VERDICT_RULE = (
     "standard errors. Every other claim with a number fails. A claim without "
     "a number behind it (not computed in this preset, or qualitative in the paper) is 'not-run', never "
     "'pass'. Tolerances are ours: about the run-to-run spread the paper itself mentions (e.g. 1 in "
-    "sigma_1), 0.3 in exponents, 15 % in Table 1 stresses, a factor 1.5 in D."
+    "sigma_1), 0.3 in exponents, 15 % in Table 1 stresses, a factor 1.5 in D. A threshold read off a ramp "
+    "(sigma_1, sigma_2 and the jumps at yield) depends on the protocol and the realisation: its row states "
+    "the protocol and the spread over seeds the study measured for that protocol, and its uncertainty is "
+    "that of one realisation, sqrt(se^2 + sd_seeds^2)."
 )

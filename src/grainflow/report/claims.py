@@ -12,6 +12,12 @@ unknown), the paper's value p and the tolerance t,
 - kind "at_most":  pass iff x + 2 s <= p;
 - otherwise fail; no finite x, or kind "qualitative" (the paper gives no
   number): not-run.  A claim is never a pass without a number behind it.
+
+A threshold read off a ramp depends on the protocol (preparation, step, settle
+and averaging time, size) and on the realisation: those claims carry the
+protocol and the spread over seeds measured by the study's protocol knob
+(:func:`threshold_context`), and their uncertainty is that of one
+realisation, sqrt(se^2 + sd_seeds^2).
 """
 
 import csv
@@ -22,7 +28,11 @@ from pathlib import Path
 from grainflow.io.atomic import atomic_path
 from grainflow.plots import paper
 
-COLUMNS = ("id", "section", "quantity", "paper", "reproduced", "uncertainty", "tolerance", "status")
+COLUMNS = ("id", "section", "quantity", "paper", "reproduced", "uncertainty", "tolerance", "status",
+           "protocol", "seed_spread")
+#: thresholds read off a ramp: observable of the study's protocol knob -> claim id pattern
+THRESHOLD_CLAIMS = {"sigma_1": "thin.sigma_1_P{P}", "sigma_2": "thin.sigma_2_P{P}",
+                    "gamma_dot_jump": "thin.gamma_dot_jump_P{P}", "rho_jump": "thin.rho_jump_P{P}"}
 KINDS = ("equal", "at_least", "at_most", "qualitative")
 
 
@@ -212,6 +222,49 @@ def lookup(claim, fits, continuum, derived):
     raise ValueError(f"claim {claim.id}: source kind {src[0]!r} is not fit, continuum or derived")
 
 
+def _protocol_text(base, source):
+    text = (f"compacted {base['prep_time']:g}, N = {base['n_grains']:g}, L_x = {base['Lx']:g}, "
+            f"P = {base['P']:g}; delta {base['delta_start']:g} -> {base['delta_max']:g} -> "
+            f"{base['delta_min']:g} in steps of {base['delta_step']:g}, each settled "
+            f"{base['settle_time']:g} then averaged {base['sample_time']:g}")
+    if not source.startswith("thin_base"):
+        text += " (the study's own scale, not the claims' run)"
+    return text
+
+
+def threshold_context(protocol_csv):
+    """Protocol and seed spread of the threshold claims from the study's protocol knob.
+
+    protocol_csv: ``results/{fid}/study/protocol.csv`` (its ``protocol.json`` beside
+    it gives the base run).  Returns {claim id: {"protocol": text, "seed_sd": float,
+    "seeds": int, "seed_mean": float}}; {} if the file is absent.
+    """
+    import json
+
+    import pandas as pd
+
+    from grainflow.study.common import sidecar_path
+
+    path = Path(protocol_csv)
+    side = Path(sidecar_path(str(path)))
+    if not path.exists() or not side.exists():
+        return {}
+    notes = json.loads(side.read_text())["notes"]
+    base = notes["base"]
+    text = _protocol_text(base, notes.get("base_source", "study scale"))
+    frame = pd.read_csv(path)
+    runs = frame[frame["variant"].isin(["base", "seed"])]
+    out = {}
+    for obs, pattern in THRESHOLD_CLAIMS.items():
+        vals = runs.loc[runs["observable"] == obs, "value"].astype(float)
+        vals = vals[vals.map(math.isfinite)]
+        sd = float(vals.std(ddof=1)) if len(vals) > 1 else math.nan
+        out[pattern.format(P=f"{base['P']:g}")] = {
+            "protocol": text, "seed_sd": sd, "seeds": int(len(vals)),
+            "seed_mean": float(vals.mean()) if len(vals) else math.nan}
+    return out
+
+
 def _tolerance_text(claim):
     if claim.kind == "qualitative":
         return ""
@@ -222,12 +275,27 @@ def _tolerance_text(claim):
     return f"{claim.tolerance:g}"
 
 
-def evaluate(fits, continuum, derived, claims=CLAIMS):
-    """One row per claim: dict with COLUMNS plus ``reason``, ``kind``, ``figure``, ``source``."""
+def _spread_text(ctx):
+    if not math.isfinite(ctx["seed_sd"]):
+        return f"{ctx['seeds']} seed(s): no spread"
+    return f"sd {ctx['seed_sd']:.3g} over {ctx['seeds']} seeds (mean {ctx['seed_mean']:.4g})"
+
+
+def evaluate(fits, continuum, derived, claims=CLAIMS, context=None):
+    """One row per claim: dict with COLUMNS plus ``reason``, ``kind``, ``figure``, ``source``.
+
+    context: {claim id: {"protocol", "seed_sd", "seeds", "seed_mean"}} from
+    :func:`threshold_context`; a claim in it gets the seed spread added to its
+    uncertainty in quadrature.
+    """
+    context = context or {}
     rows = []
     for claim in claims:
         got = lookup(claim, fits, continuum, derived)
         ours, unc = got if got is not None else (None, None)
+        ctx = context.get(claim.id)
+        if ctx and ours is not None and math.isfinite(ctx["seed_sd"]):
+            unc = math.hypot(_finite(unc) or 0.0, ctx["seed_sd"])
         rows.append({
             "id": claim.id, "section": claim.section, "quantity": claim.quantity,
             "paper": "" if claim.paper is None else claim.paper,
@@ -235,6 +303,8 @@ def evaluate(fits, continuum, derived, claims=CLAIMS):
             "uncertainty": "" if unc is None else unc,
             "tolerance": _tolerance_text(claim),
             **dict(zip(("status", "reason"), judge(claim.kind, ours, unc, claim.paper, claim.tolerance))),
+            "protocol": ctx["protocol"] if ctx else "",
+            "seed_spread": _spread_text(ctx) if ctx else "",
             "kind": claim.kind, "figure": claim.figure,
             "source": "" if claim.source is None else ":".join(map(str, claim.source)),
         })

@@ -18,7 +18,7 @@ from grainflow.io.atomic import write_text
 from grainflow.plots.data import load_inputs
 from grainflow.plots.style import read_png_info
 from grainflow.report.captions import DECISIONS, PAPER_FINDINGS, VERDICT_RULE
-from grainflow.report.claims import COLUMNS, evaluate, write_claims_csv
+from grainflow.report.claims import COLUMNS, evaluate, threshold_context, write_claims_csv
 from grainflow.report.derived import derived_metrics
 
 STATUS_COLOUR = {"pass": "#c8ecc8", "fail": "#f6c4c4", "not-run": "#e6e6e6"}
@@ -301,7 +301,9 @@ def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(
     for p in list(figures) + list(trajectories) + list(study):
         if not Path(p).exists():
             raise FileNotFoundError(f"report input {p} does not exist")
-    rows = evaluate(inp.fits, inp.continuum, derived_metrics(inp))
+    protocol = [p for p in study if Path(p).name == "protocol.csv"]
+    context = threshold_context(protocol[0]) if protocol else {}
+    rows = evaluate(inp.fits, inp.continuum, derived_metrics(inp), context=context)
     write_claims_csv(rows, out_csv)
     title = "grainflow: Volfson, Tsimring &amp; Aranson, PRE 68, 021301 (2003), reproduced"
     prov, recorded = provenance({"trajectory": list(map(str, trajectories)), "reduced": list(map(str, reduced)),
