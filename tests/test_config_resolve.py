@@ -66,6 +66,18 @@ def test_ramp_override_touches_only_its_pressure(study):
         {**config, "thin": {**config["thin"], "ramp_overrides": {}}}, preset, 30, "thin_ramp")
 
 
+def test_threshold_protocol_is_the_relax_pressure_ramp(study):
+    config, preset, _ = study
+    config["thin"]["ramp_overrides"] = {"P40": {"delta_step": 0.0125}}
+    base = gc.thin_threshold_protocol(config, preset)
+    ramp = gc.thin_scene(config, preset, 40, "thin_ramp")["protocol"]
+    assert base["P"] == 40.0 and base["delta_step"] == 0.0125
+    assert base["n_grains"] == preset["thin"]["geometry"]["n_grains"]
+    assert base["prep_time"] == preset["thin"]["prep"]["time"]
+    assert {k: base[k] for k in ("settle_time", "sample_time", "delta_max")} == {
+        k: ramp[k] for k in ("settle_time", "sample_time", "delta_max")}
+
+
 def test_seeds_differ_between_jobs_and_are_stable():
     assert gc.run_seed(1, "a") == gc.run_seed(1, "a")
     assert gc.run_seed(1, "a") != gc.run_seed(1, "b") != gc.run_seed(2, "b")

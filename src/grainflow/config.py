@@ -98,6 +98,19 @@ def thin_scene(config, preset, P, kind):
             "protocol": protocol}
 
 
+def thin_threshold_protocol(config, preset):
+    """The thin-layer run behind the threshold claims, as the study's protocol knob
+    takes it for its base: size, preparation and ramp at the relax pressure
+    (keys as :func:`grainflow.study.scales._thin`)."""
+    P = float(config["thin"]["relax_pressure"])
+    geometry = preset["thin"]["geometry"]
+    ramp = thin_ramp_protocol(config, preset, P)
+    return {"n_grains": int(geometry["n_grains"]), "Lx": float(geometry["Lx"]),
+            "Ly": float(geometry["Ly"]), "P": P, "prep_time": float(preset["thin"]["prep"]["time"]),
+            **{k: float(ramp[k]) for k in ("delta_start", "delta_max", "delta_min", "delta_step",
+                                           "settle_time", "sample_time", "sample_interval")}}
+
+
 def deep_geometry(config, preset, row):
     """Geometry of a Table 1 run at the preset's size scale.
 
@@ -174,6 +187,7 @@ def check_study(config, preset, table):
             raise ValueError(f"theory.D_paper.{run}: not a Table 1 run; allowed: {', '.join(ids)}")
     for which in ("thin", "deep"):
         check_material(config["material"][which], preset["engine"]["dt"], f"material.{which}")
+    check_pressures(config, preset, table)
     geometry = preset["thin"]["geometry"]
     if geometry["Lx"] % 2:
         raise ValueError(f"preset thin.geometry.Lx = {geometry['Lx']}: must be even "
@@ -185,6 +199,21 @@ def check_study(config, preset, table):
         raise ValueError(f"preset thin.geometry: {geometry['n_grains']} grains in "
                          f"{geometry['Lx']} x {geometry['Ly']} fill {fill:.2f} of the box; "
                          "allowed at most 0.9")
+
+
+def check_pressures(config, preset, table):
+    """The scenes' soft-contact pressure limit, at config time: every thin pressure, and
+    every deep run's bottom pressure (P_e + the bed's weight at the preset's size)."""
+    from grainflow.scenes.config import bed_weight, check_soft_contact_pressure
+
+    for P in config["thin"]["pressures"]:
+        check_soft_contact_pressure(float(P), config["material"]["thin"]["k_n"], "thin.pressures: P")
+    rows = {row["run"]: row for row in table}
+    for run in preset_runs(config, preset):
+        g = deep_geometry(config, preset, rows[run])
+        check_soft_contact_pressure(g["P_e"] + bed_weight(g), config["material"]["deep"]["k_n"],
+                                    f"deep run {run} (config/table1.tsv P_e = {g['P_e']:g} + the "
+                                    f"bed's weight per length {bed_weight(g):.4g})")
 
 
 def material_of(mat_config):

@@ -77,3 +77,18 @@ def test_cli_rejects_bad_params(tmp_path, capsys):
     rc = main(["study", "skin", "--params", json.dumps(dict(PARAMS, seed=-1)),
                "--out", str(tmp_path / "s.csv")])
     assert rc == 1 and "seed" in capsys.readouterr().err
+
+
+def test_protocol_knob_takes_the_claims_run_as_its_base(tmp_path):
+    base = {"n_grains": 40, "Lx": 8.0, "Ly": 5.0, "P": 30.0, "prep_time": 0.2, "delta_start": 0.1,
+            "delta_max": 0.5, "delta_min": 0.1, "delta_step": 0.4, "settle_time": 0.02,
+            "sample_time": 0.05, "sample_interval": 0.01}
+    csv = tmp_path / "protocol.csv"
+    frame = run_knob("protocol", {**PARAMS, "thin_base": base}, str(csv))
+    with open(sidecar_path(str(csv))) as fh:
+        notes = json.load(fh)["notes"]
+    assert notes["base"] == base and notes["base_source"].startswith("thin_base")
+    runs = frame[frame["variant"] == "base"]
+    assert set(runs["delta_step"]) == {0.4}
+    with pytest.raises(ValueError, match="unknown keys"):
+        run_knob("protocol", {**PARAMS, "thin": base}, str(csv))

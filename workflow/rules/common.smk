@@ -61,8 +61,16 @@ FIGURE_FILES = expand(f"{RES}/figures/{{name}}.png", name=FIGURES)
 STUDY_KNOBS = ["timestep", "skin", "window", "size", "protocol", "deep_length", "contact_model"]
 STUDY_FILES = expand(f"{RES}/study/{{knob}}.csv", knob=STUDY_KNOBS)
 STUDY_RECOMMENDATION = f"{RES}/study/recommendation.json"
-STUDY_PARAMS = gfconfig.to_json({"preset": FID, "engine": PRESET["engine"],
-                                 "material": config["material"], "seed": config["seed"]})
+_STUDY_BASE = {"preset": FID, "engine": PRESET["engine"], "material": config["material"],
+               "seed": config["seed"]}
+
+
+def study_params(wildcards):
+    """The study's --params of one knob: the protocol knob also gets the run behind
+    the threshold claims as its base (so only it reruns when that run changes)."""
+    extra = ({"thin_base": gfconfig.thin_threshold_protocol(config, PRESET)}
+             if wildcards.knob == "protocol" else {})
+    return gfconfig.to_json({**_STUDY_BASE, **extra})
 
 
 wildcard_constraints:

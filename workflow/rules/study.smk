@@ -12,7 +12,7 @@ rule study_knob:
     log:
         f"{RES}/logs/study/{{knob}}.log",
     params:
-        study=STUDY_PARAMS,
+        study=study_params,
         code=code_hash(*ENGINE, "scenes", "reduce", "fit", "study"),
     threads: THREADS
     resources:

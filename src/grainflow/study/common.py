@@ -35,13 +35,17 @@ RESULT_COLUMNS = {
 }
 
 PARAM_KEYS = {"preset", "engine", "material", "seed"}
+#: optional keys: ``thin_base``, the run behind the threshold claims
+#: (:func:`grainflow.config.thin_threshold_protocol`), the protocol knob's base
+OPTIONAL_KEYS = {"thin_base"}
 
 
 def parse_params(text):
     """Parse and check the study's ``--params`` JSON.
 
     ``{"preset": smoke|quick|paper (or tiny, for tests), "engine": {...},
-    "material": {"thin": {...}, "deep": {...}}, "seed": int}``.
+    "material": {"thin": {...}, "deep": {...}}, "seed": int}``, optionally
+    ``"thin_base": {...}`` (see :data:`OPTIONAL_KEYS`).
     """
     try:
         params = json.loads(text) if isinstance(text, str) else dict(text)
@@ -49,10 +53,11 @@ def parse_params(text):
         raise ValueError(f"--params is not valid JSON: {err}") from None
     if not isinstance(params, dict):
         raise ValueError(f"--params must be a JSON object, got {type(params).__name__}")
-    unknown = sorted(set(params) - PARAM_KEYS)
+    unknown = sorted(set(params) - PARAM_KEYS - OPTIONAL_KEYS)
     missing = sorted(PARAM_KEYS - set(params))
     if unknown:
-        raise ValueError(f"--params has unknown keys {unknown}: allowed {sorted(PARAM_KEYS)}")
+        raise ValueError(f"--params has unknown keys {unknown}: allowed "
+                         f"{sorted(PARAM_KEYS | OPTIONAL_KEYS)}")
     if missing:
         raise ValueError(f"--params is missing keys {missing}")
     if params["preset"] not in PRESETS:

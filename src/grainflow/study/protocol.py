@@ -1,7 +1,9 @@
 """Knob ``protocol``: how the ramp is run moves the thresholds.
 
-Variants of the thin-layer ramp at P = 40, each changing one thing from the
-base (compacted preparation, the scale's delta step and settle time, seed 0):
+Variants of the thin-layer ramp, each changing one thing from the base: the
+run behind the threshold claims (``params["thin_base"]``: the preset's size,
+preparation and ramp at the relax pressure) when the workflow passes it, else
+the scale's own thin layer; compacted preparation, seed 0:
 
 - ``seed``: the base with other seeds (new preparation each) -> the spread;
 - ``presheared``: the preparation first sheared through one full up-down
@@ -67,7 +69,10 @@ def intermittent_steps(reduced):
 def run(params, scale, workdir):
     """Measure the protocol knob; returns a :class:`Table`."""
     table = Table("protocol", PARAM_COLUMNS)
-    base = dict(scale["thin"])
+    # the base is the run behind the threshold claims when the workflow gives it
+    # (so the seed spread is that run's), else the scale's own thin layer
+    base = dict(params.get("thin_base") or scale["thin"])
+    base_source = "thin_base (the claims' run)" if params.get("thin_base") else "study scale"
     P = base["P"]
     cfg = contact_material(params["material"]["thin"])
     poly = params["material"]["thin"].get("polydispersity", 0.2)
@@ -108,7 +113,8 @@ def run(params, scale, workdir):
     base_runs = [r for r in results if r[0] in ("base", "seed")]
     ref = {o: float(np.nanmean([r[5][o][0] for r in base_runs])) if any(
         math.isfinite(r[5][o][0]) for r in base_runs) else math.nan for o in OBSERVABLES}
-    table.notes.update(base=base, reference="mean over the base seeds", seeds=seeds)
+    table.notes.update(base=base, base_source=base_source, reference="mean over the base seeds",
+                       seeds=seeds)
     for variant, seed, step, settle, preparation, res, n_int, cost in results:
         cols = dict(variant=variant, seed=seed, delta_step=step, settle_time=settle,
                     preparation=preparation, cost=cost)

@@ -12,7 +12,8 @@ for it is within that budget:
 - same-realisation comparisons (window: sub-windows of one run; deep_length:
   prefixes of one production window) share their noise with the reference,
   so their bias must be within the budget outright: |error| <= budget |reference|;
-- a row with no value (refused by the engine, fit impossible) never supports.
+- a row with no value (refused by the engine, fit impossible) never supports,
+  nor does a dt the engine warns about (outcome ``warned``).
 
 Among supported settings the cheapest is recommended: the largest dt (per
 integrator, the integrator with the lower CPU time per unit simulated time
@@ -89,6 +90,8 @@ def recommend_timestep(frame, budget):
             part = r["part"]
             ok = (_det_ok(r, budget["collision"]) if part == "collision" else
                   _det_ok(r, budget["drift"]) if part == "drift" else _stat_ok(r, budget["thin"]))
+            if str(r["outcome"]).startswith("warned"):
+                ok = False  # the engine warns at this dt on the polydisperse layer
             if not ok:
                 failing.append(f"{r['observable']} ({r['outcome']})" if r["outcome"] != "ok"
                                else r["observable"])

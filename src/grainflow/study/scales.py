@@ -10,7 +10,7 @@ long averages.  ``tiny`` is the scale of the unit tests (smaller than smoke).
 import copy
 
 #: dt = t_c / ratio for the collision, drift and thin-layer parts of the timestep knob
-DT_RATIOS = (10, 20, 50, 100, 200)
+DT_RATIOS = (10, 20, 25, 50, 100, 200)
 
 
 def _thin(n_grains, Lx, prep, settle, sample, interval, delta_step=0.1, P=40.0):
@@ -21,8 +21,12 @@ def _thin(n_grains, Lx, prep, settle, sample, interval, delta_step=0.1, P=40.0):
             "settle_time": settle, "sample_time": sample, "sample_interval": interval}
 
 
-def _probe(n_grains, Lx, prep, settle, sample, interval, delta=0.4, P=40.0):
-    """A short thin-layer measurement at one delta above yield (delta_1 ~ 0.315 at P = 40)."""
+def _probe(n_grains, Lx, prep, settle, sample, interval, delta=0.5, P=40.0):
+    """A short thin-layer measurement at one delta above yield.
+
+    delta = 0.5 is well above both thresholds (quick measured delta_1 = 0.36
+    at P = 40): at 0.4 the probe layer flowed intermittently and the standard
+    errors of its averages were 30-60 %, too large to resolve a dt bias."""
     return {"n_grains": n_grains, "Lx": float(Lx), "Ly": n_grains / Lx, "P": P, "prep_time": prep,
             "delta": delta, "settle_time": settle, "sample_time": sample,
             "sample_interval": interval}
@@ -61,7 +65,7 @@ SCALES = {
     "quick": {
         "timestep": {"ratios": DT_RATIOS, "integrators": ("verlet", "gear"),
                      "drift": {"n_grains": 120, "Lx": 20.0, "Ly": 10.0, "time": 5.0, "v_rms": 0.5},
-                     "probe": _probe(250, 24, 10.0, 2.0, 20.0, 0.05), "probe_ratios": DT_RATIOS[:4]},
+                     "probe": _probe(250, 24, 10.0, 2.0, 40.0, 0.05), "probe_ratios": DT_RATIOS[1:5]},
         "skin": {"skins": (0.1, 0.2, 0.3, 0.5, 0.8), "n_grains": 500, "Lx": 50.0, "prep_time": 10.0,
                  "steps": 20000},
         "window": {"thin": _thin(250, 24, 10.0, 3.0, 12.0, 0.1, delta_step=0.05),

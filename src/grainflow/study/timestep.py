@@ -12,7 +12,9 @@ of the mean pair (m_e = 1/2):
   shared preparation, reduced by ``grainflow reduce thin``): layer-averaged rho,
   gamma_dot and -sigma^f_yx against the same integrator at the finest dt.
   A dt the engine refuses (dt > t_c/10 of the layer's lightest pair) is a row
-  with outcome ``refused: ...``.
+  with outcome ``refused: ...``; one it warns about (dt > t_c/20 of the
+  lightest pair: t_c/20 of the mean pair is t_c/18 of the lightest at
+  polydispersity 0.2) has outcome ``warned: ...`` and is never recommended.
 """
 
 import math
@@ -97,12 +99,15 @@ def probe_rows(table, params, scale, workdir, material_cfg):
             dt = t_c / ratio
             engine = pipeline.engine_section(params["engine"], integrator=integ, dt=dt)
             try:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", UserWarning)
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always", UserWarning)
                     res, cost = pipeline.run_probe(workdir, f"timestep_{integ}_{ratio}", prep, probe,
                                                    material_cfg, engine, params["seed"], poly)
-                results[ratio] = (res, cost, "ok" if res["flow_state"] == "flowing"
-                                  else res["flow_state"])
+                outcome = "ok" if res["flow_state"] == "flowing" else res["flow_state"]
+                warned = [str(w.message) for w in caught if "t_c/20" in str(w.message)]
+                if warned:
+                    outcome = f"warned: {warned[0]}"
+                results[ratio] = (res, cost, outcome)
             except (ValueError, RuntimeError) as err:
                 results[ratio] = (None, Cost(), f"refused: {err}")
             log(f"probe {integ} t_c/{ratio}: {results[ratio][2]}")
