@@ -47,3 +47,17 @@ def test_study_section_is_embedded(tree, tmp_path):
     text = html_path.read_text()
     assert "id='study'" in text and "<td>skin = 0.3</td>" in text and "<td>cpu_s</td>" not in text
     assert "<th>cpu_s</th>" in text and text.count("data:image/png;base64,") == 2
+
+
+def test_study_section_sets_the_preset_beside_the_recommendation(tree, tmp_path):
+    import json
+
+    rec = tmp_path / "recommendation.json"
+    rec.write_text(json.dumps({"per_preset": {"smoke": {"skin": {"recommended": {"skin": 0.2}}}}}))
+    preset = {"name": "smoke", "engine": {"skin": 0.3}, "basis": {"engine.skin": "skin knob, smoke run"}}
+    html_path = tmp_path / "r.html"
+    build_report(html_path, tmp_path / "c.csv", tree["figures"][:1], study=[rec],
+                 preset_text=json.dumps({"preset": preset, "config": {}}))
+    text = html_path.read_text()
+    assert "Settings of the preset run here (smoke)" in text
+    assert "<td>engine.skin</td><td>0.3</td><td>0.2</td><td>cost only</td><td>skin knob, smoke run</td>" in text

@@ -96,3 +96,28 @@ def test_window_bias_must_be_within_budget_outright():
     rec = recommend.recommend_window(pd.DataFrame(rows), recommend.BUDGETS["quick"])
     assert rec["recommended"]["sample_time"] == 6.0
     assert rec["recommended"]["precision_within_budget"] is True  # largest se / |reference| = 1 / 11 < 0.1
+
+
+def test_preset_is_compared_with_what_the_study_recommends():
+    rec = {"per_preset": {"quick": {
+        "timestep": {"recommended": {"integrator": "verlet", "dt": 2.0e-4, "dt_ratio": 25}},
+        "window": {"recommended": {"settle_time": 1.0, "sample_time": 6.0}},
+        "skin": {"recommended": {"skin": 0.2}},
+        "size": {"recommended": {"Lx": 24.0}},
+        "deep_length": {"recommended": None, "note": "no measured window meets this budget"}}}}
+    preset = {"name": "quick", "engine": {"integrator": "verlet", "dt": 1.99e-4, "skin": 0.3},
+              "thin": {"geometry": {"Lx": 50}, "ramp": {"settle_time": 0.5, "sample_time": 12.0}},
+              "deep": {"run": {"window": 15.0}},
+              "basis": {"engine.dt": "timestep knob, quick, t_c/25"}}
+    rows = {r["setting"]: r for r in recommend.compare_preset(rec, preset)}
+    assert rows["engine.integrator"]["status"] == "follows"
+    assert rows["engine.dt"]["status"] == "follows" and rows["engine.dt"]["basis"].startswith("timestep")
+    assert rows["thin.ramp.settle_time"]["status"] == "outside"  # shorter than supported
+    assert rows["thin.ramp.sample_time"]["status"] == "safer"
+    assert rows["engine.skin"]["status"] == "cost only"
+    assert rows["thin.geometry.Lx"]["status"] == "safer"
+    assert rows["deep.run.window"]["status"] == "not measured"
+    preset["engine"].update(dt=4e-4, integrator="gear")
+    rows = {r["setting"]: r for r in recommend.compare_preset(rec, preset)}
+    assert rows["engine.dt"]["status"] == "outside" and rows["engine.integrator"]["status"] == "outside"
+    assert all(r["status"] == "not measured" for r in recommend.compare_preset(rec, {"name": "paper"}))

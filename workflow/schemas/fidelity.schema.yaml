@@ -5,6 +5,13 @@ additionalProperties: false
 properties:
   name: {type: string}
   description: {type: string}
+  basis:
+    description: >-
+      setting label (e.g. engine.dt, thin.ramp.sample_time) -> the measurement it
+      comes from (study knob, preset, date, commit, the numbers); shown beside the
+      study's recommendation in the report
+    type: object
+    additionalProperties: {type: string}
   engine:
     type: object
     additionalProperties: false

@@ -262,14 +262,32 @@ def recommendation_table(data):
     return f"<p>Recommended settings per preset:</p><table><tr>{head}</tr>{''.join(rows)}</table>"
 
 
-def study_section(paths):
-    """The speed-accuracy study: recommendation JSONs as text, CSVs as tables, PNGs embedded."""
+def preset_comparison(data, preset):
+    """Table: each of this preset's settings against what the study recommends for it."""
+    from grainflow.study.recommend import compare_preset
+
+    rows = compare_preset(data, preset)
+    if not rows:
+        return ""
+    cols = ("knob", "setting", "preset", "recommended", "status", "basis")
+    head = "".join(f"<th>{_esc(c)}</th>" for c in cols)
+    body = "".join("<tr>" + "".join(f"<td>{_esc(_fmt(r[c]))}</td>" for c in cols) + "</tr>" for r in rows)
+    return (f"<p>Settings of the preset run here ({_esc(preset.get('name', '?'))}) against the study's "
+            "recommendation for it (follows: equal within 1 %; safer: costs more than the budget needs; "
+            "outside: less than the study supports; basis: the measurement the preset cites):</p>"
+            f"<table><tr>{head}</tr>{body}</table>")
+
+
+def study_section(paths, preset=None):
+    """The speed-accuracy study: recommendation JSONs as text (and, given the preset
+    dict, its settings against the recommendation), CSVs as tables, PNGs embedded."""
     out = []
     for p in sorted(paths, key=lambda q: (Path(q).suffix != ".json", str(q))):
         p = Path(p)
         if p.suffix == ".json":
             data = json.loads(p.read_text())
             out.append(f"<h3>{_esc(p.stem)}</h3>" + recommendation_table(data)
+                       + (preset_comparison(data, preset) if preset else "")
                        + f"<details><summary>full record</summary><pre>"
                        f"{_esc(json.dumps(data, indent=1, sort_keys=True))}</pre></details>")
         elif p.suffix == ".csv":
@@ -286,6 +304,16 @@ def study_section(paths):
         else:
             raise ValueError(f"study input {p}: suffix {p.suffix!r} not one of .json, .csv, .png")
     return "\n".join(out)
+
+
+def _preset_of(preset_text):
+    """The preset dict inside the report's --preset JSON ({"preset": ..., "config": ...}), or None."""
+    try:
+        data = json.loads(preset_text) if preset_text else None
+    except json.JSONDecodeError:
+        return None
+    preset = data.get("preset") if isinstance(data, dict) else None
+    return preset if isinstance(preset, dict) else None
 
 
 def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(), trajectories=(), study=(),
@@ -323,7 +351,8 @@ def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(
         "<h2 id='decisions'>Deviations and decisions</h2><ul>" + "".join(decisions) + "</ul>",
     ]
     if study:
-        body += ["<h2 id='study'>Speed-accuracy study and recommended settings</h2>", study_section(study)]
+        body += ["<h2 id='study'>Speed-accuracy study and recommended settings</h2>",
+                 study_section(study, _preset_of(preset_text))]
     body.append(prov)
     doc = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>grainflow report</title>"
            f"<style>{CSS}</style></head><body>" + "\n".join(body) + "</body></html>")

@@ -223,3 +223,59 @@ def recommend_files(csvs, out, params=None):
     rec = recommend(tables, ",".join(sorted(presets)))
     write_atomic(out, json.dumps(to_jsonable(rec), indent=1) + "\n")
     return rec
+
+
+#: knob -> [(label, path of the preset value, key of the recommendation, "safer" direction)]
+#: "safer": +1 if a larger preset value than recommended only costs more (windows, L_x),
+#: -1 if a smaller one does (dt), 0 if any value gives the same results (skin)
+PRESET_SETTINGS = {
+    "timestep": [("engine.integrator", ("engine", "integrator"), "integrator", None),
+                 ("engine.dt", ("engine", "dt"), "dt", -1)],
+    "window": [("thin.ramp.settle_time", ("thin", "ramp", "settle_time"), "settle_time", +1),
+               ("thin.ramp.sample_time", ("thin", "ramp", "sample_time"), "sample_time", +1)],
+    "skin": [("engine.skin", ("engine", "skin"), "skin", 0)],
+    "size": [("thin.geometry.Lx", ("thin", "geometry", "Lx"), "Lx", +1)],
+    "deep_length": [("deep.run.window", ("deep", "run", "window"), "window", +1)],
+}
+
+
+def _get(tree, path):
+    for key in path:
+        if not isinstance(tree, dict) or key not in tree:
+            return None
+        tree = tree[key]
+    return tree
+
+
+def compare_preset(recommendation, preset):
+    """How a preset's settings stand against the study's recommendation for it.
+
+    recommendation: the record of :func:`recommend`; preset: the preset dict
+    (``name`` picks ``per_preset[name]``; its optional ``basis`` maps a setting's
+    label to the measurement it cites).  One dict per setting: ``knob``,
+    ``setting``, ``preset`` and ``recommended`` values, ``status`` and ``basis``.
+    status: "follows" (equal within 1 %), "safer" (costs more than needed: a
+    smaller dt, longer windows, a larger L_x), "cost only" (skin: results do
+    not depend on it), "outside" (less than the study supports), or
+    "not measured".
+    """
+    per = recommendation.get("per_preset", {}).get(preset.get("name"), {})
+    basis = preset.get("basis") or {}
+    rows = []
+    for knob, settings in PRESET_SETTINGS.items():
+        rec = (per.get(knob) or {}).get("recommended") or {}
+        for label, path, key, safer in settings:
+            ours, theirs = _get(preset, path), rec.get(key)
+            if theirs is None or ours is None:
+                status = "not measured"
+            elif safer is None or isinstance(ours, str):
+                status = "follows" if ours == theirs else "outside"
+            elif math.isclose(float(ours), float(theirs), rel_tol=0.01):
+                status = "follows"
+            elif safer == 0:
+                status = "cost only"
+            else:
+                status = "safer" if (float(ours) - float(theirs)) * safer > 0 else "outside"
+            rows.append({"knob": knob, "setting": label, "preset": ours, "recommended": theirs,
+                         "status": status, "basis": basis.get(label, "")})
+    return rows
