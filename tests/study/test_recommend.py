@@ -60,6 +60,15 @@ def test_a_dt_the_engine_warns_about_is_not_recommended():
     assert not cand["supported"] and "warned" in cand["failing"][0]
 
 
+def test_a_dt_without_a_layer_probe_is_not_recommended():
+    frame = timestep_frame()
+    frame = frame[~((frame["dt_ratio"] == 20) & (frame["part"] == "thin"))]
+    rec = recommend.recommend_timestep(frame, recommend.BUDGETS["quick"])
+    assert rec["per_integrator"]["gear"]["dt_ratio"] == 50
+    cand = [c for c in rec["candidates"] if c["integrator"] == "gear" and c["dt_ratio"] == 20][0]
+    assert cand["failing"] == ["thin probe (not run at this dt)"]
+
+
 def test_statistical_criterion_counts_the_standard_error():
     r = {"value": 11.0, "reference": 10.0, "stderr": 0.5, "rel_error": 0.1}
     assert recommend._stat_ok(r, 0.0)  # 1.0 <= 2 sqrt(2) 0.5

@@ -38,13 +38,17 @@ def _parser():
 
 def cli(argv):
     """Run ``grainflow ARGV`` in this process, letting its errors propagate
-    (ValueError from a refused setting keeps its message); RuntimeError on a
-    non-zero status."""
+    (ValueError from a refused setting keeps its message) and its warnings
+    (each distinct message once); RuntimeError on a non-zero status."""
     argv = [str(a) for a in argv]
     args = _parser().parse_args(argv)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)  # dt > t_c/20 notes: the study measures that
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", UserWarning)
         rc = args.func(args) or 0
+    # passed on once per distinct message, so that a knob can record them (the
+    # timestep knob marks a dt the engine warns about) without flooding the log
+    for message in dict.fromkeys(str(w.message) for w in caught):
+        warnings.warn(message, UserWarning, stacklevel=2)
     if rc:
         raise RuntimeError(f"grainflow {' '.join(argv[:2])} failed with status {rc}")
 

@@ -13,7 +13,9 @@ for it is within that budget:
   prefixes of one production window) share their noise with the reference,
   so their bias must be within the budget outright: |error| <= budget |reference|;
 - a row with no value (refused by the engine, fit impossible) never supports,
-  nor does a dt the engine warns about (outcome ``warned``).
+  nor does a dt the engine warns about (outcome ``warned``), nor a dt whose
+  thin-layer probe was not run (the two-disk collision and the gas do not see
+  the polydisperse layer's lightest pair).
 
 Among supported settings the cheapest is recommended: the largest dt (per
 integrator, the integrator with the lower CPU time per unit simulated time
@@ -95,6 +97,8 @@ def recommend_timestep(frame, budget):
             if not ok:
                 failing.append(f"{r['observable']} ({r['outcome']})" if r["outcome"] != "ok"
                                else r["observable"])
+        if not (sub["part"] == "thin").any():
+            failing.append("thin probe (not run at this dt)")
         thin = sub[(sub["part"] == "thin") & (sub["particle_steps"] > 0)]
         basis = thin if len(thin) else sub[sub["part"] == "drift"]
         per = float(basis["cpu_s"].sum() / basis["particle_steps"].sum()) if len(basis) else math.nan

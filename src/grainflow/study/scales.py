@@ -32,6 +32,16 @@ def _probe(n_grains, Lx, prep, settle, sample, interval, delta=0.5, P=40.0):
             "sample_interval": interval}
 
 
+def _extremes(n_grains, Lx, prep, settle, sample, interval, far_below_settle, pressure_settle):
+    """The extremes knob: a thin layer (Ly = n_grains / Lx) at P = 40 and its cases' times."""
+    return {"n_grains": n_grains, "Lx": float(Lx), "P": 40.0, "prep_time": prep,
+            "settle_time": settle, "sample_time": sample, "sample_interval": interval,
+            "delta_flow": 0.4, "delta_far_above": 3.0, "far_above_settle": 1.0,
+            "far_above_sample": 0.5, "far_above_run_on": 10.0, "delta_far_below": 0.05,
+            "far_below_settle": far_below_settle, "pressures": (1.0, 10.0, 100.0, 1000.0),
+            "pressure_settle": pressure_settle}
+
+
 SCALES = {
     "tiny": {
         "timestep": {"ratios": (10, 20, 50), "integrators": ("verlet", "gear"),
@@ -46,6 +56,7 @@ SCALES = {
         "deep_length": {"run": "P10V5", "size_scale": 0.0144, "prep_time": 0.2, "transient": 0.1,
                         "window": 0.2, "sample_interval": 0.02, "fractions": (0.5, 1.0)},
         "contact_model": {"probe": _probe(42, 6, 0.3, 0.05, 0.05, 0.01)},
+        "extremes": _extremes(60, 6, 1.5, 0.3, 0.3, 0.05, 2.0, 0.5),
     },
     "smoke": {
         "timestep": {"ratios": DT_RATIOS, "integrators": ("verlet", "gear"),
@@ -61,22 +72,24 @@ SCALES = {
         "deep_length": {"run": "P10V5", "size_scale": 0.04, "prep_time": 2.0, "transient": 1.0,
                         "window": 4.0, "sample_interval": 0.1, "fractions": (0.125, 0.25, 0.5, 1.0)},
         "contact_model": {"probe": _probe(100, 10, 2.0, 0.3, 0.5, 0.02)},
+        "extremes": _extremes(100, 10, 2.0, 0.5, 0.5, 0.05, 3.0, 1.0),
     },
     "quick": {
         "timestep": {"ratios": DT_RATIOS, "integrators": ("verlet", "gear"),
                      "drift": {"n_grains": 120, "Lx": 20.0, "Ly": 10.0, "time": 5.0, "v_rms": 0.5},
-                     "probe": _probe(250, 24, 10.0, 2.0, 40.0, 0.05), "probe_ratios": DT_RATIOS[1:5]},
+                     "probe": _probe(250, 24, 10.0, 2.0, 200.0, 0.05), "probe_ratios": DT_RATIOS[:5]},
         "skin": {"skins": (0.1, 0.2, 0.3, 0.5, 0.8), "n_grains": 500, "Lx": 50.0, "prep_time": 10.0,
                  "steps": 20000},
         "window": {"thin": _thin(250, 24, 10.0, 3.0, 12.0, 0.1, delta_step=0.05),
                    "windows": (1.5, 3.0, 6.0, 12.0), "settles": (0.0, 1.0, 3.0)},
         "size": {"Lxs": (24, 50, 100), "thin": _thin(240, 24, 10.0, 2.0, 4.0, 0.1, delta_step=0.05)},
         "protocol": {"thin": _thin(240, 24, 10.0, 2.0, 4.0, 0.1, delta_step=0.05),
-                     "delta_steps": (0.05, 0.025), "settle_factors": (1.0, 2.0), "seeds": 3},
+                     "delta_steps": (0.05, 0.025), "settle_factors": (1.0, 2.0), "seeds": 4},
         "deep_length": {"run": "P10V5", "size_scale": 0.25, "prep_time": 20.0, "transient": 20.0,
                         "window": 80.0, "sample_interval": 0.5,
                         "fractions": (0.0625, 0.125, 0.25, 0.5, 1.0)},
         "contact_model": {"probe": _probe(250, 24, 10.0, 2.0, 20.0, 0.05)},
+        "extremes": _extremes(240, 24, 4.0, 1.0, 2.0, 0.05, 4.0, 2.0),
     },
     "paper": {
         "timestep": {"ratios": DT_RATIOS, "integrators": ("verlet", "gear"),
@@ -93,6 +106,7 @@ SCALES = {
                         "window": 1200.0, "sample_interval": 0.5,
                         "fractions": (0.03125, 0.0625, 0.125, 0.25, 0.5, 1.0)},
         "contact_model": {"probe": _probe(500, 50, 100.0, 20.0, 50.0, 0.1)},
+        "extremes": _extremes(500, 50, 10.0, 2.0, 5.0, 0.05, 10.0, 5.0),
     },
 }
 
