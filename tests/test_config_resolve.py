@@ -90,6 +90,8 @@ def test_seeds_differ_between_jobs_and_are_stable():
     (lambda c, p: p["thin"]["ramp"].update(delta_start=0.9), "delta_start < delta_max"),
     (lambda c, p: p["thin"]["geometry"].update(Lx=51), "thin.geometry.Lx"),
     (lambda c, p: p["thin"]["geometry"].update(n_grains=5000), "fill"),
+    (lambda c, p: c["thin"].update(pressures=[20, 40, 5000]), "thin.pressures: P = 5000"),
+    (lambda c, p: c["material"]["deep"].update(k_n=2e3), "deep run P10V5"),
 ])
 def test_semantic_errors_name_the_field(study, mutate, field):
     config, preset, table = study

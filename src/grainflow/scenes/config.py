@@ -103,6 +103,61 @@ PROTOCOL = {
 }
 
 
+#: largest expected mean overlap per mean grain diameter, P / k_n, that a scene may ask for
+MAX_MEAN_OVERLAP = 0.02
+
+
+def check_soft_contact_pressure(pressure, k_n, where):
+    """Refuse a confining pressure at which the soft disks stop modelling hard grains.
+
+    In a dense 2D packing under pressure P (force per length) the mean contact
+    force is about P d (pi d P / (nu Z) with nu ~ 0.82, Z ~ 4), so the mean
+    overlap is about P / k_n diameters.  Measured by the extremes study
+    (``grainflow study extremes``: unsheared thin layers of 100 grains, L_x = 10,
+    and 240 grains, L_x = 24, at k_n = 2e5, e = 0.92, mu = 0.5, dt = 1e-4 and
+    1.99e-4; F_n / k_n over the contacts of every recorded frame):
+
+    ======  =======  ============  ============  =========
+    P       P / k_n  mean / d      largest / d   nu
+    ======  =======  ============  ============  =========
+    1       5e-6     0.6-0.8e-5    2-5e-5        0.80-0.82
+    10      5e-5     0.6-0.8e-4    2-4e-4        0.80-0.84
+    100     5e-4     6.2-7.6e-4    2.1-3.3e-3    0.82
+    1000    5e-3     4.7-5.2e-3    1.4-2.7e-2    0.83
+    4000    2e-2     1.6e-2        5.5-8.2e-2    0.86
+    ======  =======  ============  ============  =========
+
+    The estimate P / k_n holds to 5-60 % (residual motion adds to it at low P),
+    and the largest overlap is 3-5 times the mean.  The limit is a mean overlap
+    of 2 % of d (P = 4000 at k_n = 2e5): there the largest overlaps reach 5-8 %
+    of d, close to the engine's default blow-up threshold 0.1 (R_i + R_j) (a
+    60-grain layer loaded at once from P = 40 to P = 3000 passes it, and a
+    loose layer compacted directly at P = 10000 passes 0.3), and the packing
+    fraction has risen to 0.86, 4-5 % above the hard-disk value nu_c = 0.82 on
+    which the kinetic theory (G(nu), SPEC.md section 7) is built: the layer no
+    longer behaves as hard grains.  P = 1 ... 1000 at k_n = 2e5 (mean overlaps
+    up to 0.5 % of d) pass with a factor 4 to spare.
+
+    pressure: the confining pressure (force per length); k_n: normal stiffness;
+    where: the field to name in the message.  Raises ValueError naming the
+    field, the estimated overlap, the allowed range and what to change.
+    """
+    overlap = float(pressure) / float(k_n)
+    if overlap > MAX_MEAN_OVERLAP:
+        raise ValueError(
+            f"{where} = {pressure:g} with k_n = {k_n:g}: the expected mean overlap P/k_n = "
+            f"{overlap:.3g} d exceeds the soft-contact limit {MAX_MEAN_OVERLAP:g} d, beyond which "
+            f"the Hookean soft disks stop modelling hard grains; allowed P <= "
+            f"{MAX_MEAN_OVERLAP * k_n:g} at this k_n: lower P or raise k_n to at least "
+            f"{pressure / MAX_MEAN_OVERLAP:g}")
+
+
+def bed_weight(geometry):
+    """Weight per length of a deep bed's grains (g = 1, m = d^2, diameters uniform in
+    [1 - D/2, 1 + D/2]): what the bottom carries beside the plate load P_e."""
+    return geometry["n_grains"] * (1.0 + geometry["polydispersity"] ** 2 / 12.0) / geometry["Lx"]
+
+
 def _check_value(where, key, spec, value):
     if spec.type == "bool":
         ok = isinstance(value, bool)
@@ -154,7 +209,8 @@ def validate_scene(scene):
     inconsistent combinations (both or neither of ``e``/``gamma_n``; a velocity
     drive without ``V``; a ramp whose ``delta_start`` exceeds ``delta_max``;
     an ``Lx`` that is not a multiple of the plate grain diameter 2; more grain
-    area than the nominal ``Lx * Ly`` box holds at random close packing).
+    area than the nominal ``Lx * Ly`` box holds at random close packing; a
+    pressure beyond the soft-contact limit, :func:`check_soft_contact_pressure`).
     """
     if isinstance(scene, (str, bytes)):
         scene = parse_json_object(scene, "scene")
@@ -201,6 +257,13 @@ def _check_combinations(s):
         raise ValueError(f"scene geometry: n_grains = {g['n_grains']} grains fill "
                          f"{nu:.2f} of Lx * Ly = {g['Lx']} * {g['Ly']}: allowed <= 0.9 (denser than "
                          "any packing of disks); raise Ly")
+    if s["kind"] in THIN_KINDS:
+        check_soft_contact_pressure(g["P"], m["k_n"], "scene geometry.P")
+    else:
+        weight = bed_weight(g)
+        check_soft_contact_pressure(g["P_e"] + weight, m["k_n"],
+                                    f"scene geometry.P_e + the bed's weight per length "
+                                    f"({g['P_e']:g} + {weight:.4g})")
     if s["kind"] == "deep":
         need = "V" if g["drive"] == "velocity" else "F_t"
         other = "F_t" if need == "V" else "V"
