@@ -58,7 +58,8 @@ FIGURES = [
 ]
 FIGURE_FILES = expand(f"{RES}/figures/{{name}}.png", name=FIGURES)
 
-STUDY_KNOBS = ["timestep", "skin", "window", "size", "protocol", "deep_length", "contact_model"]
+STUDY_KNOBS = ["timestep", "skin", "window", "size", "protocol", "deep_length", "contact_model",
+               "extremes"]
 STUDY_FILES = expand(f"{RES}/study/{{knob}}.csv", knob=STUDY_KNOBS)
 STUDY_RECOMMENDATION = f"{RES}/study/recommendation.json"
 _STUDY_BASE = {"preset": FID, "engine": PRESET["engine"], "material": config["material"],

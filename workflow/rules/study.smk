@@ -13,7 +13,7 @@ rule study_knob:
         f"{RES}/logs/study/{{knob}}.log",
     params:
         study=study_params,
-        code=code_hash(*ENGINE, "scenes", "reduce", "fit", "study"),
+        code=code_hash(*ENGINE, "scenes", "reduce", "fit", "theory", "study"),
     threads: THREADS
     resources:
         runtime=RUNTIME["deep"],

@@ -19,6 +19,7 @@ KNOBS = {
     "protocol": ("grainflow.study.protocol", "variant"),
     "deep_length": ("grainflow.study.deep_length", None),
     "contact_model": ("grainflow.study.contact_model", "clamp_fn"),
+    "extremes": ("grainflow.study.extremes", None),
 }
 
 
@@ -26,7 +27,9 @@ def run_knob(knob, params, out, plot=None, keep_workdir=False):
     """Measure ``knob`` with ``params`` (dict or JSON text, see common.parse_params).
 
     out: CSV path (``KNOB.json`` with the column descriptions is written beside
-    it); plot: PNG path of the Pareto plot (None: none).  Simulations run in a
+    it); plot: PNG path of the Pareto plot (None: none), or of the knob's own
+    figure where its module has ``plot(frame, path, preset)`` (extremes: no
+    cost-error trade to plot).  Simulations run in a
     temporary directory beside ``out``, removed afterwards unless
     ``keep_workdir``.  Returns the table as a pandas DataFrame.
     """
@@ -51,7 +54,9 @@ def run_knob(knob, params, out, plot=None, keep_workdir=False):
             "total_cpu_s": time.process_time() - c0, "total_wall_s": time.perf_counter() - t0,
             "code_hash": _code_hash()}
     frame = table.write(out, meta)
-    if plot:
+    if plot and hasattr(module, "plot"):
+        module.plot(frame, plot, params["preset"])
+    elif plot:
         pareto_plot(frame, plot, f"{knob} ({params['preset']}): cost vs error", group=group)
     log(f"{knob}: {len(frame)} rows -> {out} ({meta['total_wall_s']:.1f} s wall)")
     return frame
@@ -72,4 +77,4 @@ def _warm_once():
 def _code_hash():
     from grainflow.io.provenance import code_hash
 
-    return code_hash(("dem", "scenes", "reduce", "fit", "study"))
+    return code_hash(("dem", "scenes", "reduce", "fit", "theory", "study"))

@@ -25,20 +25,25 @@ def _probe(n_grains, Lx, prep, settle, sample, interval, delta=0.5, P=40.0):
     """A short thin-layer measurement at one delta above yield.
 
     delta = 0.5 is well above both thresholds (quick measured delta_1 = 0.36
-    at P = 40): at 0.4 the probe layer flowed intermittently and the standard
-    errors of its averages were 30-60 %, too large to resolve a dt bias."""
+    at P = 40).  At the quick scale (250 grains) neither delta resolves a dt
+    bias: at 0.4 the layer flowed intermittently (block errors 30-60 %); at 0.5
+    it keeps speeding up (gamma_dot 1.9 after 40 time units, 2.7 after 200), so
+    its block errors are 30-300 % and a longer average does not help.  The dt
+    choice then rests on the collision, the drift and the engine's t_c/20 rule."""
     return {"n_grains": n_grains, "Lx": float(Lx), "Ly": n_grains / Lx, "P": P, "prep_time": prep,
             "delta": delta, "settle_time": settle, "sample_time": sample,
             "sample_interval": interval}
 
 
-def _extremes(n_grains, Lx, prep, settle, sample, interval, far_below_settle, pressure_settle):
-    """The extremes knob: a thin layer (Ly = n_grains / Lx) at P = 40 and its cases' times."""
+def _extremes(n_grains, Lx, prep, settle, sample, interval, far_below_settle, pressure_settle,
+              pressures=(1.0, 10.0, 100.0, 1000.0)):
+    """The extremes knob: a thin layer (Ly = n_grains / Lx) at P = 40 and its cases' times;
+    ``pressures``: the unsheared layers whose overlaps are measured."""
     return {"n_grains": n_grains, "Lx": float(Lx), "P": 40.0, "prep_time": prep,
             "settle_time": settle, "sample_time": sample, "sample_interval": interval,
             "delta_flow": 0.4, "delta_far_above": 3.0, "far_above_settle": 1.0,
-            "far_above_sample": 0.5, "far_above_run_on": 10.0, "delta_far_below": 0.05,
-            "far_below_settle": far_below_settle, "pressures": (1.0, 10.0, 100.0, 1000.0),
+            "far_above_sample": 0.5, "far_above_run_on": 20.0, "delta_far_below": 0.05,
+            "far_below_settle": far_below_settle, "pressures": tuple(pressures),
             "pressure_settle": pressure_settle}
 
 
@@ -77,7 +82,7 @@ SCALES = {
     "quick": {
         "timestep": {"ratios": DT_RATIOS, "integrators": ("verlet", "gear"),
                      "drift": {"n_grains": 120, "Lx": 20.0, "Ly": 10.0, "time": 5.0, "v_rms": 0.5},
-                     "probe": _probe(250, 24, 10.0, 2.0, 200.0, 0.05), "probe_ratios": DT_RATIOS[:5]},
+                     "probe": _probe(250, 24, 10.0, 2.0, 40.0, 0.05), "probe_ratios": DT_RATIOS[:5]},
         "skin": {"skins": (0.1, 0.2, 0.3, 0.5, 0.8), "n_grains": 500, "Lx": 50.0, "prep_time": 10.0,
                  "steps": 20000},
         "window": {"thin": _thin(250, 24, 10.0, 3.0, 12.0, 0.1, delta_step=0.05),
@@ -89,7 +94,8 @@ SCALES = {
                         "window": 80.0, "sample_interval": 0.5,
                         "fractions": (0.0625, 0.125, 0.25, 0.5, 1.0)},
         "contact_model": {"probe": _probe(250, 24, 10.0, 2.0, 20.0, 0.05)},
-        "extremes": _extremes(240, 24, 4.0, 1.0, 2.0, 0.05, 4.0, 2.0),
+        "extremes": _extremes(240, 24, 4.0, 2.0, 4.0, 0.05, 4.0, 2.0,
+                              pressures=(1.0, 10.0, 100.0, 1000.0, 4000.0)),
     },
     "paper": {
         "timestep": {"ratios": DT_RATIOS, "integrators": ("verlet", "gear"),
@@ -106,7 +112,8 @@ SCALES = {
                         "window": 1200.0, "sample_interval": 0.5,
                         "fractions": (0.03125, 0.0625, 0.125, 0.25, 0.5, 1.0)},
         "contact_model": {"probe": _probe(500, 50, 100.0, 20.0, 50.0, 0.1)},
-        "extremes": _extremes(500, 50, 10.0, 2.0, 5.0, 0.05, 10.0, 5.0),
+        "extremes": _extremes(500, 50, 10.0, 2.0, 5.0, 0.05, 10.0, 5.0,
+                              pressures=(1.0, 10.0, 100.0, 1000.0, 4000.0)),
     },
 }
 
