@@ -278,6 +278,61 @@ def preset_comparison(data, preset):
             f"<table><tr>{head}</tr>{body}</table>")
 
 
+#: how the study section shows a CSV or PNG of a given stem (others: every column, and
+#: "cost against error" under the Pareto plot): a caption above the table, the columns shown
+#: (the CSV keeps them all), those printed only where they change within a case, and the
+#: caption of the figure
+STUDY_VIEWS = {
+    "extremes": {
+        "caption": "What was tried at the extremes and what happened: one row per case and "
+                   "observable. outcome is works (the numbers are measured), refused: (the engine, "
+                   "the scene checks or the theory refused the setting, in its own words) or "
+                   "blow-up: (the engine stopped a run that had started). reference: the baseline "
+                   "layer for the layer cases, the analytic law for collisions, P/k_n for the mean "
+                   "overlap, the analytic limit for the continuum and G(nu). Costs and errors: "
+                   "extremes.csv.",
+        "columns": ["case", "tried", "outcome", "warnings", "state", "observable", "units",
+                    "value", "reference"],
+        "once": ["case", "tried", "outcome", "warnings", "state"],
+        "digits": {"value": 4, "reference": 4},
+        "figure": "extremes: mean and largest overlap per diameter against P, with the estimate "
+                  "P/k_n and the soft-contact limit of the scene checks; rho and nu of every layer "
+                  "case that ran",
+    },
+}
+
+
+def _study_cell(text, digits):
+    """A CSV cell, numbers rounded to ``digits`` significant digits (None: as written)."""
+    if digits is None:
+        return text
+    try:
+        return f"{float(text):.{digits}g}" if text else text
+    except ValueError:
+        return text
+
+
+def _study_table(stem, rows):
+    """HTML table of a study CSV (header row + rows), through its STUDY_VIEWS entry if any:
+    a ``once`` column is printed where it changes within a case (the first column)."""
+    view = STUDY_VIEWS.get(stem, {})
+    header = rows[0]
+    cols = [header.index(c) for c in view.get("columns", header) if c in header]
+    once = {header.index(c) for c in view.get("once", ()) if c in header}
+    digits = {header.index(c): n for c, n in view.get("digits", {}).items() if c in header}
+    key = cols[0] if cols else 0
+    head = "".join(f"<th>{_esc(header[i])}</th>" for i in cols)
+    body, last = [], None
+    for r in rows[1:]:
+        new = last is None or r[key] != last[key]
+        cells = [_esc(_study_cell(r[i], digits.get(i))) if new or i not in once or r[i] != last[i]
+                 else "" for i in cols]
+        last = r
+        body.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+    caption = f"<p>{_esc(view['caption'])}</p>" if "caption" in view else ""
+    return f"<h3>{_esc(stem)}</h3>{caption}<table><tr>{head}</tr>{''.join(body)}</table>"
+
+
 def study_section(paths, preset=None):
     """The speed-accuracy study: recommendation JSONs as text (and, given the preset
     dict, its settings against the recommendation), CSVs as tables, PNGs embedded."""
@@ -294,13 +349,12 @@ def study_section(paths, preset=None):
             with open(p, newline="") as fh:
                 rows = list(csv.reader(fh))
             if rows:
-                head = "".join(f"<th>{_esc(c)}</th>" for c in rows[0])
-                body = "".join("<tr>" + "".join(f"<td>{_esc(c)}</td>" for c in r) + "</tr>" for r in rows[1:])
-                out.append(f"<h3>{_esc(p.stem)}</h3><table><tr>{head}</tr>{body}</table>")
+                out.append(_study_table(p.stem, rows))
         elif p.suffix == ".png":
             data = base64.b64encode(p.read_bytes()).decode("ascii")
+            caption = STUDY_VIEWS.get(p.stem, {}).get("figure", f"{p.stem}: cost against error")
             out.append(f'<figure><img alt="{_esc(p.stem)}" src="data:image/png;base64,{data}">'
-                       f"<figcaption>{_esc(p.stem)}: cost against error</figcaption></figure>")
+                       f"<figcaption>{_esc(caption)}</figcaption></figure>")
         else:
             raise ValueError(f"study input {p}: suffix {p.suffix!r} not one of .json, .csv, .png")
     return "\n".join(out)
@@ -351,7 +405,7 @@ def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(
         "<h2 id='decisions'>Deviations and decisions</h2><ul>" + "".join(decisions) + "</ul>",
     ]
     if study:
-        body += ["<h2 id='study'>Speed-accuracy study and recommended settings</h2>",
+        body += ["<h2 id='study'>Speed-accuracy study, recommended settings and extremes</h2>",
                  study_section(study, _preset_of(preset_text))]
     body.append(prov)
     doc = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>grainflow report</title>"

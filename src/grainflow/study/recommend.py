@@ -183,6 +183,10 @@ def recommend_deep(frame, budget):
 
 RECOMMENDERS = {"timestep": recommend_timestep, "window": recommend_window, "skin": recommend_skin,
                 "size": recommend_size, "deep_length": recommend_deep}
+#: knobs whose tables are read (and must be valid) but recommend nothing, and why
+NOT_RECOMMENDING = {
+    "extremes": "what was tried at the extremes and what happened: outcomes, not a cost-error trade",
+}
 
 
 def recommend(tables, measured_at):
@@ -192,7 +196,8 @@ def recommend(tables, measured_at):
                          "statistical": "|error| <= budget |reference| + se_factor sqrt(2) se",
                          "same_realisation": "|error| <= budget |reference| (window, deep_length)"},
            "budgets": BUDGETS, "budget_meaning": BUDGET_MEANING,
-           "knobs_measured": sorted(tables), "per_preset": {}}
+           "knobs_measured": sorted(tables), "per_preset": {},
+           "not_recommending": {k: v for k, v in NOT_RECOMMENDING.items() if k in tables}}
     for preset, budget in BUDGETS.items():
         rec = {}
         for knob, fn in RECOMMENDERS.items():
