@@ -2,8 +2,37 @@
 # long averages). Hours on 2 cores; meant for a cluster (workflow/profiles/slurm).
 name: paper
 description: the paper's sizes, all Table 1 runs, long averages
-engine: {integrator: gear, dt: 1.0e-4, skin: 0.3, max_overlap: 0.3}
+engine: {integrator: verlet, dt: 9.938e-5, skin: 0.5, max_overlap: 0.3}
 threads: 1
+# Where each setting comes from (shown beside the study's live recommendation in the
+# report's study section; recommendation.json is rebuilt with every run of the study).
+basis:
+  engine.integrator: >-
+    study timestep knob, results/quick/study/ (quick study run of 2026-12-13, 21:55-22:01 UTC,
+    after commit a3abe98): the largest dt meeting the paper budget that the engine accepts
+    without a warning on the polydisperse layer is t_c/50 of the mean pair (t_c = 4.969e-3), for
+    both integrators, and verlet is the cheaper per simulated time. At t_c/50 verlet: collision
+    e error 2.3e-4, t_c error 1.0e-3 (budget 2e-3), energy drift 1.9e-5 (budget 1e-4); verlet
+    t_c/25 fails the t_c budget (2.3e-3), gear t_c/25 the drift budget. The thin-layer probe
+    (250 grains, delta = 0.5) did not resolve a dt bias at any dt (its block errors are 30-300
+    %).
+  engine.dt: >-
+    t_c/50 = 9.938e-5, see engine.integrator.
+  engine.skin: >-
+    study skin knob, results/quick/study/ (quick study run of 2026-12-13, 21:55-22:01 UTC, after
+    commit a3abe98): trajectories identical for skins 0.1-0.8 (largest position difference 0);
+    CPU per particle-step at this dt 2.20e-8 s with skin 0.5 against 2.38e-8 with 0.3 (the
+    lowest measured; differences of 10 % are within the machine's noise).
+  thin.ramp.settle_time: >-
+    the paper's protocol (Sec. V: 20 + 50 per step), longer than the 3 + 6 the quick-scale
+    window knob supports at the paper budget, whose precision it could not reach.
+  thin.ramp.sample_time: >-
+    50, see thin.ramp.settle_time.
+  thin.geometry.Lx: >-
+    the paper's L_x = 50.
+  deep.run.window: >-
+    300, the paper's long averages; the quick-scale deep_length knob supports 20 at the paper
+    budget for the profiles' bias alone.
 thin:
   geometry: {n_grains: 500, Lx: 50, Ly: 10}
   prep: {time: 100.0}

@@ -2,8 +2,46 @@
 # the deep runs at full size, with shorter ramps and averages than the paper.
 name: quick
 description: paper sizes where affordable, short averages; every figure and claim
-engine: {integrator: verlet, dt: 1.0e-4, skin: 0.3, max_overlap: 0.3}
+engine: {integrator: verlet, dt: 1.9876e-4, skin: 0.5, max_overlap: 0.3}
 threads: 1
+# Where each setting comes from (shown beside the study's live recommendation in the
+# report's study section; recommendation.json is rebuilt with every run of the study).
+basis:
+  engine.integrator: >-
+    study timestep knob, results/quick/study/ (quick study run of 2026-12-13, 21:55-22:01 UTC,
+    after commit a3abe98): the largest dt meeting the quick budget that the engine accepts
+    without a warning on the polydisperse layer is t_c/25 of the mean pair (t_c = 4.969e-3),
+    with verlet cheaper per simulated time than gear at the same dt. At t_c/25 verlet: collision
+    e error 5.0e-4, t_c error 2.3e-3, energy drift of the elastic gas < 1e-4; t_c/20 (e 6.6e-4,
+    t_c 3.1e-3) is t_c/18 of the lightest pair, where the engine warns; t_c/10 is refused. The
+    thin-layer probe (250 grains, delta = 0.5) did not resolve a dt bias at any dt (its block
+    errors are 30-300 %).
+  engine.dt: >-
+    t_c/25 = 1.9876e-4, see engine.integrator.
+  engine.skin: >-
+    study skin knob, results/quick/study/ (quick study run of 2026-12-13, 21:55-22:01 UTC, after
+    commit a3abe98): trajectories identical for skins 0.1-0.8 (largest position difference 0);
+    CPU per particle-step at this dt 2.20e-8 s with skin 0.5 against 2.38e-8 with 0.3 (the
+    lowest measured; differences of 10 % are within the machine's noise).
+  thin.ramp.settle_time: >-
+    study window knob, results/quick/study/ (quick study run of 2026-12-13, 21:55-22:01 UTC,
+    after commit a3abe98): settle 3 + average 6 per ramp step is the shortest (settle, window)
+    whose sigma_1, sigma_2, mu_f and q biases against the longest (3 + 12) are within the quick
+    budget (10 % thresholds, 20 % mu_f and q); every shorter pair moved sigma_2 by one ramp step
+    (11 -> 9). Its precision (se/value up to 0.42) is worse than the budget: the window knob
+    runs 250 grains at L_x = 24.
+  thin.ramp.sample_time: >-
+    6, see thin.ramp.settle_time.
+  thin.geometry.Lx: >-
+    the paper's L_x = 50, larger than the study needs for the thresholds (size knob: L_x = 24,
+    50, 100 agree within the ramp resolution): kept, because the claims compare with the paper's
+    system, not only its thresholds.
+  deep.run.window: >-
+    15, three times the 5 the study's deep_length knob supports at the quick budget (P10V5 at a
+    quarter of its grains: profiles of u and rho within 4 % of the 80-unit window after 5):
+    kept, because that criterion measures the profiles' bias, not the precision that the D fits
+    and the Table 1 stress claims need (their standard errors at 15 units are already at the
+    tolerances).
 thin:
   geometry: {n_grains: 500, Lx: 50, Ly: 10}
   prep: {time: 20.0}

@@ -61,7 +61,7 @@ def test_timestep_rows_cover_both_integrators_and_all_parts(tables):
         assert err[-1] < err[0], integ
     # the polydisperse layer's lightest pair makes t_c/10 too coarse: refused, with the reason
     thin = frame[frame["part"] == "thin"]
-    assert thin["outcome"].str.startswith(("ok", "refused", "jammed", "intermittent")).all()
+    assert thin["outcome"].str.startswith(("ok", "refused", "warned", "jammed", "intermittent")).all()
 
 
 def test_skin_leaves_results_unchanged(tables):
