@@ -222,7 +222,7 @@ def make_simulation(data, scene=SCENE, threads=1, drive=True, material=None, pla
     return Simulation(state, material, settings, plates=plates)
 
 
-def build_bed(n, scene=SCENE, seed=0, chunk=1000, v_settled=0.02, max_steps=400000, threads=1,
+def build_bed(n, scene=SCENE, seed=0, chunk=1000, v_settled=0.02, max_steps=None, threads=1,
               settle_e=SETTLE_E, log=None):
     """A settled bench bed of n grains: :func:`deposit_bed`, then settled by the engine.
 
@@ -235,9 +235,14 @@ def build_bed(n, scene=SCENE, seed=0, chunk=1000, v_settled=0.02, max_steps=4000
     does not slam into the bed; the grains settle under the load.  Each phase
     runs in chunks of ``chunk`` steps until the rms velocity of the free grains
     (and, in phase 2, the plate's |v_y|) are below ``v_settled``; RuntimeError
-    after ``max_steps`` in a phase.  ``log``: callable receiving a progress line
+    after ``max_steps`` in a phase (default max(400000, 100 n): the column of
+    n / L_x rows takes longer to collapse and calm down the taller it is; the
+    N = 20000 bed, 400 rows, needed 360000-400000 steps of phase 1 and was
+    built in 500 s on one thread).  ``log``: callable receiving a progress line
     per chunk.  Returns a LammpsData.
     """
+    if max_steps is None:
+        max_steps = max(400000, 100 * int(n))
     data = deposit_bed(n, scene["Lx"], seed=seed)
     mat = {k: v for k, v in scene["material"].items() if k != "gamma_n"}
     mat["e"] = float(settle_e)
