@@ -19,10 +19,11 @@ basis:
   engine.dt: >-
     t_c/50 = 9.938e-5, see engine.integrator.
   engine.skin: >-
-    study skin knob, results/quick/study/ (quick study run of 2026-12-13, 21:55-22:01 UTC, after
-    commit a3abe98): trajectories identical for skins 0.1-0.8 (largest position difference 0);
-    CPU per particle-step at this dt 2.20e-8 s with skin 0.5 against 2.38e-8 with 0.3 (the
-    lowest measured; differences of 10 % are within the machine's noise).
+    study skin knob, results/quick/study/: trajectories identical for skins 0.1-0.8 over 20000
+    steps (largest position difference 0; over a long run round-off in the summation order makes
+    them different realisations); CPU per particle-step at this dt: 2.20e-8 s with 0.5 against
+    2.38e-8 with 0.3 in the first run, 2.21e-8 against 2.16e-8 in the second: within the
+    machine's noise, so either is the cheapest.
   thin.ramp.settle_time: >-
     the paper's protocol (Sec. V: 20 + 50 per step), longer than the 3 + 6 the quick-scale
     window knob supports at the paper budget, whose precision it could not reach.

@@ -19,19 +19,23 @@ basis:
   engine.dt: >-
     t_c/25 = 1.9876e-4, see engine.integrator.
   engine.skin: >-
-    study skin knob, results/quick/study/ (quick study run of 2026-12-13, 21:55-22:01 UTC, after
-    commit a3abe98): trajectories identical for skins 0.1-0.8 (largest position difference 0);
-    CPU per particle-step at this dt 2.20e-8 s with skin 0.5 against 2.38e-8 with 0.3 (the
-    lowest measured; differences of 10 % are within the machine's noise).
+    study skin knob, results/quick/study/: trajectories identical for skins 0.1-0.8 over 20000
+    steps (largest position difference 0; over a long run round-off in the summation order makes
+    them different realisations); CPU per particle-step at this dt: 2.20e-8 s with 0.5 against
+    2.38e-8 with 0.3 in the first run, 2.21e-8 against 2.16e-8 in the second: within the
+    machine's noise, so either is the cheapest.
   thin.ramp.settle_time: >-
-    study window knob, results/quick/study/ (quick study run of 2026-12-13, 21:55-22:01 UTC,
-    after commit a3abe98): settle 3 + average 6 per ramp step is the shortest (settle, window)
-    whose sigma_1, sigma_2, mu_f and q biases against the longest (3 + 12) are within the quick
-    budget (10 % thresholds, 20 % mu_f and q); every shorter pair moved sigma_2 by one ramp step
-    (11 -> 9). Its precision (se/value up to 0.42) is worse than the budget: the window knob
-    runs 250 grains at L_x = 24.
+    study window knob, results/quick/study/ (two quick study runs of 2026-12-13): in the first
+    (21:55, skin 0.3) settle 3 + average 6 per ramp step was the shortest (settle, window) whose
+    sigma_1, sigma_2, mu_f and q biases against the longest (3 + 12) were within the quick
+    budget (10 % thresholds, 20 % mu_f and q); in the second (22:05, skin 0.5, a different
+    realisation through round-off) sigma_2 of every shorter pair was one ramp step (11 -> 9)
+    off, so only 3 + 12 is supported. One ramp step of the knob's layer (delta_step 0.05 at P =
+    40, 18 % of sigma_2) is coarser than the budget, so chance decides between the two; the
+    preset takes the longer. Precision (se/value 0.4-0.9 at 250 grains, L_x = 24) is worse than
+    the budget either way.
   thin.ramp.sample_time: >-
-    6, see thin.ramp.settle_time.
+    12, see thin.ramp.settle_time.
   thin.geometry.Lx: >-
     the paper's L_x = 50, larger than the study needs for the thresholds (size knob: L_x = 24,
     50, 100 agree within the ramp resolution): kept, because the claims compare with the paper's
@@ -46,7 +50,7 @@ thin:
   geometry: {n_grains: 500, Lx: 50, Ly: 10}
   prep: {time: 20.0}
   ramp: {delta_start: 0.1, delta_max: 0.5, delta_step: 0.025, delta_min: 0.1,
-         settle_time: 3.0, sample_time: 6.0, sample_interval: 0.1, checkpoint_interval: 50.0}
+         settle_time: 3.0, sample_time: 12.0, sample_interval: 0.1, checkpoint_interval: 50.0}
   relax: {sigma_target: 12.0, approach_steps: 10, approach_time: 3.0, kick_fraction: 0.3,
           kick_amplitudes: [10.0, 20.0], record_time: 15.0, sample_interval: 0.05, checkpoint_interval: 50.0}
 deep:
