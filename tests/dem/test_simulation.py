@@ -167,7 +167,8 @@ def test_period_too_small_refused():
 def test_blow_up_on_excessive_overlap_names_the_step():
     mat = Material(gamma_n=0.0, mu=0.0)
     sim = Simulation(two_disks(v0=60.0), mat, EngineSettings(dt=1e-4))
-    with pytest.raises(BlowUpError, match=r"step \d+ .*overlap by more than max_overlap = 0.1"):
+    with pytest.raises(BlowUpError, match=r"step \d+ .*overlap by more than max_overlap = 0.1.*"
+                                          r"lower the drive or raise k_n"):
         sim.run(1000)
 
 

@@ -385,7 +385,10 @@ class Simulation:
             if status == BLOWUP_OVERLAP:
                 raise BlowUpError(f"step {step} (t = {self.time + self.settings.dt:.6g}): {info} "
                                   f"contact(s) overlap by more than max_overlap = "
-                                  f"{self.settings.max_overlap} of R_i + R_j")
+                                  f"{self.settings.max_overlap} of R_i + R_j: the impacts are too "
+                                  "hard for the contact stiffness (a drive far above yield has "
+                                  "no steady state and keeps accelerating); lower the drive or "
+                                  "raise k_n, or raise max_overlap if such overlaps are meant")
             raise RuntimeError(f"unknown engine status {status}")
         return self
 
