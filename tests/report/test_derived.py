@@ -13,6 +13,19 @@ def test_relaxation_ratio_of_two_exponentials():
     assert ratio == pytest.approx(15.0, rel=0.1)
 
 
+def test_relaxation_ratio_says_why_when_both_branches_end_alike():
+    relax = synthetic.relaxation()
+    relax["gamma_dot"][0] = 0.3  # the quickly re-jamming branch now keeps flowing
+    value, se, reason = derived.relaxation_ratio(relax)
+    assert value is None and se is None
+    assert "amplitude 0.5 flowing" in reason and "amplitude 3 flowing" in reason
+    from grainflow.report.claims import evaluate
+
+    row = {r["id"]: r for r in evaluate({}, {}, {"relaxation_ratio": (value, se, reason)})}
+    assert row["thin.relaxation_ratio"]["status"] == "not-run"
+    assert row["thin.relaxation_ratio"]["reason"] == reason
+
+
 def test_full_stress_at_stop_is_the_last_flowing_delta():
     thin = {P: synthetic.thin_ramp(P) for P in (20, 40)}
     value, _ = derived.thin_full_stress_at_stop(thin)

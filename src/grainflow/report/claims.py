@@ -296,13 +296,17 @@ def evaluate(fits, continuum, derived, claims=CLAIMS, context=None):
         ctx = context.get(claim.id)
         if ctx and ours is not None and math.isfinite(ctx["seed_sd"]):
             unc = math.hypot(_finite(unc) or 0.0, ctx["seed_sd"])
+        status, reason = judge(claim.kind, ours, unc, claim.paper, claim.tolerance)
+        note = derived.get(claim.source[1]) if claim.source and claim.source[0] == "derived" else None
+        if ours is None and status == "not-run" and note is not None and len(note) > 2:
+            reason = note[2]  # the data are there but give no value, and the metric says why
         rows.append({
             "id": claim.id, "section": claim.section, "quantity": claim.quantity,
             "paper": "" if claim.paper is None else claim.paper,
             "reproduced": "" if ours is None else ours,
             "uncertainty": "" if unc is None else unc,
             "tolerance": _tolerance_text(claim),
-            **dict(zip(("status", "reason"), judge(claim.kind, ours, unc, claim.paper, claim.tolerance))),
+            "status": status, "reason": reason,
             "protocol": ctx["protocol"] if ctx else "",
             "seed_spread": _spread_text(ctx) if ctx else "",
             "kind": claim.kind, "figure": claim.figure,

@@ -1,13 +1,14 @@
 """Claim metrics that no fit file holds, computed directly from the reduced files.
 
-Each returns (value, standard error or None), or is absent when its data are
-missing; :func:`derived_metrics` collects those that can be computed.
+Each returns (value, standard error or None), or (None, None, reason) when its
+data are there but give no value (the claim is then not-run for that reason),
+or is absent when its data are missing; :func:`derived_metrics` collects them.
 """
 
 import numpy as np
 
 from grainflow.plots.data import var
-from grainflow.plots.thin import ends_flowing, flowing_steps, ramp_directions, relaxation_times
+from grainflow.plots.thin import FLOW_RATE, ends_flowing, flowing_steps, ramp_directions, relaxation_times
 
 
 def thin_nu_spread(thin):
@@ -55,7 +56,12 @@ def relaxation_ratio(relax):
     flow = [t for t, f in zip(times, flows) if f is True and t["t_half"]]
     jam = [t for t, f in zip(times, flows) if f is False and t["t_half"]]
     if not flow or not jam:
-        return None
+        ended = ", ".join(f"amplitude {t['kick_amplitude']:g} "
+                          f"{'flowing' if f else 'jammed' if f is False else 'unknown'}"
+                          f" (gamma_dot {t.get('gamma_dot_final', float('nan')):.3g})"
+                          for t, f in zip(times, flows))
+        return None, None, (f"no pair of one branch that flows and one that jams again to compare: "
+                            f"{ended} at the end (flowing above gamma_dot = {FLOW_RATE:g})")
     return flow[0]["t_half"] / jam[0]["t_half"], None
 
 
