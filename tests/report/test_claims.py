@@ -125,6 +125,9 @@ def test_thresholds_carry_their_protocol_and_seed_spread(tmp_path):
     # one realisation scatters by 1.15 over seeds: too uncertain for a tolerance of 1
     assert row["status"] == "fail" and "too uncertain" in row["reason"]
     assert "over 3 seeds" in row["seed_spread"] and row["protocol"] == c["protocol"]
+    # the reason sets the seed mean against the paper and names what the variants gave
+    assert "mean over 3 seeds 14.33 +- 0.67 is +1.73 from the paper (2.6 se)" in row["reason"]
+    assert c["variants"] == {"step": 30.0} and "step: 30" in row["reason"]
     assert threshold_context(tmp_path / "absent.csv") == {}
     other = tmp_path / "other"
     other.mkdir()

@@ -254,15 +254,34 @@ def threshold_context(protocol_csv):
     text = _protocol_text(base, notes.get("base_source", "study scale"))
     frame = pd.read_csv(path)
     runs = frame[frame["variant"].isin(["base", "seed"])]
+    others = frame[~frame["variant"].isin(["base", "seed"]) & (frame["setting"] != "seed spread")]
     out = {}
     for obs, pattern in THRESHOLD_CLAIMS.items():
         vals = runs.loc[runs["observable"] == obs, "value"].astype(float)
         vals = vals[vals.map(math.isfinite)]
         sd = float(vals.std(ddof=1)) if len(vals) > 1 else math.nan
+        variants = {str(r["setting"]): float(r["value"])
+                    for _, r in others[others["observable"] == obs].iterrows()}
         out[pattern.format(P=f"{base['P']:g}")] = {
             "protocol": text, "seed_sd": sd, "seeds": int(len(vals)),
-            "seed_mean": float(vals.mean()) if len(vals) else math.nan}
+            "seed_mean": float(vals.mean()) if len(vals) else math.nan, "variants": variants}
     return out
+
+
+def _seed_mean_text(ctx, paper_value):
+    """How the mean over the protocol's seeds stands against the paper, and what the
+    protocol variants gave (the study's evidence on why a threshold differs)."""
+    n, mean, sd = ctx["seeds"], ctx["seed_mean"], ctx["seed_sd"]
+    if n < 2 or not (math.isfinite(mean) and math.isfinite(sd)) or _finite(paper_value) is None:
+        return ""
+    se = sd / math.sqrt(n)
+    diff = mean - float(paper_value)
+    text = (f"mean over {n} seeds {mean:.4g} +- {se:.2g} is {diff:+.3g} from the paper"
+            + (f" ({abs(diff) / se:.1f} se)" if se > 0 else ""))
+    if ctx.get("variants"):
+        text += "; protocol variants gave " + ", ".join(
+            f"{k}: {v:.4g}" for k, v in ctx["variants"].items() if math.isfinite(v))
+    return text
 
 
 def _tolerance_text(claim):
@@ -300,6 +319,8 @@ def evaluate(fits, continuum, derived, claims=CLAIMS, context=None):
         note = derived.get(claim.source[1]) if claim.source and claim.source[0] == "derived" else None
         if ours is None and status == "not-run" and note is not None and len(note) > 2:
             reason = note[2]  # the data are there but give no value, and the metric says why
+        if ctx and ours is not None and _seed_mean_text(ctx, claim.paper):
+            reason = f"{reason}; {_seed_mean_text(ctx, claim.paper)}"
         rows.append({
             "id": claim.id, "section": claim.section, "quantity": claim.quantity,
             "paper": "" if claim.paper is None else claim.paper,
