@@ -21,19 +21,22 @@ basis:
   engine.skin: >-
     study skin knob, results/quick/study/: trajectories identical for skins 0.1-0.8 over 20000
     steps (largest position difference 0; over a long run round-off in the summation order makes
-    them different realisations); CPU per particle-step at this dt: 2.20e-8 s with 0.5 against
-    2.38e-8 with 0.3 in the first run, 2.21e-8 against 2.16e-8 in the second: within the
-    machine's noise, so either is the cheapest.
+    them different realisations); CPU per particle-step at this dt 2.1-2.5e-8 s for every skin,
+    the differences within the machine's noise: the cheapest was 0.5, 0.3 and 0.1 in three runs
+    of 2026-12-13. 0.5 is kept.
   thin.ramp.settle_time: >-
-    the paper's protocol (Sec. V: 20 + 50 per step), longer than the 3 + 6 the quick-scale
-    window knob supports at the paper budget, whose precision it could not reach.
+    the paper's protocol (Sec. V: 20 + 50 per step), far longer than the quick-scale window knob
+    needs for the biases at the paper budget (1 + 3 in the run of 2026-12-13 22:43), whose
+    precision that knob could not reach.
   thin.ramp.sample_time: >-
     50, see thin.ramp.settle_time.
   thin.geometry.Lx: >-
-    the paper's L_x = 50.
+    the paper's L_x = 50 (its Fig. 3: 500 particles, 10 x 50); the size knob's finite-size shift
+    of the thresholds (sigma_1 15.5 at L_x = 50, 12.5 at 100, one seed each) is reported, not
+    corrected.
   deep.run.window: >-
-    300, the paper's long averages; the quick-scale deep_length knob supports 20 at the paper
-    budget for the profiles' bias alone.
+    300, the paper's long averages; the quick-scale deep_length knob supports 10 at the paper
+    budget for the profiles' bias alone (run of 2026-12-13 22:43).
 thin:
   geometry: {n_grains: 500, Lx: 50, Ly: 10}
   prep: {time: 100.0}

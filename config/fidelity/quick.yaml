@@ -21,25 +21,27 @@ basis:
   engine.skin: >-
     study skin knob, results/quick/study/: trajectories identical for skins 0.1-0.8 over 20000
     steps (largest position difference 0; over a long run round-off in the summation order makes
-    them different realisations); CPU per particle-step at this dt: 2.20e-8 s with 0.5 against
-    2.38e-8 with 0.3 in the first run, 2.21e-8 against 2.16e-8 in the second: within the
-    machine's noise, so either is the cheapest.
+    them different realisations); CPU per particle-step at this dt 2.1-2.5e-8 s for every skin,
+    the differences within the machine's noise: the cheapest was 0.5, 0.3 and 0.1 in three runs
+    of 2026-12-13. 0.5 is kept.
   thin.ramp.settle_time: >-
-    study window knob, results/quick/study/ (two quick study runs of 2026-12-13): in the first
-    (21:55, skin 0.3) settle 3 + average 6 per ramp step was the shortest (settle, window) whose
-    sigma_1, sigma_2, mu_f and q biases against the longest (3 + 12) were within the quick
-    budget (10 % thresholds, 20 % mu_f and q); in the second (22:05, skin 0.5, a different
-    realisation through round-off) sigma_2 of every shorter pair was one ramp step (11 -> 9)
-    off, so only 3 + 12 is supported. One ramp step of the knob's layer (delta_step 0.05 at P =
-    40, 18 % of sigma_2) is coarser than the budget, so chance decides between the two; the
-    preset takes the longer. Precision (se/value 0.4-0.9 at 250 grains, L_x = 24) is worse than
-    the budget either way.
+    study window knob, results/quick/study/ (run of 2026-12-13 22:43 UTC, its ramp at the
+    preset's delta_step 0.025): every (settle, window) from 0 + 1.5 to 3 + 12 per ramp step
+    keeps sigma_1, sigma_2, mu_f and q within the quick budget of the longest (10 % thresholds,
+    20 % mu_f and q), so the study recommends 0 + 1.5. The preset keeps 3 + 6 for the precision
+    of the fitted constants, which the knob does not measure: full quick runs at 3 + 6 and at 3
+    + 12 gave the same standard errors (q exponent 0.27 and 0.29, mu_f 1.3-2.0 and 1.6, rho_*
+    0.03 and 0.04), and nothing shorter was run through the fits. (An earlier run of the knob at
+    delta_step 0.05, where one ramp step is 18 % of sigma_2, coarser than the budget, had
+    recommended 3 + 6 once and 3 + 12 once: chance decided; that scale is replaced.)
   thin.ramp.sample_time: >-
-    12, see thin.ramp.settle_time.
+    6, see thin.ramp.settle_time.
   thin.geometry.Lx: >-
-    the paper's L_x = 50, larger than the study needs for the thresholds (size knob: L_x = 24,
-    50, 100 agree within the ramp resolution): kept, because the claims compare with the paper's
-    system, not only its thresholds.
+    the paper's L_x = 50 (its Fig. 3: 500 particles, 10 x 50), kept although the size knob (same
+    run, one seed per size, delta_step 0.025) finds a finite-size shift beyond the quick budget:
+    sigma_1 = 17.5, 15.5, 12.5 and sigma_2 = 12.5, 11.5, 10.5 at L_x = 24, 50, 100, so the study
+    recommends L_x = 100. The claims compare with the paper's own system; the shift is reported,
+    not corrected.
   deep.run.window: >-
     15, three times the 5 the study's deep_length knob supports at the quick budget (P10V5 at a
     quarter of its grains: profiles of u and rho within 4 % of the 80-unit window after 5):
@@ -50,7 +52,7 @@ thin:
   geometry: {n_grains: 500, Lx: 50, Ly: 10}
   prep: {time: 20.0}
   ramp: {delta_start: 0.1, delta_max: 0.5, delta_step: 0.025, delta_min: 0.1,
-         settle_time: 3.0, sample_time: 12.0, sample_interval: 0.1, checkpoint_interval: 50.0}
+         settle_time: 3.0, sample_time: 6.0, sample_interval: 0.1, checkpoint_interval: 50.0}
   relax: {sigma_target: 12.0, approach_steps: 10, approach_time: 3.0, kick_fraction: 0.3,
           kick_amplitudes: [10.0, 20.0], record_time: 15.0, sample_interval: 0.05, checkpoint_interval: 50.0}
 deep:

@@ -21,9 +21,9 @@ basis:
   engine.skin: >-
     study skin knob, results/quick/study/: trajectories identical for skins 0.1-0.8 over 20000
     steps (largest position difference 0; over a long run round-off in the summation order makes
-    them different realisations); CPU per particle-step at this dt: 2.20e-8 s with 0.5 against
-    2.38e-8 with 0.3 in the first run, 2.21e-8 against 2.16e-8 in the second: within the
-    machine's noise, so either is the cheapest.
+    them different realisations); CPU per particle-step at this dt 2.1-2.5e-8 s for every skin,
+    the differences within the machine's noise: the cheapest was 0.5, 0.3 and 0.1 in three runs
+    of 2026-12-13. 0.5 is kept.
   thin.ramp.settle_time: >-
     study window knob at the smoke budget, results/quick/study/ (quick study run of 2026-12-13,
     21:55-22:01 UTC, after commit a3abe98): settle 0 + average 1.5 (the shortest measured) meets

@@ -85,9 +85,12 @@ SCALES = {
                      "probe": _probe(250, 24, 10.0, 2.0, 40.0, 0.05), "probe_ratios": DT_RATIOS[:5]},
         "skin": {"skins": (0.1, 0.2, 0.3, 0.5, 0.8), "n_grains": 500, "Lx": 50.0, "prep_time": 10.0,
                  "steps": 20000},
-        "window": {"thin": _thin(250, 24, 10.0, 3.0, 12.0, 0.1, delta_step=0.05),
+        # delta_step 0.025 as the quick preset: one ramp step (1.0 in sigma at P = 40, 9 % of
+        # sigma_2) must be finer than the 10 % threshold budget; at 0.05 (18 %) one step of
+        # chance decided the window verdict (two study runs of 2026-12-13 disagreed)
+        "window": {"thin": _thin(250, 24, 10.0, 3.0, 12.0, 0.1, delta_step=0.025),
                    "windows": (1.5, 3.0, 6.0, 12.0), "settles": (0.0, 1.0, 3.0)},
-        "size": {"Lxs": (24, 50, 100), "thin": _thin(240, 24, 10.0, 2.0, 4.0, 0.1, delta_step=0.05)},
+        "size": {"Lxs": (24, 50, 100), "thin": _thin(240, 24, 10.0, 2.0, 4.0, 0.1, delta_step=0.025)},
         "protocol": {"thin": _thin(240, 24, 10.0, 2.0, 4.0, 0.1, delta_step=0.05),
                      "delta_steps": (0.05, 0.025), "settle_factors": (1.0, 2.0), "seeds": 4},
         "deep_length": {"run": "P10V5", "size_scale": 0.25, "prep_time": 20.0, "transient": 20.0,
