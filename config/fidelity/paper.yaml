@@ -31,9 +31,9 @@ basis:
   thin.ramp.sample_time: >-
     50, see thin.ramp.settle_time.
   thin.geometry.Lx: >-
-    the paper's L_x = 50 (its Fig. 3: 500 particles, 10 x 50); the size knob's finite-size shift
-    of the thresholds (sigma_1 15.5 at L_x = 50, 12.5 at 100, one seed each) is reported, not
-    corrected.
+    the paper's L_x = 50 (its Fig. 3: 500 particles, 10 x 50); the quick-scale size knob's
+    shifts of the thresholds with L_x (one seed per size) are within the seed spread (sd 1.7 for
+    sigma_1 at L_x = 50).
   deep.run.window: >-
     300, the paper's long averages; the quick-scale deep_length knob supports 10 at the paper
     budget for the profiles' bias alone (run of 2026-12-13 22:43).

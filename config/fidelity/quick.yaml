@@ -37,11 +37,12 @@ basis:
   thin.ramp.sample_time: >-
     6, see thin.ramp.settle_time.
   thin.geometry.Lx: >-
-    the paper's L_x = 50 (its Fig. 3: 500 particles, 10 x 50), kept although the size knob (same
-    run, one seed per size, delta_step 0.025) finds a finite-size shift beyond the quick budget:
-    sigma_1 = 17.5, 15.5, 12.5 and sigma_2 = 12.5, 11.5, 10.5 at L_x = 24, 50, 100, so the study
-    recommends L_x = 100. The claims compare with the paper's own system; the shift is reported,
-    not corrected.
+    the paper's L_x = 50 (its Fig. 3: 500 particles, 10 x 50), larger than the study needs: the
+    size knob (one seed per size, delta_step 0.025, run of 2026-12-13 23:05) gave sigma_1 =
+    17.5, 15.5, 12.5 and sigma_2 = 12.5, 11.5, 10.5 at L_x = 24, 50, 100, but the protocol
+    knob's four seeds at L_x = 50 alone spread sigma_1 over 12.5-16.5 (sd 1.7), so these shifts
+    are within the realisation noise and L_x = 24 is supported. Kept at 50: the claims compare
+    with the paper's own system.
   deep.run.window: >-
     15, three times the 5 the study's deep_length knob supports at the quick budget (P10V5 at a
     quarter of its grains: profiles of u and rho within 4 % of the 80-unit window after 5):

@@ -130,3 +130,19 @@ def test_preset_is_compared_with_what_the_study_recommends():
     rows = {r["setting"]: r for r in recommend.compare_preset(rec, preset)}
     assert rows["engine.dt"]["status"] == "outside" and rows["engine.integrator"]["status"] == "outside"
     assert all(r["status"] == "not measured" for r in recommend.compare_preset(rec, {"name": "paper"}))
+
+
+def test_a_size_shift_must_exceed_the_seed_spread():
+    rows = [row(setting=f"Lx {L}", observable=obs, units="m g / d", value=v, stderr=0.5, reference=ref,
+                Lx=float(L), n_grains=10 * L)
+            for L, s1, s2 in ((24, 17.5, 12.5), (50, 15.5, 11.5), (100, 12.5, 10.5))
+            for obs, v, ref in (("sigma_1", s1, 12.5), ("sigma_2", s2, 10.5))]
+    frame = pd.DataFrame(rows)
+    alone = recommend.recommend_size(frame, recommend.BUDGETS["quick"])
+    assert alone["recommended"] == {"Lx": 100.0}  # one realisation per size: 3 units look like a shift
+    protocol = pd.DataFrame([row(setting="seed spread", observable=f"{o}_seed_spread", units="m g / d",
+                                 value=sd) for o, sd in (("sigma_1", 1.71), ("sigma_2", 0.96))])
+    assert recommend.seed_spread(protocol) == {"sigma_1": 1.71, "sigma_2": 0.96}
+    noisy = recommend.recommend_size(frame, recommend.BUDGETS["quick"], recommend.seed_spread(protocol))
+    assert noisy["recommended"] == {"Lx": 24.0}  # within the realisation spread
+    assert recommend.seed_spread(None) == {}

@@ -101,7 +101,8 @@ def recommend_timestep(frame, budget):
             failing.append("thin probe (not run at this dt)")
         thin = sub[(sub["part"] == "thin") & (sub["particle_steps"] > 0)]
         basis = thin if len(thin) else sub[sub["part"] == "drift"]
-        per = float(basis["cpu_s"].sum() / basis["particle_steps"].sum()) if len(basis) else math.nan
+        steps = float(basis["particle_steps"].sum()) if len(basis) else 0.0
+        per = float(basis["cpu_s"].sum()) / steps if steps > 0 else math.nan
         cand = {"integrator": integ, "dt_ratio": int(ratio), "dt": float(sub["dt"].iloc[0]),
                 "supported": not failing, "failing": failing, "cpu_s_per_particle_step": per,
                 "thin_probe_measured": bool(len(thin))}
@@ -154,11 +155,30 @@ def recommend_skin(frame, budget):
     return out
 
 
-def recommend_size(frame, budget):
-    """Smallest L_x whose sigma_1, sigma_2 shift from the largest is within budget."""
-    out = {"candidates": []}
+def seed_spread(protocol):
+    """{observable: standard deviation over seeds} from the protocol knob's table
+    (its ``seed spread`` rows), or {} when it is absent."""
+    if protocol is None:
+        return {}
+    rows = protocol[protocol["setting"] == "seed spread"]
+    return {str(r["observable"]).removesuffix("_seed_spread"): float(r["value"])
+            for _, r in rows.iterrows() if np.isfinite(r["value"])}
+
+
+def recommend_size(frame, budget, spread=None):
+    """Smallest L_x whose sigma_1, sigma_2 shift from the largest is within budget.
+
+    Each size is one realisation, so a shift must also exceed the thresholds'
+    spread over seeds (``spread``: {observable: sd}, from the protocol knob),
+    added in quadrature to the ramp resolution se.
+    """
+    spread = spread or {}
+    out = {"candidates": [], "seed_spread": spread}
     for Lx, sub in frame.groupby("Lx"):
         rows = sub[sub["observable"].isin(["sigma_1", "sigma_2"])].to_dict("records")
+        for r in rows:
+            se = r["stderr"] if np.isfinite(r["stderr"]) else 0.0
+            r["stderr"] = math.hypot(se, spread.get(r["observable"], 0.0))
         failing = [r["observable"] for r in rows if not _stat_ok(r, budget["size"])]
         out["candidates"].append({"Lx": float(Lx), "supported": not failing, "failing": failing})
     ok = sorted((c for c in out["candidates"] if c["supported"]), key=lambda c: c["Lx"])
@@ -201,8 +221,12 @@ def recommend(tables, measured_at):
     for preset, budget in BUDGETS.items():
         rec = {}
         for knob, fn in RECOMMENDERS.items():
-            rec[knob] = fn(tables[knob], budget) if knob in tables else {"recommended": None,
-                                                                          "note": "not measured"}
+            if knob not in tables:
+                rec[knob] = {"recommended": None, "note": "not measured"}
+            elif knob == "size":
+                rec[knob] = fn(tables[knob], budget, seed_spread(tables.get("protocol")))
+            else:
+                rec[knob] = fn(tables[knob], budget)
         out["per_preset"][preset] = rec
     return out
 
