@@ -319,8 +319,9 @@ def evaluate(fits, continuum, derived, claims=CLAIMS, context=None):
         note = derived.get(claim.source[1]) if claim.source and claim.source[0] == "derived" else None
         if ours is None and status == "not-run" and note is not None and len(note) > 2:
             reason = note[2]  # the data are there but give no value, and the metric says why
-        if ctx and ours is not None and _seed_mean_text(ctx, claim.paper):
-            reason = f"{reason}; {_seed_mean_text(ctx, claim.paper)}"
+        seed_text = _seed_mean_text(ctx, claim.paper) if ctx and ours is not None else ""
+        if seed_text:
+            reason = f"{reason}; {seed_text}"
         rows.append({
             "id": claim.id, "section": claim.section, "quantity": claim.quantity,
             "paper": "" if claim.paper is None else claim.paper,

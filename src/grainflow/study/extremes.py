@@ -211,22 +211,18 @@ def timestep_cases(c):
              f"preset {c.engine['integrator']} dt = {c.engine['dt']:g}: the reference of the layer cases")
     c.layer_rows("baseline (preset dt and material)", "dt", tried, base, cost)
     dt = stability_limit_dt(c.material, c.poly)
-    tried = (f"the baseline layer at dt = {dt:.4g} = t_c/10 of the lightest pair (d = "
-             f"{1 - c.poly / 2:g}), the largest dt the engine accepts")
-    try:
-        res, cost = c.layer("dt_limit", delta, s["settle_time"], s["sample_time"],
-                            engine=pipeline.engine_section(c.engine, dt=dt))
-        c.layer_rows("dt = t_c/10", "dt", tried, res, cost, reference=base)
-    except (ValueError, RuntimeError) as err:
-        c.refused("dt = t_c/10", "dt", tried, "rho", "1", err)
-    dt_past = 1.2 * dt
-    tried = f"the baseline layer at dt = {dt_past:.4g} = 1.2 t_c/10 of the lightest pair"
-    try:
-        res, cost = c.layer("dt_past", delta, s["settle_time"], s["sample_time"],
-                            engine=pipeline.engine_section(c.engine, dt=dt_past))
-        c.layer_rows("dt = 1.2 t_c/10", "dt", tried, res, cost, reference=base)
-    except (ValueError, RuntimeError) as err:
-        c.refused("dt = 1.2 t_c/10", "dt", tried, "rho", "1", err)
+    for tag, case, factor, tried in (
+            ("dt_limit", "dt = t_c/10", 1.0,
+             f"the baseline layer at dt = {dt:.4g} = t_c/10 of the lightest pair (d = "
+             f"{1 - c.poly / 2:g}), the largest dt the engine accepts"),
+            ("dt_past", "dt = 1.2 t_c/10", 1.2,
+             f"the baseline layer at dt = {1.2 * dt:.4g} = 1.2 t_c/10 of the lightest pair")):
+        try:
+            res, cost = c.layer(tag, delta, s["settle_time"], s["sample_time"],
+                                engine=pipeline.engine_section(c.engine, dt=factor * dt))
+            c.layer_rows(case, "dt", tried, res, cost, reference=base)
+        except (ValueError, RuntimeError) as err:
+            c.refused(case, "dt", tried, "rho", "1", err)
 
 
 def restitution_cases(c):
@@ -507,15 +503,14 @@ def run(params, scale, workdir):
 
 def plot(frame, path, preset):
     """Two panels: overlap per diameter against P (with P/k_n and the scene limit), and
-    rho, nu of every layer case.  Written whole (temporary name + rename)."""
-    import os
-
+    rho, nu of every layer case.  Written whole (:func:`grainflow.study.plot.save_png`)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     from grainflow.scenes.config import MAX_MEAN_OVERLAP
+    from grainflow.study.plot import save_png
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     pres = frame[(frame["group"] == "pressure") & frame["outcome"].eq(WORKS)]
@@ -546,14 +541,4 @@ def plot(frame, path, preset):
     refused = frame[~frame["outcome"].eq(WORKS)].drop_duplicates("case")
     fig.suptitle(f"extremes ({preset}): {frame['case'].nunique()} cases, {len(refused)} refused or "
                  "stopped", fontsize=10)
-    fig.tight_layout()
-    directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    tmp = os.path.join(directory, "." + os.path.basename(path) + ".tmp.png")
-    try:
-        fig.savefig(tmp, dpi=130)
-        os.replace(tmp, path)
-    finally:
-        plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    save_png(fig, path)

@@ -1,7 +1,6 @@
 """Pareto plots of a study table: cost against error, one panel per observable."""
 
 import math
-import os
 
 import numpy as np
 
@@ -19,6 +18,21 @@ def pareto_front(cost, error):
             front.append(int(i))
             best = error[i]
     return front
+
+
+def save_png(fig, path):
+    """Write matplotlib figure ``fig`` to ``path`` as PNG (130 dpi), whole or not at all,
+    and close it."""
+    import matplotlib.pyplot as plt
+
+    from grainflow.io.atomic import atomic_path
+
+    try:
+        fig.tight_layout()
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format="png", dpi=130)
+    finally:
+        plt.close(fig)
 
 
 def pareto_plot(frame, path, title, group=None, cost="cpu_s", error="rel_error"):
@@ -84,14 +98,4 @@ def pareto_plot(frame, path, title, group=None, cost="cpu_s", error="rel_error")
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=6, title=group, title_fontsize=6)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    tmp = os.path.join(directory, "." + os.path.basename(path) + ".tmp.png")
-    try:
-        fig.savefig(tmp, dpi=130)
-        os.replace(tmp, path)
-    finally:
-        plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    save_png(fig, path)
