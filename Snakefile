@@ -1,14 +1,11 @@
 # grainflow: Volfson, Tsimring & Aranson, PRE 68, 021301 (2003), reproduced.
 # Table of contents only; the rules live in workflow/rules/, the physics in src/grainflow.
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
 min_version("9.11")
 
 
 configfile: "config/config.yaml"
-
-
-validate(config, "workflow/schemas/config.schema.yaml")
 
 
 include: "workflow/rules/common.smk"

@@ -48,7 +48,9 @@ def test_random_bad_value_gives_clean_error(target, data, value):
     try:
         gc.validate_study(config, preset, TABLE, root=ROOT)
     except ValueError as err:
-        assert "field" in str(err) or "=" in str(err)
+        message = str(err)
+        assert "\n" not in message
+        assert " = " in message or "is missing" in message or "unknown key" in message, message
 
 
 @settings(max_examples=40, deadline=None)
@@ -75,5 +77,5 @@ def test_negative_pressure_named():
 def test_table_row_without_drive_named():
     table = copy.deepcopy(TABLE)
     table[0]["V"] = None
-    with pytest.raises(ValueError, match="Table 1 row 1"):
+    with pytest.raises(ValueError, match=r"^config/table1\.tsv run P10V5: give exactly one of V, F_ratio \(given: none\)$"):
         gc.validate_study(CONFIG, PRESET, table, root=ROOT)

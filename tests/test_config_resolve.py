@@ -1,7 +1,6 @@
 """Resolution of the study config into job parameters (grainflow.config)."""
 
 import copy
-import math
 from pathlib import Path
 
 import pytest
@@ -83,22 +82,73 @@ def test_seeds_differ_between_jobs_and_are_stable():
     assert gc.run_seed(1, "a") != gc.run_seed(1, "b") != gc.run_seed(2, "b")
 
 
-@pytest.mark.parametrize("mutate, field", [
-    (lambda c, p: c["thin"].update(relax_pressure=35), "thin.relax_pressure"),
-    (lambda c, p: c["thin"].update(ramp_overrides={"P99": {}}), "thin.ramp_overrides.P99"),
-    (lambda c, p: c["deep"].update(runs=["P99V1"]), "deep.runs"),
-    (lambda c, p: p["thin"]["ramp"].update(delta_start=0.9), "delta_start < delta_max"),
-    (lambda c, p: p["thin"]["geometry"].update(Lx=51), "thin.geometry.Lx"),
-    (lambda c, p: p["thin"]["geometry"].update(n_grains=5000), "fill"),
-    (lambda c, p: c["thin"].update(pressures=[20, 40, 5000]), "thin.pressures: P = 5000"),
-    (lambda c, p: c["material"]["deep"].update(k_n=2e3), "deep run P10V5"),
+@pytest.mark.parametrize("mutate, message", [
+    (lambda c, p: c["thin"].update(relax_pressure=35), r"thin\.relax_pressure = 35: must be one of"),
+    (lambda c, p: c["thin"].update(ramp_overrides={"P99": {}}), r"thin\.ramp_overrides\.P99"),
+    (lambda c, p: c["deep"].update(runs=["P99V1"]), r"deep\.runs"),
+    (lambda c, p: p["thin"]["ramp"].update(delta_start=0.9),
+     r"^preset quick thin\.ramp\.delta_start \(thin thin_ramp job at P = 20\): scene protocol"
+     r"\.delta_start = 0\.9 exceeds delta_max = 0\.5"),
+    (lambda c, p: c["thin"]["ramp_overrides"].update(P40={"delta_step": 1.0}),
+     r"^config thin\.ramp_overrides\.P40\.delta_step \(thin thin_ramp job at P = 40\): .*"
+     r"allowed delta_step <= 0\.4"),
+    (lambda c, p: p["thin"]["geometry"].update(Lx=51), r"^preset quick thin\.geometry\.Lx .*multiple of 2"),
+    (lambda c, p: p["thin"]["geometry"].update(n_grains=5000), r"^preset quick thin\.geometry .*fill"),
+    (lambda c, p: c["thin"].update(pressures=[20, 40, 5000]),
+     r"^config thin\.pressures \(thin thin_prep job at P = 5000\): scene geometry\.P = 5000"),
+    (lambda c, p: c["thin"].update(pressures=[20, -30]), r"^thin\.pressures\.1: pressure P = -30"),
+    (lambda c, p: c["material"]["deep"].update(k_n=2e3),
+     r"^config/table1\.tsv run P10V5 P_e \(deep deep_prep job of run P10V5\): .*raise k_n"),
+    (lambda c, p: p["engine"].update(skin=3.0), r"^preset quick engine\.skin .*0\.0 < value <= 2\.0"),
+    (lambda c, p: p["engine"].update(integrator="leapfrog"), r"^preset quick engine\.integrator"),
+    (lambda c, p: c["material"]["thin"].update(kt_over_kn=0),
+     r"^config material\.thin\.kt_over_kn .*friction would be off without saying so"),
+    (lambda c, p: p["reduce"].update(min_blocks=1), r"^preset quick reduce: min_blocks = 1 out of range"),
 ])
-def test_semantic_errors_name_the_field(study, mutate, field):
+def test_bad_values_are_refused_in_one_line_naming_their_source(study, mutate, message):
     config, preset, table = study
     config, preset = copy.deepcopy(config), copy.deepcopy(preset)
     mutate(config, preset)
-    with pytest.raises(ValueError, match=field.replace(".", r"\.")):
-        gc.check_study(config, preset, table)
+    with pytest.raises(ValueError, match=message) as err:
+        gc.validate_study(config, preset, table, root=ROOT)
+    assert "\n" not in str(err.value)
+
+
+def test_frictionless_grains_are_stated_by_mu_zero(study):
+    config, preset, table = study
+    config = copy.deepcopy(config)
+    config["material"]["thin"].update(kt_over_kn=0, mu=0)
+    scene = gc.thin_scene(config, preset, 40, "thin_ramp")
+    assert scene["material"]["kt_over_kn"] == 0 and scene["material"]["mu"] == 0
+
+
+def test_odd_table_width_is_refused_not_rounded(study):
+    config, preset, table = study
+    rows = copy.deepcopy(table)
+    rows[0]["Lx"] = 51
+    with pytest.raises(ValueError, match=r"^config/table1\.tsv run P10V5: Lx = 51: allowed an even"):
+        gc.validate_study(config, preset, rows, root=ROOT)
+    with pytest.raises(ValueError, match="run P10V5: Lx = 51"):
+        gc.deep_geometry(config, {"deep": {"size_scale": 0.25}}, rows[0])
+
+
+def test_a_scale_too_small_for_a_bed_is_refused(study):
+    config, _, table = study
+    with pytest.raises(ValueError, match=r"size_scale = 0\.001 makes .* run P10V5 5 grains"):
+        gc.deep_geometry(config, {"deep": {"size_scale": 0.001}}, table[0])
+
+
+def test_scenes_come_out_validated_with_overrides(study):
+    config, preset, table = study
+    base = gc.thin_scene(config, preset, 40, "thin_ramp")
+    changed = gc.thin_scene(config, preset, 40, "thin_ramp", {"engine": {"dt": 1e-4}})
+    assert base["protocol"]["format"] == "netcdf4"        # the gate's defaults are filled in
+    assert {k: v for k, v in changed.items() if v != base[k]} == {
+        "engine": {**base["engine"], "dt": 1e-4}}
+    deep = gc.deep_scene(config, preset, table[0], "deep", {"protocol": {"steady_blocks": 4}})
+    assert deep["protocol"]["steady_blocks"] == 4 and deep["geometry"]["polydispersity"] == 0.2
+    with pytest.raises(ValueError, match="unknown section 'colour'"):
+        gc.thin_scene(config, preset, 40, "thin_ramp", {"colour": {}})
 
 
 def test_unknown_preset_lists_choices():
@@ -106,9 +156,18 @@ def test_unknown_preset_lists_choices():
         gc.load_preset("fast", root=ROOT)
 
 
-def test_pressure_names():
-    assert gc.fmt_pressure(40) == "40" and gc.fmt_pressure(22.5) == "22.5"
-    assert not math.isnan(float(gc.fmt_pressure(1e-3)))
+def test_pressure_names_are_written_and_read_one_way():
+    assert gc.fmt_pressure(40) == "40" and gc.fmt_pressure(40.0) == "40"
+    assert gc.fmt_pressure(22.5) == "22.5" and gc.fmt_pressure(1e-5) == "0.00001"
+    for P in (20, 22.5, 25, 40, 0.001, 1234567):
+        assert gc.parse_pressure(f"results/x/P{gc.fmt_pressure(P)}_ramp.nc") == P
+        assert gc.parse_pressure(f"P{gc.fmt_pressure(P)}") == P
+    assert isinstance(gc.parse_pressure("P40_ramp.nc"), int)
+    for bad in ("P-3_ramp.nc", "ramp.nc", "P1e-05"):
+        with pytest.raises(ValueError, match="does not name a pressure"):
+            gc.parse_pressure(bad)
+    with pytest.raises(ValueError, match="allowed a finite number > 0"):
+        gc.fmt_pressure(0)
 
 
 def test_overdamped_material_refused_at_config_time(study):
@@ -116,16 +175,18 @@ def test_overdamped_material_refused_at_config_time(study):
     config = copy.deepcopy(config)
     del config["material"]["deep"]["e"]
     config["material"]["deep"]["gamma_n"] = 700.0   # sqrt(k_n/m_e) ~ 632 for the mean pair
-    with pytest.raises(ValueError, match=r"material\.deep: gamma_n = 700.0 is overdamped"):
-        gc.check_study(config, preset, table)
+    with pytest.raises(ValueError, match=r"^config material\.deep \(deep deep_prep job of run P10V5\): "
+                                         r"scene material: gamma_n = 700.0 is overdamped"):
+        gc.validate_study(config, preset, table, root=ROOT)
 
 
 def test_time_step_beyond_tc_over_10_refused(study):
     config, preset, table = study
     preset = copy.deepcopy(preset)
     preset["engine"]["dt"] = 1e-3      # t_c ~ 4.5e-3 for the smallest pair
-    with pytest.raises(ValueError, match=r"engine\.dt = 0.001.*allowed dt <= t_c/10"):
-        gc.check_study(config, preset, table)
+    with pytest.raises(ValueError, match=r"^preset quick engine\.dt \(thin thin_prep job at P = 20\): "
+                                         r"scene engine\.dt = 0.001 too large.*allowed dt <= t_c/10"):
+        gc.validate_study(config, preset, table, root=ROOT)
 
 
 def test_restitution_of_gamma_n_reading():

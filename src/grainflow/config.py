@@ -11,6 +11,8 @@ JSON-ready dict in the shape of ``docs/interfaces.md``.
 import hashlib
 import json
 import math
+import re
+from decimal import Decimal
 from pathlib import Path
 
 import yaml
@@ -53,22 +55,36 @@ def read_table1(path):
     return rows
 
 
+#: the {P} of file names and constant keys (the workflow's wildcard constraint)
+PRESSURE_PATTERN = r"[0-9]+(\.[0-9]+)?"
+
+
 def fmt_pressure(P):
-    """File-name form of a pressure: 40 -> '40', 22.5 -> '22.5'."""
+    """The one written form of a pressure, in file names and keys: 40 -> '40',
+    22.5 -> '22.5', 0.001 -> '0.001' (plain decimals, never an exponent)."""
     P = float(P)
-    return str(int(P)) if P.is_integer() else repr(P)
+    if not (math.isfinite(P) and P > 0):
+        raise ValueError(f"pressure P = {P!r} out of range: allowed a finite number > 0")
+    return format(Decimal(repr(P)).normalize(), "f")
+
+
+def parse_pressure(text):
+    """The pressure a name writes, as :func:`fmt_pressure` wrote it: '40' -> 40,
+    'P22.5' -> 22.5, 'P22.5_ramp.nc' (a file name, a directory allowed) -> 22.5.
+    Whole pressures come back as int, so they print as they are written."""
+    name = Path(str(text)).name
+    match = re.fullmatch(rf"P?({PRESSURE_PATTERN})(_.*)?", name)
+    if not match:
+        raise ValueError(f"{text!r} does not name a pressure: allowed P<P>[_...] with P as "
+                         f"{PRESSURE_PATTERN}, e.g. P40_ramp.nc, P22.5")
+    value = float(match.group(1))
+    return int(value) if value.is_integer() else value
 
 
 def run_seed(base, name):
     """A seed per job, derived from the base seed and the job's name (stable across versions)."""
     digest = hashlib.sha256(f"{base}:{name}".encode()).hexdigest()
     return int(digest[:8], 16)
-
-
-def _material(config, which):
-    mat = dict(config["material"][which])
-    mat.pop("polydispersity")
-    return mat
 
 
 def thin_ramp_protocol(config, preset, P):
@@ -78,24 +94,48 @@ def thin_ramp_protocol(config, preset, P):
     return ramp
 
 
-def thin_scene(config, preset, P, kind):
-    """Resolved scene of a thin-layer job: ``kind`` in thin_prep, thin_ramp, relax."""
-    geometry = dict(preset["thin"]["geometry"])
-    geometry["polydispersity"] = config["material"]["thin"]["polydispersity"]
-    geometry["P"] = float(P)
-    if kind == "thin_prep":
-        protocol = dict(preset["thin"]["prep"])
-    elif kind == "thin_ramp":
-        protocol = thin_ramp_protocol(config, preset, P)
-    elif kind == "relax":
-        protocol = dict(preset["thin"]["relax"])
-    else:
-        raise ValueError(f"thin scene kind = {kind!r}; allowed: thin_prep, thin_ramp, relax")
+def _resolve(job, sources, kind, seed, geometry, material, engine, protocol, overrides):
+    """:func:`grainflow.scenes.config.resolve_scene`, its refusal restated as one
+    line naming the config field the bad value came from (``sources``: scene
+    section or ``section.key`` -> where it is set)."""
+    from grainflow.scenes.config import SceneError, resolve_scene
+
+    try:
+        return resolve_scene(kind, seed, geometry, material, engine, protocol, overrides)
+    except SceneError as err:
+        field = err.field or ""
+        section, _, key = field.partition(".")
+        if field in sources:
+            where = sources[field]
+        elif section in sources:
+            where = sources[section] + (f".{key}" if key else "")
+        else:
+            where = "scene"
+        raise ValueError(f"{where} ({job}): {err}") from None
+
+
+def thin_scene(config, preset, P, kind, overrides=None):
+    """Resolved, validated scene of a thin-layer job: ``kind`` in thin_prep, thin_ramp,
+    relax, at pressure ``P``; ``overrides`` ({section: {key: value}}) applied last."""
+    name, thin = preset.get("name", "?"), preset["thin"]
+    protocols = {"thin_prep": ("prep", thin["prep"]), "relax": ("relax", thin["relax"]),
+                 "thin_ramp": ("ramp", thin_ramp_protocol(config, preset, P))}
+    if kind not in protocols:
+        raise ValueError(f"thin scene kind = {kind!r}; allowed: {', '.join(protocols)}")
+    section, protocol = protocols[kind]
+    key = f"P{fmt_pressure(P)}"
+    sources = {"geometry": f"preset {name} thin.geometry", "geometry.P": "config thin.pressures",
+               "geometry.polydispersity": "config material.thin.polydispersity",
+               "material": "config material.thin", "engine": f"preset {name} engine",
+               "protocol": f"preset {name} thin.{section}"}
+    if kind == "thin_ramp":
+        sources.update({f"protocol.{k}": f"config thin.ramp_overrides.{key}.{k}"
+                        for k in config["thin"]["ramp_overrides"].get(key, {})})
     # a preparation is shared by the ramp and the relaxation at one pressure
-    seed_name = f"thin/P{fmt_pressure(P)}/{'prep' if kind == 'thin_prep' else kind}"
-    return {"kind": kind, "seed": run_seed(config["seed"], seed_name), "geometry": geometry,
-            "material": _material(config, "thin"), "engine": dict(preset["engine"]),
-            "protocol": protocol}
+    seed_name = f"thin/{key}/{'prep' if kind == 'thin_prep' else kind}"
+    return _resolve(f"thin {kind} job at P = {fmt_pressure(P)}", sources, kind,
+                    run_seed(config["seed"], seed_name), {**thin["geometry"], "P": float(P)},
+                    config["material"]["thin"], preset["engine"], protocol, overrides)
 
 
 def thin_threshold_protocol(config, preset):
@@ -111,19 +151,33 @@ def thin_threshold_protocol(config, preset):
                                            "settle_time", "sample_time", "sample_interval")}}
 
 
+#: fewest grains and narrowest box a scaled deep run may have
+MIN_DEEP_GRAINS, MIN_DEEP_LX = 10, 4
+
+
 def deep_geometry(config, preset, row):
     """Geometry of a Table 1 run at the preset's size scale.
 
     ``size_scale`` s multiplies the grain number; L_x and L_y scale with sqrt(s),
     L_x rounded to an even number (the plates are chains of diameter-2 grains).
     A force-driven run gets F_t = (-sigma_yx of Table 1) * L_x (SPEC.md section 5).
+    An odd L_x in the table, and a scale leaving fewer than 10 grains or L_x < 4,
+    are refused.
     """
+    table = config.get("deep", {}).get("table", "Table 1")
+    where = f"{table} run {row['run']}"
+    if float(row["Lx"]) % 2:
+        raise ValueError(f"{where}: Lx = {row['Lx']:g}: allowed an even number (the plates are "
+                         "chains of diameter-2 grains)")
     s = float(preset["deep"]["size_scale"])
-    Lx = max(4, 2 * round(float(row["Lx"]) * math.sqrt(s) / 2))
-    geometry = {"run": row["run"], "n_grains": max(10, round(int(row["N"]) * s)), "Lx": float(Lx),
-                "Ly": float(row["Ly"]) * math.sqrt(s),
-                "polydispersity": config["material"]["deep"]["polydispersity"],
-                "P_e": float(row["P_e"])}
+    Lx = 2 * round(float(row["Lx"]) * math.sqrt(s) / 2)
+    n_grains = round(int(row["N"]) * s)
+    if n_grains < MIN_DEEP_GRAINS or Lx < MIN_DEEP_LX:
+        raise ValueError(f"preset deep.size_scale = {s:g} makes {where} {n_grains} grains in "
+                         f"L_x = {Lx}: allowed at least {MIN_DEEP_GRAINS} grains and "
+                         f"L_x >= {MIN_DEEP_LX}; raise size_scale")
+    geometry = {"run": row["run"], "n_grains": n_grains, "Lx": float(Lx),
+                "Ly": float(row["Ly"]) * math.sqrt(s), "P_e": float(row["P_e"])}
     if row.get("V") is not None:
         geometry.update(drive="velocity", V=float(row["V"]))
     else:
@@ -131,20 +185,31 @@ def deep_geometry(config, preset, row):
     return geometry
 
 
-def deep_scene(config, preset, row, kind):
-    """Resolved scene of a deep-layer job: ``kind`` in deep_prep, deep."""
+def deep_scene(config, preset, row, kind, overrides=None):
+    """Resolved, validated scene of a deep-layer job: ``kind`` in deep_prep, deep;
+    ``overrides`` ({section: {key: value}}) applied last."""
+    name = preset.get("name", "?")
     geometry = deep_geometry(config, preset, row)
     if kind == "deep_prep":
-        protocol = dict(preset["deep"]["prep"])
+        protocol, section = preset["deep"]["prep"], "prep"
         # the preparation depends on the load, not on the drive
         geometry = {k: v for k, v in geometry.items() if k not in ("drive", "V", "F_t")}
     elif kind == "deep":
-        protocol = dict(preset["deep"]["run"])
+        protocol, section = preset["deep"]["run"], "run"
     else:
         raise ValueError(f"deep scene kind = {kind!r}; allowed: deep_prep, deep")
-    return {"kind": kind, "seed": run_seed(config["seed"], f"deep/{row['run']}/{kind}"),
-            "geometry": geometry, "material": _material(config, "deep"),
-            "engine": dict(preset["engine"]), "protocol": protocol}
+    at = f"{config['deep']['table']} run {row['run']}"
+    scaled = f"(x preset {name} deep.size_scale)"
+    sources = {"geometry": at, "geometry.n_grains": f"{at} N {scaled}",
+               "geometry.Lx": f"{at} Lx {scaled}", "geometry.Ly": f"{at} Ly {scaled}",
+               "geometry.P_e": f"{at} P_e", "geometry.V": f"{at} V",
+               "geometry.F_t": f"{at} minus_sigma_yx (x L_x)",
+               "geometry.polydispersity": "config material.deep.polydispersity",
+               "material": "config material.deep", "engine": f"preset {name} engine",
+               "protocol": f"preset {name} deep.{section}"}
+    return _resolve(f"deep {kind} job of run {row['run']}", sources, kind,
+                    run_seed(config["seed"], f"deep/{row['run']}/{kind}"), geometry,
+                    config["material"]["deep"], preset["engine"], protocol, overrides)
 
 
 def preset_runs(config, preset):
@@ -153,67 +218,53 @@ def preset_runs(config, preset):
 
 
 def check_study(config, preset, table):
-    """Cross-field checks the schemas cannot express; raise ValueError naming the field."""
+    """The checks that span fields or files (the config, the preset, Table 1); raise
+    ValueError naming the field.  A scene's own values are checked by the gate
+    (:func:`study_scenes`)."""
     pressures = [float(p) for p in config["thin"]["pressures"]]
+    names = []
+    for i, P in enumerate(config["thin"]["pressures"]):
+        try:
+            names.append(fmt_pressure(P))
+        except ValueError as err:
+            raise ValueError(f"thin.pressures.{i}: {err}") from None
+    if len(set(names)) != len(names):
+        raise ValueError(f"thin.pressures = {config['thin']['pressures']}: two pressures share the "
+                         f"file name P<P>: allowed distinct values")
     if float(config["thin"]["relax_pressure"]) not in pressures:
         raise ValueError(f"thin.relax_pressure = {config['thin']['relax_pressure']}: must be one of "
                          f"thin.pressures = {config['thin']['pressures']}")
-    names = [fmt_pressure(p) for p in pressures]
     for key in config["thin"]["ramp_overrides"]:
         if key[1:] not in names:
             raise ValueError(f"thin.ramp_overrides.{key}: no such pressure; allowed keys: "
                              f"{', '.join('P' + n for n in names)}")
-    for P in pressures:
-        ramp = thin_ramp_protocol(config, preset, P)
-        where = f"ramp of P = {fmt_pressure(P)} (preset thin.ramp / thin.ramp_overrides)"
-        if not ramp["delta_min"] <= ramp["delta_start"] < ramp["delta_max"]:
-            raise ValueError(f"{where}: need delta_min <= delta_start < delta_max, got "
-                             f"{ramp['delta_min']}, {ramp['delta_start']}, {ramp['delta_max']}")
-        if ramp["delta_step"] > ramp["delta_max"] - ramp["delta_start"]:
-            raise ValueError(f"{where}: delta_step = {ramp['delta_step']} exceeds the ramp range "
-                             f"{ramp['delta_max'] - ramp['delta_start']:.6g}")
-        if ramp["sample_interval"] > ramp["sample_time"]:
-            raise ValueError(f"{where}: sample_interval = {ramp['sample_interval']} exceeds "
-                             f"sample_time = {ramp['sample_time']}")
     ids = [row["run"] for row in table]
     if len(set(ids)) != len(ids):
-        raise ValueError(f"deep.table: run ids must be unique, got {ids}")
+        raise ValueError(f"{config['deep']['table']}: run ids must be unique, got {ids}")
     for run in preset_runs(config, preset):
         if run not in ids:
-            raise ValueError(f"deep.runs / preset deep.runs: run {run!r} is not in Table 1; "
-                             f"allowed: {', '.join(ids)}")
+            raise ValueError(f"deep.runs / preset deep.runs: run {run!r} is not in "
+                             f"{config['deep']['table']}; allowed: {', '.join(ids)}")
     for run in config["theory"]["D_paper"]:
         if run not in ids:
-            raise ValueError(f"theory.D_paper.{run}: not a Table 1 run; allowed: {', '.join(ids)}")
-    for which in ("thin", "deep"):
-        check_material(config["material"][which], preset["engine"]["dt"], f"material.{which}")
-    check_pressures(config, preset, table)
-    geometry = preset["thin"]["geometry"]
-    if geometry["Lx"] % 2:
-        raise ValueError(f"preset thin.geometry.Lx = {geometry['Lx']}: must be even "
-                         "(plates are chains of diameter-2 grains)")
-    # grains must fit: their total area below a loose packing of the box
-    d2 = 1.0 + config["material"]["thin"]["polydispersity"] ** 2 / 12.0
-    fill = geometry["n_grains"] * math.pi / 4 * d2 / (geometry["Lx"] * geometry["Ly"])
-    if fill > 0.9:
-        raise ValueError(f"preset thin.geometry: {geometry['n_grains']} grains in "
-                         f"{geometry['Lx']} x {geometry['Ly']} fill {fill:.2f} of the box; "
-                         "allowed at most 0.9")
+            raise ValueError(f"theory.D_paper.{run}: not a run of {config['deep']['table']}; "
+                             f"allowed: {', '.join(ids)}")
 
 
-def check_pressures(config, preset, table):
-    """The scenes' soft-contact pressure limit, at config time: every thin pressure, and
-    every deep run's bottom pressure (P_e + the bed's weight at the preset's size)."""
-    from grainflow.scenes.config import bed_weight, check_soft_contact_pressure
-
-    for P in config["thin"]["pressures"]:
-        check_soft_contact_pressure(float(P), config["material"]["thin"]["k_n"], "thin.pressures: P")
+def study_scenes(config, preset, table):
+    """Every job's resolved scene, {(kind, P or run): scene}: the gate run once over
+    the whole study, so a bad value stops the workflow before any job."""
     rows = {row["run"]: row for row in table}
+    scenes = {}
+    for P in config["thin"]["pressures"]:
+        for kind in ("thin_prep", "thin_ramp"):
+            scenes[kind, float(P)] = thin_scene(config, preset, P, kind)
+    relax_P = float(config["thin"]["relax_pressure"])
+    scenes["relax", relax_P] = thin_scene(config, preset, relax_P, "relax")
     for run in preset_runs(config, preset):
-        g = deep_geometry(config, preset, rows[run])
-        check_soft_contact_pressure(g["P_e"] + bed_weight(g), config["material"]["deep"]["k_n"],
-                                    f"deep run {run} (config/table1.tsv P_e = {g['P_e']:g} + the "
-                                    f"bed's weight per length {bed_weight(g):.4g})")
+        for kind in ("deep_prep", "deep"):
+            scenes[kind, run] = deep_scene(config, preset, rows[run], kind)
+    return scenes
 
 
 def material_of(mat_config):
@@ -228,53 +279,91 @@ def restitution_of(mat_config):
     return material_of(mat_config).restitution()
 
 
-def check_material(mat_config, dt, where):
-    """Refuse overdamped contacts and a dt that cannot resolve the shortest collision.
-
-    The pairs range from two of the smallest grains (m_e = d_min^2/2) to a grain of the
-    largest diameter on a plate grain of diameter 2 (mass 4).
-    """
-    try:
-        material = material_of(mat_config)
-        d_min = 1.0 - mat_config["polydispersity"] / 2
-        d_max = 1.0 + mat_config["polydispersity"] / 2
-        material.check_underdamped(d_max ** 2 * 4.0 / (d_max ** 2 + 4.0))
-        t_c = material.collision_time(d_min ** 2 / 2)
-    except ValueError as err:
-        raise ValueError(f"{where}: {err}") from None
-    if dt > t_c / 10:
-        raise ValueError(f"{where} with preset engine.dt = {dt}: the shortest collision lasts "
-                         f"t_c = {t_c:.4g}; allowed dt <= t_c/10 = {t_c / 10:.4g}")
-
-
 def to_json(obj):
     """Canonical JSON (sorted keys) of a resolved scene or parameter set."""
     return json.dumps(obj, sort_keys=True, separators=(",", ":"))
 
 
+def _short(value, width=60):
+    text = repr(value)
+    return text if len(text) <= width else text[:width - 3] + "..."
+
+
+def schema_message(err):
+    """One line for a jsonschema error: the field, the value and what is allowed."""
+    path = [str(p) for p in err.absolute_path]
+    field = ".".join(path)
+    v, limit, schema = err.validator, err.validator_value, err.schema
+    if v == "additionalProperties":
+        known = sorted(schema.get("properties", {})) or sorted(schema.get("patternProperties", {}))
+        extra = sorted(set(err.instance) - set(schema.get("properties", {})))
+        extra = [k for k in extra if not any(re.search(p, str(k)) for p in
+                                             schema.get("patternProperties", {}))]
+        name = ".".join(path + [str(extra[0])]) if extra else field
+        return f"unknown key {name}: allowed {', '.join(map(str, known))}"
+    if v == "required":
+        missing = [k for k in limit if k not in err.instance]
+        return f"{'.'.join(path + [str(missing[0])])} is missing"
+    if v == "oneOf" and all(set(b) <= {"required", "not"} for b in limit):
+        keys = [k for b in limit for k in b["required"]]
+        given = [k for k in keys if k in err.instance]
+        return (f"{field + ': ' if field else ''}give exactly one of {', '.join(keys)} "
+                f"(given: {', '.join(given) or 'none'})")
+    allowed = {
+        "type": lambda: f"must be {' or '.join(limit) if isinstance(limit, list) else limit}",
+        "minimum": lambda: f"allowed >= {limit}", "exclusiveMinimum": lambda: f"allowed > {limit}",
+        "maximum": lambda: f"allowed <= {limit}", "exclusiveMaximum": lambda: f"allowed < {limit}",
+        "enum": lambda: f"allowed one of {', '.join(map(str, limit))}",
+        "pattern": lambda: f"allowed text matching {limit}",
+        "multipleOf": lambda: f"allowed a multiple of {limit}",
+        "minItems": lambda: f"allowed at least {limit} item(s)",
+        "uniqueItems": lambda: "allowed: no value twice",
+    }.get(v, lambda: schema.get("description") or err.message)()
+    return f"{field or '(top level)'} = {_short(err.instance)}: {allowed}"
+
+
 def _schema_errors(data, schema_name, root, where):
-    """ValueError naming the field of the first schema violation of ``data``."""
+    """ValueError, one line, naming the field of the first schema violation of ``data``."""
     import jsonschema
 
     with open(Path(root) / SCHEMA_DIR / schema_name) as fh:
         schema = yaml.safe_load(fh)
     validator = jsonschema.Draft202012Validator(schema)
-    errors = sorted(validator.iter_errors(data), key=lambda e: list(e.absolute_path))
+    errors = sorted(validator.iter_errors(data), key=lambda e: [str(p) for p in e.absolute_path])
     if errors:
-        err = errors[0]
-        field = ".".join(str(p) for p in err.absolute_path) or "(top level)"
-        raise ValueError(f"{where}: field {field}: {err.message}")
+        raise ValueError(f"{where}: {schema_message(errors[0])}")
 
 
 def validate_study(config, preset, table, root="."):
-    """Every check the workflow makes before any job: schemas, then cross-field rules.
+    """Every check the workflow makes before any job: the files' schemas (their
+    shape), the checks spanning files, then every scene through the gate and the
+    reductions' parameters.  Returns the resolved scenes (:func:`study_scenes`).
 
-    Raises ValueError naming the file, the field and what is allowed.  The
-    workflow runs the same schemas through ``snakemake.utils.validate``.
+    Raises ValueError, one line, naming the file, the field, the value and what
+    is allowed.
     """
+    from grainflow.reduce.params import parse_params
+
     _schema_errors(config, "config.schema.yaml", root, "config/config.yaml")
     _schema_errors(preset, "fidelity.schema.yaml", root, f"preset {config.get('fidelity')}")
+    where = config["deep"]["table"]
     for i, row in enumerate(table):
         clean = {k: v for k, v in row.items() if v is not None}
-        _schema_errors(clean, "table1.schema.yaml", root, f"Table 1 row {i + 1} ({row.get('run')})")
+        name = f"run {row['run']}" if row.get("run") else f"line {i + 2}"
+        _schema_errors(clean, "table1.schema.yaml", root, f"{where} {name}")
     check_study(config, preset, table)
+    try:
+        parse_params(preset["reduce"])
+    except ValueError as err:
+        raise ValueError(f"preset {preset['name']} reduce: {err}") from None
+    return study_scenes(config, preset, table)
+
+
+def load_study(config, root="."):
+    """The preset and the Table 1 rows of ``config``, after :func:`validate_study`:
+    what the workflow reads at its start (``common.smk``)."""
+    _schema_errors(config, "config.schema.yaml", root, "config/config.yaml")
+    preset = load_preset(config["fidelity"], root)
+    table = read_table1(Path(root) / config["deep"]["table"])
+    validate_study(config, preset, table, root)
+    return preset, table

@@ -6,8 +6,6 @@ import os
 import sys
 from pathlib import Path
 
-import pandas as pd
-
 from grainflow import config as gfconfig
 from grainflow.io.provenance import code_hash as _code_hash
 
@@ -20,14 +18,17 @@ envvars:
 _search_path = os.environ["PATH"]
 os.environ.update(PATH=os.pathsep.join([os.path.dirname(sys.executable), _search_path]))
 
-PRESET = gfconfig.load_preset(config["fidelity"])
-validate(PRESET, "../schemas/fidelity.schema.yaml")
+# Every check before any job, in grainflow.config: the schemas of config.yaml, the
+# preset and Table 1, the checks spanning them, and every job's scene through the
+# one gate (grainflow.scenes.config). A refusal is one line: file, field, value,
+# what is allowed (no traceback into this file).
+try:
+    PRESET, _TABLE = gfconfig.load_study(config)
+except (ValueError, OSError) as _err:
+    sys.exit(f"grainflow: config refused: {_err}")
 
 TABLE1 = config["deep"]["table"]
-_table_frame = pd.read_csv(TABLE1, sep="\t", dtype={"run": str})
-validate(_table_frame, "../schemas/table1.schema.yaml")
-TABLE_ROWS = {row["run"]: row for row in gfconfig.read_table1(TABLE1)}
-gfconfig.check_study(config, PRESET, list(TABLE_ROWS.values()))
+TABLE_ROWS = {row["run"]: row for row in _TABLE}
 
 FID = PRESET["name"]
 RES = f"results/{FID}"
@@ -75,7 +76,7 @@ def study_params(wildcards):
 
 
 wildcard_constraints:
-    P=r"[0-9]+(\.[0-9]+)?",
+    P=gfconfig.PRESSURE_PATTERN,
     run="|".join(TABLE_ROWS),
     knob="|".join(STUDY_KNOBS),
 

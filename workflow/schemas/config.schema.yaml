@@ -1,5 +1,8 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
-description: config/config.yaml, the study's own settings (presets are validated by fidelity.schema.yaml)
+description: >-
+  config/config.yaml, the study's own settings: their shape and types. The values that
+  go into a scene (pressures, materials, ramp overrides) are range-checked once, by the
+  scene gate (grainflow.scenes.config); presets are validated by fidelity.schema.yaml
 type: object
 additionalProperties: false
 properties:
@@ -18,8 +21,8 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {type: number, exclusiveMinimum: 0, maximum: 1000}
-      relax_pressure: {type: number, exclusiveMinimum: 0}
+        items: {type: number}
+      relax_pressure: {type: number}
       ramp_overrides:
         type: object
         additionalProperties: false
@@ -62,28 +65,23 @@ definitions:
     type: object
     additionalProperties: false
     properties:
-      mu: {type: number, minimum: 0, maximum: 10}
-      e: {type: number, exclusiveMinimum: 0, maximum: 1}
-      gamma_n: {type: number, minimum: 0}
-      k_n: {type: number, exclusiveMinimum: 0}
-      kt_over_kn: {type: number, minimum: 0, maximum: 1}
+      mu: {type: number}
+      e: {type: number}
+      gamma_n: {type: number}
+      k_n: {type: number}
+      kt_over_kn: {type: number}
       clamp_fn: {type: boolean}
-      polydispersity: {type: number, minimum: 0, exclusiveMaximum: 1}
+      polydispersity: {type: number}
     required: [mu, k_n, kt_over_kn, clamp_fn, polydispersity]
-    oneOf:
-      - required: [e]
-        not: {required: [gamma_n]}
-      - required: [gamma_n]
-        not: {required: [e]}
   ramp_partial:
     type: object
     additionalProperties: false
     properties:
-      delta_start: {type: number, exclusiveMinimum: 0}
-      delta_max: {type: number, exclusiveMinimum: 0}
-      delta_step: {type: number, exclusiveMinimum: 0}
-      delta_min: {type: number, exclusiveMinimum: 0}
-      settle_time: {type: number, minimum: 0}
-      sample_time: {type: number, exclusiveMinimum: 0}
-      sample_interval: {type: number, exclusiveMinimum: 0}
-      checkpoint_interval: {type: number, exclusiveMinimum: 0}
+      delta_start: {type: number}
+      delta_max: {type: number}
+      delta_step: {type: number}
+      delta_min: {type: number}
+      settle_time: {type: number}
+      sample_time: {type: number}
+      sample_interval: {type: number}
+      checkpoint_interval: {type: number}

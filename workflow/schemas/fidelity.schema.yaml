@@ -1,5 +1,8 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
-description: a fidelity preset, config/fidelity/NAME.yaml
+description: >-
+  a fidelity preset, config/fidelity/NAME.yaml: its shape and types. The values that go
+  into a scene (engine, thin, deep.prep, deep.run) are range-checked once, by the scene
+  gate (grainflow.scenes.config); reduce by grainflow.reduce.params
 type: object
 additionalProperties: false
 properties:
@@ -16,10 +19,10 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      integrator: {type: string, enum: [verlet, gear]}
-      dt: {type: number, exclusiveMinimum: 0, maximum: 0.01}
-      skin: {type: number, exclusiveMinimum: 0, maximum: 2}
-      max_overlap: {type: number, exclusiveMinimum: 0, maximum: 0.5}
+      integrator: {type: string}
+      dt: {type: number}
+      skin: {type: number}
+      max_overlap: {type: number}
     required: [integrator, dt, skin, max_overlap]
   threads: {type: integer, minimum: 1, maximum: 256}
   thin:
@@ -30,39 +33,38 @@ properties:
         type: object
         additionalProperties: false
         properties:
-          n_grains: {type: integer, minimum: 2}
-          Lx: {type: number, minimum: 4}
-          Ly: {type: number, exclusiveMinimum: 0}
+          n_grains: {type: integer}
+          Lx: {type: number}
+          Ly: {type: number}
         required: [n_grains, Lx, Ly]
       prep: {$ref: "#/definitions/prep"}
       ramp:
         type: object
         additionalProperties: false
         properties:
-          delta_start: {type: number, exclusiveMinimum: 0}
-          delta_max: {type: number, exclusiveMinimum: 0}
-          delta_step: {type: number, exclusiveMinimum: 0}
-          delta_min: {type: number, exclusiveMinimum: 0}
-          settle_time: {type: number, minimum: 0}
-          sample_time: {type: number, exclusiveMinimum: 0}
-          sample_interval: {type: number, exclusiveMinimum: 0}
-          checkpoint_interval: {type: number, exclusiveMinimum: 0}
+          delta_start: {type: number}
+          delta_max: {type: number}
+          delta_step: {type: number}
+          delta_min: {type: number}
+          settle_time: {type: number}
+          sample_time: {type: number}
+          sample_interval: {type: number}
+          checkpoint_interval: {type: number}
         required: [delta_start, delta_max, delta_step, delta_min, settle_time, sample_time, sample_interval, checkpoint_interval]
       relax:
         type: object
         additionalProperties: false
         properties:
-          sigma_target: {type: number, exclusiveMinimum: 0}
-          approach_steps: {type: integer, minimum: 1}
-          approach_time: {type: number, exclusiveMinimum: 0}
-          kick_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
+          sigma_target: {type: number}
+          approach_steps: {type: integer}
+          approach_time: {type: number}
+          kick_fraction: {type: number}
           kick_amplitudes:
             type: array
-            minItems: 1
-            items: {type: number, exclusiveMinimum: 0}
-          record_time: {type: number, exclusiveMinimum: 0}
-          sample_interval: {type: number, exclusiveMinimum: 0}
-          checkpoint_interval: {type: number, exclusiveMinimum: 0}
+            items: {type: number}
+          record_time: {type: number}
+          sample_interval: {type: number}
+          checkpoint_interval: {type: number}
         required: [sigma_target, approach_steps, approach_time, kick_fraction, kick_amplitudes, record_time, sample_interval, checkpoint_interval]
     required: [geometry, prep, ramp, relax]
   deep:
@@ -79,22 +81,22 @@ properties:
         type: object
         additionalProperties: false
         properties:
-          block_time: {type: number, exclusiveMinimum: 0}
-          max_time: {type: number, exclusiveMinimum: 0}
-          window: {type: number, exclusiveMinimum: 0}
-          sample_interval: {type: number, exclusiveMinimum: 0}
-          steady_tolerance: {type: number, exclusiveMinimum: 0}
-          checkpoint_interval: {type: number, exclusiveMinimum: 0}
+          block_time: {type: number}
+          max_time: {type: number}
+          window: {type: number}
+          sample_interval: {type: number}
+          steady_tolerance: {type: number}
+          checkpoint_interval: {type: number}
         required: [block_time, max_time, window, sample_interval, steady_tolerance, checkpoint_interval]
     required: [runs, size_scale, prep, run]
   reduce:
     type: object
     additionalProperties: false
     properties:
-      bin_height: {type: number, exclusiveMinimum: 0}
-      bulk_margin: {type: number, minimum: 0}
-      min_blocks: {type: integer, minimum: 2}
-      chunk_frames: {type: integer, minimum: 1}
+      bin_height: {type: number}
+      bulk_margin: {type: number}
+      min_blocks: {type: integer}
+      chunk_frames: {type: integer}
     required: [bin_height, bulk_margin, min_blocks, chunk_frames]
   continuum:
     type: object
@@ -124,5 +126,5 @@ definitions:
     type: object
     additionalProperties: false
     properties:
-      time: {type: number, exclusiveMinimum: 0}
+      time: {type: number}
     required: [time]

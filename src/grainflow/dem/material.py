@@ -12,6 +12,9 @@ from dataclasses import asdict, dataclass
 
 #: effective mass of the mean pair (two grains of diameter 1, m = 1)
 MEAN_PAIR_ME = 0.5
+#: the engine refuses a dt above t_c / STEPS_PER_COLLISION of the lightest pair
+#: (fewer steps per collision do not integrate the contact stably)
+STEPS_PER_COLLISION = 10
 
 
 @dataclass(frozen=True)
@@ -111,6 +114,25 @@ def material_from_config(cfg):
     if has_e:
         return Material.from_restitution(float(cfg["e"]), float(cfg["mu"]), **common)
     return Material(gamma_n=float(cfg["gamma_n"]), mu=float(cfg["mu"]), **common)
+
+
+def max_time_step(material, m_e_min):
+    """Largest dt the engine accepts for a layer whose lightest pair has effective
+    mass ``m_e_min``: t_c / STEPS_PER_COLLISION of that pair (sqrt(d/g))."""
+    return material.collision_time(m_e_min) / STEPS_PER_COLLISION
+
+
+def check_time_step(material, dt, m_e_min, m_e_max):
+    """The engine's stability limits: refuse contacts overdamped for the heaviest
+    pair (effective mass ``m_e_max``) and a ``dt`` above :func:`max_time_step` of
+    the lightest (``m_e_min``).  Returns t_c of the lightest pair."""
+    material.check_underdamped(m_e_max)
+    t_c = material.collision_time(m_e_min)
+    if dt > t_c / STEPS_PER_COLLISION:
+        raise ValueError(f"dt = {dt} too large: the shortest collision time is t_c = {t_c:.6g} "
+                         f"(pair m_e = {m_e_min:.4g}); allowed dt <= t_c/{STEPS_PER_COLLISION} = "
+                         f"{t_c / STEPS_PER_COLLISION:.6g}")
+    return t_c
 
 
 def _check_positive(name, value):

@@ -17,7 +17,7 @@ from grainflow.dem.layout import (
     REBUILD, T0, T1, TQ, VERLET, X0, X1, X2, X_FIXED, X_FORCE, X_FREE, X_VELOCITY, Y0, Y1,
     Y2, Y_FIXED, Y_LOAD,
 )
-from grainflow.dem.material import MEAN_PAIR_ME, Material
+from grainflow.dem.material import MEAN_PAIR_ME, Material, check_time_step
 from grainflow.dem.neighbors import chunk_bounds, max_cutoff, rebuild
 from grainflow.dem.state import BOTTOM, TOP, State
 
@@ -188,11 +188,7 @@ class Simulation:
         if mp.size:
             me_max = max(me_max, mf.max() * mp.max() / (mf.max() + mp.max()))
             me_min = min(me_min, mf.min() * mp.min() / (mf.min() + mp.min()))
-        mat.check_underdamped(me_max)
-        t_c = mat.collision_time(me_min)
-        if s.dt > t_c / 10:
-            raise ValueError(f"dt = {s.dt} too large: the shortest collision time is t_c = {t_c:.6g} "
-                             f"(pair m_e = {me_min:.4g}); allowed dt <= t_c/10 = {t_c / 10:.6g}")
+        t_c = check_time_step(mat, s.dt, me_min, me_max)
         if s.dt > t_c / 20:
             warnings.warn(f"dt = {s.dt} is above t_c/20 = {t_c / 20:.6g} (t_c = {t_c:.6g}): "
                           "collisions are resolved with fewer than 20 steps", stacklevel=3)

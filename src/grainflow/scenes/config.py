@@ -1,11 +1,16 @@
-"""Validation of resolved scene configs (the JSON the workflow rules pass).
+"""The single gate of every scene: resolution and validation.
 
 A scene is ``{"kind", "seed", "geometry", "material", "engine", "protocol"}``
-(docs/interfaces.md, section 6).  :func:`validate_scene` checks every key
-against the tables below: unknown keys, wrong types and values out of range
-raise ``ValueError`` naming the field, the value and what is allowed; optional
-protocol keys get their defaults, so the returned dict is the fully resolved
-scene that goes into the trajectory's ``scene`` attribute.
+(docs/interfaces.md, section 6).  Every scene that runs -- the workflow's
+(:func:`grainflow.config.thin_scene` / :func:`grainflow.config.deep_scene`)
+and the study's (:mod:`grainflow.study.pipeline`) -- is made by
+:func:`resolve_scene` and checked by :func:`validate_scene` against the tables
+below, the one home of a scene's bounds: unknown keys, wrong types and values
+out of range raise :class:`SceneError` (a ValueError) naming the field, the
+value and what is allowed; optional protocol keys get their defaults, so the
+returned dict is the fully resolved scene that goes into the trajectory's
+``scene`` attribute.  The time-step limit is the engine's
+(:func:`grainflow.dem.material.check_time_step`), asked here.
 """
 
 import copy
@@ -20,7 +25,19 @@ DEEP_KINDS = ("deep_prep", "deep")
 INTEGRATORS = ("verlet", "gear")
 DRIVES = ("velocity", "force")
 TRAJECTORY_FORMATS = ("netcdf4", "amber")
+SECTIONS = ("geometry", "material", "engine", "protocol")
+#: diameter of the plate grains (the plates are chains of such grains)
+PLATE_DIAMETER = 2.0
 _REQUIRED = object()
+
+
+class SceneError(ValueError):
+    """A scene value the engine cannot honour; ``field`` is the section or the
+    ``section.key`` at fault (None for the scene as a whole)."""
+
+    def __init__(self, message, field=None):
+        super().__init__(message)
+        self.field = field
 
 
 @dataclass(frozen=True)
@@ -64,17 +81,17 @@ GEOMETRY = {
              "F_t": Key("float", -1e9, 1e9, default=None)},
 }
 MATERIAL = {
-    "mu": Key("float", 0.0, 100.0),
+    "mu": Key("float", 0.0, 10.0),
     "e": Key("float", 0.0, 1.0, open_lo=True, default=None),
     "gamma_n": Key("float", 0.0, 1e6, default=None),
     "k_n": _pos(1e10),
-    "kt_over_kn": Key("float", 0.0, 10.0),
+    "kt_over_kn": Key("float", 0.0, 1.0),
     "clamp_fn": Key("bool", default=True),
 }
 ENGINE = {
     "integrator": Key("str", choices=INTEGRATORS),
     "dt": Key("float", 0.0, 0.01, open_lo=True),
-    "skin": _pos(10.0),
+    "skin": _pos(2.0),
     "max_overlap": Key("float", 0.0, 0.5, open_lo=True),
 }
 _CKPT = Key("float", 0.0, 1e7, open_lo=True, default=50.0)
@@ -159,6 +176,7 @@ def bed_weight(geometry):
 
 
 def _check_value(where, key, spec, value):
+    field = f"{where}.{key}"
     if spec.type == "bool":
         ok = isinstance(value, bool)
     elif spec.type == "int":
@@ -171,64 +189,93 @@ def _check_value(where, key, spec, value):
         ok = (isinstance(value, list) and len(value) > 0 and all(
             isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value))
     if not ok:
-        raise ValueError(f"scene {where}.{key} = {value!r}: must be {spec.describe()}")
+        raise SceneError(f"scene {field} = {value!r}: must be {spec.describe()}", field)
     if spec.choices and value not in spec.choices:
-        raise ValueError(f"scene {where}.{key} = {value!r} is not known to the engine: "
-                         f"allowed {spec.describe()}")
+        raise SceneError(f"scene {field} = {value!r} is not known to the engine: "
+                         f"allowed {spec.describe()}", field)
     values = value if spec.type == "floats" else [value] if spec.type in ("int", "float") else []
     for v in values:
         if ((spec.lo is not None and (v < spec.lo or (spec.open_lo and v == spec.lo)))
                 or (spec.hi is not None and (v > spec.hi or (spec.open_hi and v == spec.hi)))):
-            raise ValueError(f"scene {where}.{key} = {value!r} out of range: allowed {spec.describe()}")
+            raise SceneError(f"scene {field} = {value!r} out of range: allowed {spec.describe()}",
+                             field)
     return float(value) if spec.type == "float" else [float(v) for v in value] \
         if spec.type == "floats" else value
 
 
 def _check_section(where, table, section):
     if not isinstance(section, dict):
-        raise ValueError(f"scene {where} = {section!r}: must be a mapping with keys {sorted(table)}")
+        raise SceneError(f"scene {where} = {section!r}: must be a mapping with keys {sorted(table)}",
+                         where)
     unknown = sorted(set(section) - set(table))
     if unknown:
-        raise ValueError(f"scene {where} has unknown keys {unknown}: allowed {sorted(table)}")
+        raise SceneError(f"scene {where} has unknown keys {unknown}: allowed {sorted(table)}",
+                         f"{where}.{unknown[0]}")
     out = {}
     for key, spec in table.items():
         if key not in section or section[key] is None:
             if spec.default is _REQUIRED:
-                raise ValueError(f"scene {where}.{key} is missing: it must be {spec.describe()}")
+                raise SceneError(f"scene {where}.{key} is missing: it must be {spec.describe()}",
+                                 f"{where}.{key}")
             out[key] = copy.deepcopy(spec.default)
         else:
             out[key] = _check_value(where, key, spec, section[key])
     return out
 
 
+def resolve_scene(kind, seed, geometry, material, engine, protocol, overrides=None):
+    """The one way a scene is made: its sections, then ``overrides``, validated.
+
+    geometry, engine, protocol: the scene's sections (dicts); material: a material
+    entry of the config (``material.thin`` / ``material.deep``), whose
+    ``polydispersity`` goes to the geometry; overrides: ``{section: {key: value}}``
+    applied last, so a scene states exactly where it departs from its base.
+    Returns the validated, fully resolved scene (:func:`validate_scene`).
+    """
+    material = dict(material)
+    geometry = dict(geometry)
+    if "polydispersity" in material:
+        geometry.setdefault("polydispersity", material.pop("polydispersity"))
+    scene = {"kind": kind, "seed": seed, "geometry": geometry, "material": material,
+             "engine": dict(engine), "protocol": dict(protocol)}
+    for section, changes in (overrides or {}).items():
+        if section not in SECTIONS:
+            raise SceneError(f"scene overrides: unknown section {section!r}; allowed {list(SECTIONS)}")
+        scene[section].update(changes)
+    return validate_scene(scene)
+
+
 def validate_scene(scene):
     """Check a scene dict (or its JSON text) and return it fully resolved.
 
-    Raises ValueError naming the field, the value and the allowed range for any
+    Raises SceneError naming the field, the value and the allowed range for any
     unknown key, missing key, wrong type or value out of range, and for
-    inconsistent combinations (both or neither of ``e``/``gamma_n``; a velocity
-    drive without ``V``; a ramp whose ``delta_start`` exceeds ``delta_max``;
-    an ``Lx`` that is not a multiple of the plate grain diameter 2; more grain
-    area than the nominal ``Lx * Ly`` box holds at random close packing; a
-    pressure beyond the soft-contact limit, :func:`check_soft_contact_pressure`).
+    inconsistent combinations (both or neither of ``e``/``gamma_n``; friction
+    switched off by ``kt_over_kn = 0`` under ``mu > 0``; a ``dt`` beyond the
+    engine's stability limit; a velocity drive without ``V``; a ramp whose
+    ``delta_start`` lies outside ``[delta_min, delta_max]``; an ``Lx`` that is
+    not a multiple of the plate grain diameter 2; more grain area than the
+    nominal ``Lx * Ly`` box holds at random close packing; a pressure beyond the
+    soft-contact limit, :func:`check_soft_contact_pressure`).  A resolved scene
+    validates to itself.
     """
     if isinstance(scene, (str, bytes)):
         scene = parse_json_object(scene, "scene")
     if not isinstance(scene, dict):
-        raise ValueError(f"scene must be a JSON object, got {type(scene).__name__}")
-    top = {"kind", "seed", "geometry", "material", "engine", "protocol"}
+        raise SceneError(f"scene must be a JSON object, got {type(scene).__name__}")
+    top = {"kind", "seed", *SECTIONS}
     unknown = sorted(set(scene) - top)
     if unknown:
-        raise ValueError(f"scene has unknown keys {unknown}: allowed {sorted(top)}")
+        raise SceneError(f"scene has unknown keys {unknown}: allowed {sorted(top)}")
     missing = sorted(top - set(scene))
     if missing:
-        raise ValueError(f"scene lacks the keys {missing}")
+        raise SceneError(f"scene lacks the keys {missing}")
     kind = scene["kind"]
     if kind not in KINDS:
-        raise ValueError(f"scene kind = {kind!r} is not known to the engine: allowed {list(KINDS)}")
+        raise SceneError(f"scene kind = {kind!r} is not known to the engine: allowed {list(KINDS)}")
     seed = scene["seed"]
     if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2 ** 63:
-        raise ValueError(f"scene seed = {seed!r} out of range: allowed an integer 0 <= seed < 2^63")
+        raise SceneError(f"scene seed = {seed!r} out of range: allowed an integer 0 <= seed < 2^63")
     gtable = GEOMETRY["thin"] if kind in THIN_KINDS else GEOMETRY[kind]
     out = {"kind": kind, "seed": seed,
            "geometry": _check_section("geometry", gtable, scene["geometry"]),
@@ -239,68 +286,131 @@ def validate_scene(scene):
     return out
 
 
+def pair_masses(polydispersity):
+    """Effective masses (lightest, heaviest) of the contact pairs of a layer: free
+    grains of diameters in [1 - D/2, 1 + D/2] with m = d^2 (the engine's
+    default mass) touching each other or a plate grain of diameter 2."""
+    plate = PLATE_DIAMETER ** 2
+    m_lo = (1.0 - polydispersity / 2.0) ** 2
+    m_hi = (1.0 + polydispersity / 2.0) ** 2
+    return (min(m_lo / 2.0, m_lo * plate / (m_lo + plate)),
+            max(m_hi / 2.0, m_hi * plate / (m_hi + plate)))
+
+
+def max_stable_dt(material, polydispersity):
+    """The engine's largest dt for a layer of this polydispersity (t_c/10 of its
+    lightest pair, :func:`grainflow.dem.material.max_time_step`); material: an
+    engine Material."""
+    from grainflow.dem.material import max_time_step
+
+    return max_time_step(material, pair_masses(polydispersity)[0])
+
+
+def _check_material(s):
+    """The contact law as the engine takes it, and the engine's time-step limit."""
+    from grainflow.dem.material import check_time_step, material_from_config
+
+    m = s["material"]
+    if m["kt_over_kn"] == 0 and m["mu"] > 0:
+        raise SceneError(f"scene material.kt_over_kn = 0 with mu = {m['mu']}: k_t = 0 leaves no "
+                         "tangential force, so friction would be off without saying so; allowed "
+                         "0 < kt_over_kn <= 1, or mu = 0 for frictionless grains",
+                         "material.kt_over_kn")
+    lightest, heaviest = pair_masses(s["geometry"]["polydispersity"])
+    try:
+        material = material_from_config(m)
+        material.check_underdamped(heaviest)
+    except ValueError as err:
+        raise SceneError(f"scene material: {err}", "material") from None
+    try:
+        check_time_step(material, s["engine"]["dt"], lightest, heaviest)
+    except ValueError as err:
+        raise SceneError(f"scene engine.{err}", "engine.dt") from None
+
+
 def _check_combinations(s):
     g, m, p = s["geometry"], s["material"], s["protocol"]
     if (m["e"] is None) == (m["gamma_n"] is None):
-        raise ValueError(f"scene material: give exactly one of e (restitution) and gamma_n "
-                         f"(got e = {m['e']}, gamma_n = {m['gamma_n']})")
+        raise SceneError(f"scene material: give exactly one of e (restitution) and gamma_n "
+                         f"(got e = {m['e']}, gamma_n = {m['gamma_n']})", "material")
     for key in ("e", "gamma_n"):
         if m[key] is None:
             del m[key]
-    if abs(g["Lx"] / 2.0 - round(g["Lx"] / 2.0)) > 1e-9:
-        raise ValueError(f"scene geometry.Lx = {g['Lx']} must be a multiple of 2 "
-                         "(the plates are chains of diameter-2 grains)")
+    _check_material(s)
+    if abs(g["Lx"] / PLATE_DIAMETER - round(g["Lx"] / PLATE_DIAMETER)) > 1e-9:
+        raise SceneError(f"scene geometry.Lx = {g['Lx']} must be a multiple of 2 "
+                         "(the plates are chains of diameter-2 grains)", "geometry.Lx")
     # mean grain area for diameters uniform in [1 - D/2, 1 + D/2]: pi/4 (1 + D^2/12)
     area = g["n_grains"] * math.pi / 4.0 * (1.0 + g["polydispersity"] ** 2 / 12.0)
     nu = area / (g["Lx"] * g["Ly"])
     if nu > 0.9:
-        raise ValueError(f"scene geometry: n_grains = {g['n_grains']} grains fill "
-                         f"{nu:.2f} of Lx * Ly = {g['Lx']} * {g['Ly']}: allowed <= 0.9 (denser than "
-                         "any packing of disks); raise Ly")
-    if s["kind"] in THIN_KINDS:
-        check_soft_contact_pressure(g["P"], m["k_n"], "scene geometry.P")
-    else:
-        weight = bed_weight(g)
-        check_soft_contact_pressure(g["P_e"] + weight, m["k_n"],
-                                    f"scene geometry.P_e + the bed's weight per length "
-                                    f"({g['P_e']:g} + {weight:.4g})")
+        raise SceneError(f"scene geometry: n_grains = {g['n_grains']} grains fill "
+                         f"{nu:.2f} of Lx * Ly = {g['Lx']} * {g['Ly']}: allowed <= 0.9 (denser "
+                         "than any packing of disks); raise Ly", "geometry")
+    try:
+        if s["kind"] in THIN_KINDS:
+            check_soft_contact_pressure(g["P"], m["k_n"], "scene geometry.P")
+        else:
+            weight = bed_weight(g)
+            check_soft_contact_pressure(g["P_e"] + weight, m["k_n"],
+                                        f"scene geometry.P_e + the bed's weight per length "
+                                        f"({g['P_e']:g} + {weight:.4g})")
+    except ValueError as err:
+        raise SceneError(str(err), "geometry.P" if s["kind"] in THIN_KINDS else "geometry.P_e") \
+            from None
     if s["kind"] == "deep":
         need = "V" if g["drive"] == "velocity" else "F_t"
         other = "F_t" if need == "V" else "V"
         if g[need] is None or g[other] is not None:
-            raise ValueError(f"scene geometry: drive = {g['drive']!r} needs {need} and no {other} "
-                             f"(got V = {g['V']}, F_t = {g['F_t']})")
+            raise SceneError(f"scene geometry: drive = {g['drive']!r} needs {need} and no {other} "
+                             f"(got V = {g['V']}, F_t = {g['F_t']})", "geometry.drive")
         del g[other]
     dt = s["engine"]["dt"]
     for key, value in p.items():
         if key.endswith(("_time", "_interval")) or key in ("time", "window", "max_time"):
             if 0 < value < dt:
-                raise ValueError(f"scene protocol.{key} = {value} is shorter than one time step "
-                                 f"dt = {dt}: allowed 0 or >= dt")
+                raise SceneError(f"scene protocol.{key} = {value} is shorter than one time step "
+                                 f"dt = {dt}: allowed 0 or >= dt", f"protocol.{key}")
     if s["kind"] == "thin_ramp":
-        if not p["delta_start"] <= p["delta_max"]:
-            raise ValueError(f"scene protocol.delta_start = {p['delta_start']} exceeds "
-                             f"delta_max = {p['delta_max']}: allowed delta_start <= delta_max")
-        if not p["delta_min"] <= p["delta_max"]:
-            raise ValueError(f"scene protocol.delta_min = {p['delta_min']} exceeds "
-                             f"delta_max = {p['delta_max']}: allowed delta_min <= delta_max")
+        _check_ramp(p)
     if s["kind"] in ("thin_ramp", "relax", "deep"):
         span = {"thin_ramp": "sample_time", "relax": "record_time", "deep": "window"}[s["kind"]]
         if p["sample_interval"] > p[span]:
-            raise ValueError(f"scene protocol.sample_interval = {p['sample_interval']} exceeds "
-                             f"{span} = {p[span]}: allowed sample_interval <= {span}")
+            raise SceneError(f"scene protocol.sample_interval = {p['sample_interval']} exceeds "
+                             f"{span} = {p[span]}: allowed sample_interval <= {span}",
+                             "protocol.sample_interval")
     if s["kind"] == "deep":
         if p["steady_blocks"] % 2:
-            raise ValueError(f"scene protocol.steady_blocks = {p['steady_blocks']}: allowed an even "
-                             "number >= 2 (the last blocks are compared half against half)")
+            raise SceneError(f"scene protocol.steady_blocks = {p['steady_blocks']}: allowed an even "
+                             "number >= 2 (the last blocks are compared half against half)",
+                             "protocol.steady_blocks")
         if p["sample_interval"] > p["block_time"]:
-            raise ValueError(f"scene protocol.sample_interval = {p['sample_interval']} exceeds "
-                             f"block_time = {p['block_time']}: allowed sample_interval <= block_time")
+            raise SceneError(f"scene protocol.sample_interval = {p['sample_interval']} exceeds "
+                             f"block_time = {p['block_time']}: allowed sample_interval <= block_time",
+                             "protocol.sample_interval")
     if s["kind"] == "relax":
         delta = p["sigma_target"] / g["P"]
         if delta >= 10:
-            raise ValueError(f"scene protocol.sigma_target = {p['sigma_target']} gives delta = "
-                             f"sigma_target / P = {delta}: allowed delta < 10")
+            raise SceneError(f"scene protocol.sigma_target = {p['sigma_target']} gives delta = "
+                             f"sigma_target / P = {delta:g}: allowed delta < 10",
+                             "protocol.sigma_target")
+
+
+def _check_ramp(p):
+    """A ramp starts inside [delta_min, delta_max] and its step fits the way up."""
+    if not p["delta_start"] <= p["delta_max"]:
+        raise SceneError(f"scene protocol.delta_start = {p['delta_start']} exceeds "
+                         f"delta_max = {p['delta_max']}: allowed delta_start <= delta_max",
+                         "protocol.delta_start")
+    if not p["delta_min"] <= p["delta_start"]:
+        raise SceneError(f"scene protocol.delta_min = {p['delta_min']} exceeds "
+                         f"delta_start = {p['delta_start']}: allowed delta_min <= delta_start",
+                         "protocol.delta_min")
+    span = p["delta_max"] - p["delta_start"]
+    if span > 0 and p["delta_step"] > span:
+        raise SceneError(f"scene protocol.delta_step = {p['delta_step']} exceeds the ramp range "
+                         f"delta_max - delta_start = {span:.6g}: allowed delta_step <= {span:.6g}",
+                         "protocol.delta_step")
 
 
 def steps(time, dt):
