@@ -11,7 +11,8 @@ from test_knobs import PARAMS
 
 from grainflow.scenes.config import MAX_MEAN_OVERLAP, check_soft_contact_pressure
 from grainflow.study import run_knob, scale
-from grainflow.study.extremes import PARAM_COLUMNS, stability_limit_dt
+from grainflow.scenes.config import max_stable_dt
+from grainflow.study.extremes import PARAM_COLUMNS
 
 CASES = [
     "baseline (preset dt and material)", "dt = t_c/10", "dt = 1.2 t_c/10", "e = 1",
@@ -81,7 +82,7 @@ def test_time_step_at_the_limit_runs_and_past_it_is_refused(table):
     assert outcome(table, "dt = t_c/10") == "works"
     assert "t_c/20" in rows(table, "dt = t_c/10")["warnings"].iloc[0]  # the engine says so
     assert 0 < value(table, "dt = t_c/10", "nu")["value"] < 0.9
-    assert re_match(r"refused: dt = .* too large: the shortest collision time is t_c = .*"
+    assert re_match(r"refused: scene engine\.dt = .* too large: the shortest collision time is t_c = .*"
                     r"allowed dt <= t_c/10", outcome(table, "dt = 1.2 t_c/10"))
 
 
@@ -91,7 +92,7 @@ def test_stability_limit_is_the_engines():
     from grainflow.dem import EngineSettings, Material, Simulation, make_state
 
     mat = Material()
-    dt = stability_limit_dt(mat, 0.2)
+    dt = max_stable_dt(mat, 0.2)
     two = make_state([4.0, 6.0], [5.0, 5.0], [0.45, 0.45], 20.0)  # the lightest pair of D = 0.2
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)

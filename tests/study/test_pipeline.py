@@ -51,3 +51,76 @@ def test_subset_rejects_a_wrong_mask(ramp):
     wd, traj, _, _ = ramp
     with pytest.raises(ValueError, match="keep has shape"):
         pipeline.subset_trajectory(traj, f"{wd}/bad.nc", np.ones(3, bool))
+
+
+def _workflow_study():
+    """The config, the quick preset and the study's --params as common.smk builds them."""
+    from pathlib import Path
+
+    import yaml
+
+    from grainflow import config as gc
+
+    root = Path(__file__).resolve().parents[2]
+    config = yaml.safe_load((root / "config" / "config.yaml").read_text())
+    preset = gc.load_preset("quick", root=root)
+    params = {"preset": "quick", "engine": preset["engine"], "material": config["material"],
+              "seed": config["seed"]}
+    return config, preset, params
+
+
+def _differences(a, b):
+    return {(section, key) for section in ("geometry", "material", "engine", "protocol")
+            for key in set(a[section]) | set(b[section]) if a[section].get(key) != b[section].get(key)}
+
+
+@pytest.mark.parametrize("kind", ["thin_prep", "thin_ramp"])
+def test_study_scenes_differ_from_the_presets_only_by_what_they_state(kind):
+    from grainflow import config as gc
+    from grainflow.study import scale
+    from grainflow.study.common import parse_params
+
+    config, preset, params = _workflow_study()
+    params = parse_params(params)
+    t = scale("quick", "window")["thin"]
+    geometry = pipeline.thin_geometry(t["n_grains"], t["Lx"], t["Ly"], t["P"],
+                                      params["material"]["thin"]["polydispersity"])
+    protocol = (pipeline.prep_protocol(t["prep_time"]) if kind == "thin_prep"
+                else pipeline.ramp_protocol(t))
+    for engine_change in ({}, {"dt": 1e-4, "integrator": "gear"}):
+        engine = pipeline.engine_section(params["engine"], **engine_change)
+        study = pipeline.thin_scene(kind, geometry, params["material"]["thin"], engine, protocol, 1)
+        workflow = gc.thin_scene(config, preset, t["P"], kind)
+        stated = ({("geometry", k) for k in geometry} | {("protocol", k) for k in protocol}
+                  | {("engine", k) for k in engine_change})
+        assert _differences(study, workflow) <= stated
+        assert study["engine"] == {**workflow["engine"], **engine_change}
+        assert study["material"] == workflow["material"]
+
+
+def test_study_params_carry_the_whole_engine():
+    from grainflow.study.common import parse_params
+
+    _, _, params = _workflow_study()
+    short = {**params, "engine": {"integrator": "verlet", "dt": 1e-4}}
+    with pytest.raises(ValueError, match=r"engine = .*must give exactly the preset's engine keys"):
+        parse_params(short)
+    bare = {**params, "material": {"thin": MAT, "deep": MAT}}
+    with pytest.raises(ValueError, match=r"material\.thin = .*with its polydispersity"):
+        parse_params(bare)
+
+
+def test_study_deep_scenes_differ_from_the_presets_only_by_size_and_protocol():
+    from grainflow import config as gc
+    from grainflow.study import scale
+    from grainflow.study.deep_length import deep_scenes, table1_row
+
+    config, preset, params = _workflow_study()
+    sc = scale("quick", "deep_length")
+    prep, run = deep_scenes(params, sc)
+    row = table1_row(sc["run"])
+    for study, kind in ((prep, "deep_prep"), (run, "deep")):
+        workflow = gc.deep_scene(config, preset, row, kind)
+        assert _differences(study, workflow) <= (
+            {("geometry", k) for k in ("n_grains", "Lx", "Ly", "F_t")}
+            | {("protocol", k) for k in study["protocol"]})

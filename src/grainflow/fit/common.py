@@ -272,7 +272,9 @@ def pressure_of(ds, path=None):
 
 def pressure_key(P):
     """The {P} of constant keys, as in the file names: 40, 22.5."""
-    return f"{P:g}"
+    from grainflow.config import fmt_pressure
+
+    return fmt_pressure(P)
 
 
 def run_of(ds, path=None):

@@ -60,11 +60,13 @@ def _open(path):
 
 
 def _pressure_of(ds, path):
+    from grainflow.config import fmt_pressure, parse_pressure
+
     if "P" in ds.attrs:
-        return int(round(float(ds.attrs["P"])))
+        return parse_pressure(fmt_pressure(ds.attrs["P"]))
     stem = Path(path).stem
     if stem.startswith("P") and "_" in stem:
-        return int(stem[1:].split("_")[0])
+        return parse_pressure(stem)
     raise ValueError(f"reduced thin file {path} has no attribute P and no P<P>_ name")
 
 

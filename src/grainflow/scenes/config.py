@@ -81,7 +81,7 @@ GEOMETRY = {
              "F_t": Key("float", -1e9, 1e9, default=None)},
 }
 MATERIAL = {
-    "mu": Key("float", 0.0, 10.0),
+    "mu": Key("float", 0.0, 100.0),
     "e": Key("float", 0.0, 1.0, open_lo=True, default=None),
     "gamma_n": Key("float", 0.0, 1e6, default=None),
     "k_n": _pos(1e10),
@@ -407,7 +407,7 @@ def _check_ramp(p):
                          f"delta_start = {p['delta_start']}: allowed delta_min <= delta_start",
                          "protocol.delta_min")
     span = p["delta_max"] - p["delta_start"]
-    if span > 0 and p["delta_step"] > span:
+    if span > 0 and p["delta_step"] > span + 1e-9 * max(1.0, p["delta_max"]):
         raise SceneError(f"scene protocol.delta_step = {p['delta_step']} exceeds the ramp range "
                          f"delta_max - delta_start = {span:.6g}: allowed delta_step <= {span:.6g}",
                          "protocol.delta_step")

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 
 from grainflow.io.atomic import to_jsonable, write_text
+from grainflow.scenes.config import ENGINE
 from grainflow.study.scales import PRESETS
 
 #: result columns shared by every knob, with their meaning
@@ -69,9 +70,14 @@ def parse_params(text):
     seed = params["seed"]
     if not isinstance(seed, int) or isinstance(seed, bool) or not 0 <= seed < 2**32:
         raise ValueError(f"--params seed = {seed!r} out of range: allowed an integer 0 <= seed < 2^32")
+    for which, entry in mats.items():
+        if not isinstance(entry, dict) or "polydispersity" not in entry:
+            raise ValueError(f"--params material.{which} = {entry!r}: must be a config material "
+                             "entry with its polydispersity (config material.thin / .deep)")
     engine = params["engine"]
-    if not isinstance(engine, dict) or "integrator" not in engine or "dt" not in engine:
-        raise ValueError(f"--params engine must give at least integrator and dt, got {engine!r}")
+    if not isinstance(engine, dict) or set(engine) != set(ENGINE):
+        raise ValueError(f"--params engine = {engine!r}: must give exactly the preset's engine "
+                         f"keys {sorted(ENGINE)} (the study adds no defaults of its own)")
     return params
 
 

@@ -49,7 +49,7 @@ def run(params, scale, workdir):
     table = Table("contact_model", PARAM_COLUMNS)
     engine = pipeline.engine_section(params["engine"])
     probe = scale["probe"]
-    poly = params["material"]["thin"].get("polydispersity", 0.2)
+    poly = params["material"]["thin"]["polydispersity"]
     geometry = pipeline.thin_geometry(probe["n_grains"], probe["Lx"], probe["Ly"], probe["P"], poly)
     # one preparation with the thin material; every variant restarts from it
     prep, _ = pipeline.prepare_thin(workdir, "contact", geometry,

@@ -24,7 +24,8 @@ import numpy as np
 
 from grainflow import config as gfconfig
 from grainflow.study import pipeline
-from grainflow.study.common import Cost, Table, contact_material, log, measure
+from grainflow.scenes.config import resolve_scene
+from grainflow.study.common import Cost, Table, log, measure
 
 PARAM_COLUMNS = {"run": "Table 1 run id", "size_scale": "fraction of Table 1's grain number",
                  "fraction": "fraction of the production window averaged",
@@ -50,18 +51,16 @@ def deep_scenes(params, scale):
     row = table1_row(scale["run"])
     config = {"material": params["material"]}
     geometry = gfconfig.deep_geometry(config, {"deep": {"size_scale": scale["size_scale"]}}, row)
-    material = contact_material(params["material"]["deep"])
+    material = params["material"]["deep"]
     engine = pipeline.engine_section(params["engine"])
     prep_geometry = {k: v for k, v in geometry.items() if k not in ("drive", "V", "F_t")}
-    prep = {"kind": "deep_prep", "seed": params["seed"], "geometry": prep_geometry,
-            "material": material, "engine": engine,
-            "protocol": {"time": scale["prep_time"], "checkpoint_interval": pipeline.CHECKPOINT_INTERVAL}}
+    prep = resolve_scene("deep_prep", params["seed"], prep_geometry, material, engine,
+                         {"time": scale["prep_time"], "checkpoint_interval": pipeline.CHECKPOINT_INTERVAL})
     block = scale["transient"] / 4.0
-    run = {"kind": "deep", "seed": params["seed"], "geometry": geometry, "material": material,
-           "engine": engine,
-           "protocol": {"block_time": block, "max_time": scale["transient"], "window": scale["window"],
-                        "sample_interval": scale["sample_interval"], "steady_tolerance": 2.0,
-                        "steady_blocks": 4, "checkpoint_interval": pipeline.CHECKPOINT_INTERVAL}}
+    run = resolve_scene("deep", params["seed"], geometry, material, engine,
+                        {"block_time": block, "max_time": scale["transient"], "window": scale["window"],
+                         "sample_interval": scale["sample_interval"], "steady_tolerance": 2.0,
+                         "steady_blocks": 4, "checkpoint_interval": pipeline.CHECKPOINT_INTERVAL})
     return prep, run
 
 

@@ -39,6 +39,7 @@ import warnings
 
 import numpy as np
 
+from grainflow.scenes.config import max_stable_dt
 from grainflow.study import collision, pipeline
 from grainflow.study.common import Cost, Table, contact_material, log, measure
 
@@ -91,13 +92,6 @@ def contact_stats(traj, k_n):
             "n_contacts": int(fn.size)}
 
 
-def stability_limit_dt(material, polydispersity):
-    """t_c / 10 of the layer's lightest pair (two grains of diameter 1 - D/2), the
-    largest dt the engine accepts for such a layer."""
-    d_min = 1.0 - polydispersity / 2.0
-    return material.collision_time(d_min ** 2 / 2.0) / 10.0
-
-
 class _Cases:
     """The table under construction and what the cases share."""
 
@@ -107,7 +101,7 @@ class _Cases:
         self.params, self.scale, self.workdir = params, scale, workdir
         self.table = Table("extremes", PARAM_COLUMNS)
         self.thin = contact_material(params["material"]["thin"])
-        self.poly = params["material"]["thin"].get("polydispersity", 0.2)
+        self.poly = params["material"]["thin"]["polydispersity"]
         self.material = material_from_config(self.thin)
         self.k_n = self.material.k_n
         self.engine = pipeline.engine_section(params["engine"])
@@ -210,7 +204,7 @@ def timestep_cases(c):
              f"{delta:g} (above yield) for {s['settle_time']:g} + {s['sample_time']:g} sqrt(d/g), "
              f"preset {c.engine['integrator']} dt = {c.engine['dt']:g}: the reference of the layer cases")
     c.layer_rows("baseline (preset dt and material)", "dt", tried, base, cost)
-    dt = stability_limit_dt(c.material, c.poly)
+    dt = max_stable_dt(c.material, c.poly)
     for tag, case, factor, tried in (
             ("dt_limit", "dt = t_c/10", 1.0,
              f"the baseline layer at dt = {dt:.4g} = t_c/10 of the lightest pair (d = "

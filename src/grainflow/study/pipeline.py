@@ -1,10 +1,12 @@
 """Run the project's own steps (simulate, reduce, fit) for the study, in a work dir.
 
-The study measures the real pipeline, not a copy of it: each setting builds a
-resolved scene in the shape of docs/interfaces.md section 2 / the scenes
-package, and calls the same ``grainflow simulate | reduce | fit`` commands the
-workflow rules call, in this process (so CPU time is measured with
-``time.process_time``).  The cost of a step is its CPU/wall time and its
+The study measures the real pipeline, not a copy of it: each setting's scene
+comes out of the workflow's own gate (:func:`grainflow.scenes.config.resolve_scene`)
+from the preset's engine and the config's material of ``--params``, with the
+geometry, protocol and engine changes the knob states -- so a study scene differs
+from the preset's only by those -- and it calls the same
+``grainflow simulate | reduce | fit`` commands the workflow rules call, in this
+process (so CPU time is measured with ``time.process_time``).  The cost of a step is its CPU/wall time and its
 particle-steps (all grains, plate grains included, times the steps taken).
 """
 
@@ -15,7 +17,9 @@ import warnings
 
 import numpy as np
 
-from grainflow.study.common import Cost, contact_material, log, measure
+from grainflow.scenes.config import ENGINE, resolve_scene
+from grainflow.scenes.config import steps as steps_of
+from grainflow.study.common import Cost, log, measure
 
 #: reduction parameters of the study (reduce package keys); min_blocks is small
 #: because study runs are short -- the reduction then reports a conservative se
@@ -60,23 +64,17 @@ def thin_geometry(n_grains, Lx, Ly, P, polydispersity):
 
 
 def engine_section(engine, **override):
-    """Scene engine section: the preset's engine with ``override`` applied."""
-    out = {k: engine[k] for k in ("integrator", "dt", "skin", "max_overlap") if k in engine}
+    """Scene engine section: the preset's engine (every key of the scene's engine
+    section, no defaults here) with the knob's ``override`` applied."""
+    out = {k: engine[k] for k in ENGINE if k in engine}
     out.update(override)
-    out.setdefault("skin", 0.3)
-    out.setdefault("max_overlap", 0.1)
     return out
 
 
-def steps_of(time, dt):
-    """Whole steps in ``time``."""
-    return int(round(time / dt))
-
-
 def thin_scene(kind, geometry, material, engine, protocol, seed):
-    """A resolved thin-layer scene (scenes package shape): kind thin_prep or thin_ramp."""
-    return {"kind": kind, "seed": int(seed), "geometry": geometry,
-            "material": contact_material(material), "engine": engine, "protocol": protocol}
+    """A thin-layer scene through the gate: kind thin_prep or thin_ramp; material a
+    config entry (``material.thin``), the rest scene sections."""
+    return resolve_scene(kind, int(seed), geometry, material, engine, protocol)
 
 
 def prep_protocol(prep_time):

@@ -75,7 +75,7 @@ def run(params, scale, workdir):
     base_source = "thin_base (the claims' run)" if params.get("thin_base") else "study scale"
     P = base["P"]
     cfg = contact_material(params["material"]["thin"])
-    poly = params["material"]["thin"].get("polydispersity", 0.2)
+    poly = params["material"]["thin"]["polydispersity"]
     geometry = pipeline.thin_geometry(base["n_grains"], base["Lx"], base["Ly"], P, poly)
     engine = pipeline.engine_section(params["engine"])
     seeds = [params["seed"] + k for k in range(int(scale["seeds"]))]

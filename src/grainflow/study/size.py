@@ -20,7 +20,7 @@ def run(params, scale, workdir):
     thin = scale["thin"]
     height = thin["Ly"]
     cfg = contact_material(params["material"]["thin"])
-    poly = params["material"]["thin"].get("polydispersity", 0.2)
+    poly = params["material"]["thin"]["polydispersity"]
     engine = pipeline.engine_section(params["engine"])
     results = {}
     for Lx in sorted(scale["Lxs"]):

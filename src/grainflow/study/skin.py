@@ -69,7 +69,7 @@ def run(params, scale, workdir):
 
     table = Table("skin", PARAM_COLUMNS)
     cfg = contact_material(params["material"]["thin"])
-    poly = params["material"]["thin"].get("polydispersity", 0.2)
+    poly = params["material"]["thin"]["polydispersity"]
     Ly = scale["n_grains"] / scale["Lx"]
     geometry = pipeline.thin_geometry(scale["n_grains"], scale["Lx"], Ly, 40.0, poly)
     engine = pipeline.engine_section(params["engine"])

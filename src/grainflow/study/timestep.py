@@ -83,7 +83,7 @@ def probe_rows(table, params, scale, workdir, material_cfg):
     from grainflow.dem import material_from_config
 
     probe = scale["probe"]
-    poly = params["material"]["thin"].get("polydispersity", 0.2)
+    poly = params["material"]["thin"]["polydispersity"]
     mat = material_from_config(material_cfg)
     t_c = mat.collision_time()
     geometry = pipeline.thin_geometry(probe["n_grains"], probe["Lx"], probe["Ly"], probe["P"], poly)

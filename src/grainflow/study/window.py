@@ -41,7 +41,7 @@ def run(params, scale, workdir):
     thin["settle_time"] = 0.0
     thin["sample_time"] = max(settles) + max(windows)
     cfg = contact_material(params["material"]["thin"])
-    poly = params["material"]["thin"].get("polydispersity", 0.2)
+    poly = params["material"]["thin"]["polydispersity"]
     geometry = pipeline.thin_geometry(thin["n_grains"], thin["Lx"], thin["Ly"], thin["P"], poly)
     engine = pipeline.engine_section(params["engine"])
     prep, _ = pipeline.prepare_thin(workdir, "window", geometry, cfg, engine, thin["prep_time"],
