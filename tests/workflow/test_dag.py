@@ -44,17 +44,71 @@ def _edit(path, change):
     path.write_text(yaml.safe_dump(data))
 
 
-@pytest.mark.parametrize("change, field", [
-    (lambda c: c.update(colour="red"), "colour"),
-    (lambda c: c["thin"].update(pressures=[20, -30, 40]), "pressures"),
-    (lambda c: c.update(fidelity="fast"), "fidelity"),
-    (lambda c: c["material"]["thin"].update(gamma_n=16.7), "gamma_n"),
+def _refusal(output):
+    """The lines of a refused run that are ours (Snakemake's own banner lines dropped)."""
+    return [line for line in output.splitlines() if line.strip() and not line.startswith(
+        ("Using workflow specific profile", "Config file config/config.yaml is extended"))]
+
+
+def test_pressures_follow_the_config(workflow_copy):
+    _edit(workflow_copy / "config" / "config.yaml", lambda c: c["thin"].update(pressures=[20, 25, 40]))
+    out = snakemake(workflow_copy, "--dry-run")
+    assert out.returncode == 0, out.stdout
+    jobs = planned_jobs(out.stdout)
+    assert jobs["simulate_thin_ramp"] == jobs["reduce_thin_ramp"] == 3
+    for P in ("20", "25", "40"):
+        assert f"results/quick/sim/thin/P{P}_ramp.nc" in out.stdout
+        assert f"results/quick/reduced/thin/P{P}_ramp.nc" in out.stdout
+    assert "P30_" not in out.stdout
+
+
+def _set_table_cell(run, column, value):
+    def change(path):
+        lines = [line.split("\t") for line in path.read_text().splitlines()]
+        col = lines[0].index(column)
+        for cells in lines[1:]:
+            if cells[0] == run:
+                cells[col] = str(value)
+        path.write_text("\n".join("\t".join(cells) for cells in lines) + "\n")
+    return change
+
+
+def _yaml_edit(change):
+    def edit(path):
+        _edit(path, change)
+    return edit
+
+
+@pytest.mark.parametrize("path, change, message", [
+    ("config/config.yaml", _yaml_edit(lambda c: c.update(colour="red")),
+     "config/config.yaml: unknown key colour: allowed deep, fidelity, material, seed, theory, thin"),
+    ("config/config.yaml", _yaml_edit(lambda c: c["thin"].update(pressures=[20, -30, 40])),
+     "thin.pressures.1: pressure P = -30.0 out of range: allowed a finite number > 0"),
+    ("config/config.yaml", _yaml_edit(lambda c: c.update(fidelity="fast")),
+     "config/config.yaml: fidelity = 'fast': allowed one of smoke, quick, paper"),
+    ("config/config.yaml", _yaml_edit(lambda c: c.update(seed=-1)), "config/config.yaml: seed = -1: allowed >= 0"),
+    ("config/config.yaml", _yaml_edit(lambda c: c["material"]["thin"].update(gamma_n=16.7)),
+     "config material.thin (thin thin_prep job at P = 20): scene material: give exactly one of e "
+     "(restitution) and gamma_n (got e = 0.92, gamma_n = 16.7)"),
+    ("config/config.yaml", _yaml_edit(lambda c: c["thin"].update(relax_pressure=35)),
+     "thin.relax_pressure = 35: must be one of thin.pressures = [20, 30, 40]"),
+    ("config/config.yaml", _yaml_edit(lambda c: c["material"]["deep"].update(kt_over_kn=0)),
+     "config material.deep.kt_over_kn (deep deep_prep job of run P10V5): scene material.kt_over_kn = 0 "
+     "with mu = 0.3: k_t = 0 leaves no tangential force"),
+    ("config/fidelity/quick.yaml", _yaml_edit(lambda p: p["engine"].update(skin=3.0)),
+     "preset quick engine.skin (thin thin_prep job at P = 20): scene engine.skin = 3.0 out of range: "
+     "allowed a number with 0.0 < value <= 2.0"),
+    ("config/table1.tsv", _set_table_cell("P10V5", "Lx", 51),
+     "config/table1.tsv run P10V5: Lx = 51: allowed an even number"),
+    ("config/table1.tsv", _set_table_cell("P10V50", "N", -5), "config/table1.tsv run P10V50: N = -5: allowed >= 10"),
 ])
-def test_bad_config_fails_before_any_job(workflow_copy, change, field):
-    _edit(workflow_copy / "config" / "config.yaml", change)
+def test_bad_input_is_refused_in_one_line_before_any_job(workflow_copy, path, change, message):
+    change(workflow_copy / path)
     out = snakemake(workflow_copy, "--dry-run")
     assert out.returncode != 0
-    assert field in out.stdout
+    lines = _refusal(out.stdout)
+    assert len(lines) == 1, out.stdout
+    assert lines[0].startswith("grainflow: config refused: ") and message in lines[0], lines[0]
     assert not (workflow_copy / "results").exists()
 
 
@@ -63,7 +117,8 @@ def test_table1_missing_column_is_named(workflow_copy):
     lines = [line.split("\t") for line in table.read_text().splitlines()]
     table.write_text("\n".join("\t".join(cells[:4] + cells[5:]) for cells in lines) + "\n")
     out = snakemake(workflow_copy, "--dry-run")
-    assert out.returncode != 0 and "P_e" in out.stdout
+    assert out.returncode != 0
+    assert _refusal(out.stdout) == ["grainflow: config refused: config/table1.tsv run P10V5: P_e is missing"]
 
 
 def test_lint_is_clean(workflow_copy):
