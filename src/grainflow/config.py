@@ -4,8 +4,12 @@ The workflow's ``common.smk`` calls these functions; they never read Snakemake
 globals, so the same resolution runs in tests and by hand.  Inputs are the
 plain dicts of ``config/config.yaml`` (``config``), of a preset
 ``config/fidelity/NAME.yaml`` (``preset``) and the rows of
-``config/table1.tsv`` (``table``: a list of dicts).  Every resolved scene is a
-JSON-ready dict in the shape of ``docs/interfaces.md``.
+``config/table1.tsv`` (``table``: a list of dicts).  Every scene comes out of
+the one gate, :func:`grainflow.scenes.config.resolve_scene`, validated and
+JSON-ready in the shape of ``docs/interfaces.md``; :func:`validate_study` runs
+every check before any job and refuses bad input in one line naming the file,
+the field, the value and what is allowed.  Pressures are written and read back
+one way: :func:`fmt_pressure`, :func:`parse_pressure`.
 """
 
 import hashlib
@@ -19,11 +23,6 @@ import yaml
 
 PRESET_DIR = Path("config") / "fidelity"
 SCHEMA_DIR = Path("workflow") / "schemas"
-
-#: keys of a thin-layer ramp protocol (preset ``thin.ramp``)
-RAMP_KEYS = ("delta_start", "delta_max", "delta_step", "delta_min",
-             "settle_time", "sample_time", "sample_interval", "checkpoint_interval")
-
 
 def preset_names(root="."):
     """Names of the presets found in ``config/fidelity/*.yaml``."""

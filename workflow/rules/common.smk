@@ -100,7 +100,7 @@ def preset_json():
 
 def _thin(kind):
     return lambda wildcards: gfconfig.to_json(
-        gfconfig.thin_scene(config, PRESET, float(wildcards.P), kind))
+        gfconfig.thin_scene(config, PRESET, gfconfig.parse_pressure(wildcards.P), kind))
 
 
 def _deep(kind):
