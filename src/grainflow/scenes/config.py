@@ -66,6 +66,10 @@ def _pos(hi, default=_REQUIRED):
     return Key("float", 0.0, hi, open_lo=True, default=default)
 
 
+# The one set of bounds of a scene's values: the workflow's schemas check only
+# the shape of config.yaml and the presets, and every scene passes these tables.
+# A Verlet skin above 2 d buys nothing (the lists hold many times the contacts);
+# kt_over_kn above 1 is stiffer tangentially than normally, outside elastic disks.
 GEOMETRY_COMMON = {
     "n_grains": Key("int", 1, 1_000_000),
     "Lx": Key("float", 4.0, 10_000.0),
