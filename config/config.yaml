@@ -29,12 +29,9 @@ material:
   # (SPEC.md section 3); set gamma_n: 16.7 instead of e to follow the other reading.
   deep: {mu: 0.3, e: 0.82, k_n: 2.0e+5, kt_over_kn: 0.3333333333333333, clamp_fn: true, polydispersity: 0.2}
 
-# Constants of the continuum theory as the paper calibrated them (SPEC.md section 7).
-theory:
-  rho_star: 0.6
-  A: 25.0
-  delta_star: 0.26
-  q_exponent: 2.5
-  mu_f: 12.0
-  # The paper's D per deep run (shown beside our fitted D).
-  D_paper: {P10V5: 1.0, P10V50: 1.0, P50V5: 5.0, P50V50: 10.0}
+# Constants of the continuum solve (rho_star, A, delta_star, q_exponent, mu_f;
+# docs/physics.md section 7). Empty: the paper's calibration (grainflow.paper,
+# CALIBRATION); a key given here solves with that value instead, e.g.
+# theory: {mu_f: 10.0}. The claims always compare with the paper's numbers, and
+# the paper's D per deep run (grainflow.paper.D_FIT) is solved beside our fitted D.
+theory: {}

@@ -7,7 +7,6 @@ Each subpackage that has command-line steps registers them from its own
 
 import argparse
 import importlib
-import json
 import sys
 
 from grainflow import __version__
@@ -17,25 +16,12 @@ COMMAND_MODULES = (
     "grainflow.scenes.cli",
     "grainflow.reduce.cli",
     "grainflow.fit.cli",
-    "grainflow.theory.cli",
+    "grainflow.fit.continuum_cli",
     "grainflow.plots.cli",
     "grainflow.report.cli",
     "grainflow.dem.cli",
     "grainflow.study.cli",
 )
-
-
-def parse_json_object(text, name="--params"):
-    """A JSON object given on the command line as a dict ({} for None); ValueError naming the option."""
-    if text is None:
-        return {}
-    try:
-        value = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise ValueError(f"{name} is not valid JSON: {err}") from None
-    if not isinstance(value, dict):
-        raise ValueError(f"{name} must be a JSON object, got {type(value).__name__}")
-    return value
 
 
 def build_parser():

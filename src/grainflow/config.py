@@ -182,9 +182,6 @@ def check_study(config, preset, table):
         if run not in ids:
             raise ValueError(f"deep.runs / preset deep.runs: run {run!r} is not in Table 1; "
                              f"allowed: {', '.join(ids)}")
-    for run in config["theory"]["D_paper"]:
-        if run not in ids:
-            raise ValueError(f"theory.D_paper.{run}: not a Table 1 run; allowed: {', '.join(ids)}")
     for which in ("thin", "deep"):
         check_material(config["material"][which], preset["engine"]["dt"], f"material.{which}")
     check_pressures(config, preset, table)

@@ -1,11 +1,13 @@
 """Provenance helpers: versions, git commit, config and code hashes."""
 
 import re
+from pathlib import Path
 
 import pytest
 
 import grainflow
 from grainflow.io import code_hash, config_hash, git_commit, versions
+from grainflow.io.provenance import CODE_OF, ENGINE_TOOLS, stage_hash
 
 
 def test_versions_name_the_package_and_libraries():
@@ -44,3 +46,61 @@ def test_code_hash_covers_the_named_sources(tmp_path, monkeypatch):
     h1 = code_hash(["sub"])
     (pkg / "sub" / "__init__.py").write_text("x = 2\n")
     assert code_hash(["sub"]) != h1
+
+
+def test_engine_tools_count_only_where_named(tmp_path, monkeypatch):
+    pkg = tmp_path / "grainflow"
+    (pkg / "dem").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "dem" / "__init__.py").write_text("")
+    (pkg / "dem" / "kernels.py").write_text("x = 1\n")
+    (pkg / "dem" / "cli.py").write_text("y = 1\n")
+    monkeypatch.setattr(grainflow, "__file__", str(pkg / "__init__.py"))
+    engine, with_cli = code_hash(["dem"]), code_hash(["dem", "dem.cli"])
+    (pkg / "dem" / "cli.py").write_text("y = 2\n")  # a tool edit reruns no simulation ...
+    assert code_hash(["dem"]) == engine and code_hash(["dem", "dem.cli"]) != with_cli
+    (pkg / "dem" / "kernels.py").write_text("x = 2\n")  # ... an engine edit does
+    assert code_hash(["dem"]) != engine
+    assert "dem.cli" in ENGINE_TOOLS
+
+
+def _stages_over(path):
+    """Stages of CODE_OF whose hash covers the source file ``path`` (relative to grainflow/):
+    a named package or module holds it, and an engine tool only where it is named itself."""
+    root = Path(grainflow.__file__).resolve().parent
+    target = root / path
+    module = path.removesuffix(".py").replace("/", ".")
+    out = set()
+    for stage, names in CODE_OF.items():
+        if module in ENGINE_TOOLS and module not in names:
+            continue
+        for name in names:
+            hit = root.joinpath(*name.split("."))
+            if (hit.is_dir() and hit in target.parents) or hit.with_suffix(".py") == target:
+                out.add(stage)
+    return out
+
+
+def test_stage_hashes_are_meaningful():
+    # an engine change reruns every simulation and the study; a report change reruns only the report
+    assert {"warm", "simulate", "study"} <= _stages_over("dem/kernels.py")
+    assert _stages_over("report/claims.py") == {"report"}
+    assert _stages_over("plots/thin.py") == {"plot", "report"}
+    assert "simulate" not in _stages_over("dem/cli.py") and "warm" in _stages_over("dem/cli.py")
+    # the paper's numbers are judged against by fits, figures and the report, but make no trajectory
+    assert _stages_over("paper.py") >= {"fit", "continuum", "plot", "report"}
+    assert "simulate" not in _stages_over("paper.py")
+    assert stage_hash("simulate") == code_hash(CODE_OF["simulate"])
+    with pytest.raises(ValueError, match="stage = 'plots'"):
+        stage_hash("plots")
+
+
+def test_every_writer_records_its_stage_hash():
+    """The hash a stage writes into its outputs is the one its rules pass (CODE_OF, one list)."""
+    from grainflow.scenes import protocols
+
+    assert protocols.CODE == CODE_OF["simulate"]
+    root = Path(grainflow.__file__).resolve().parent
+    for path, stage in (("reduce/layout.py", "reduce"), ("fit/driver.py", "fit"),
+                        ("fit/continuum_cli.py", "continuum"), ("study/driver.py", "study")):
+        assert f'stage_hash("{stage}")' in (root / path).read_text(), path

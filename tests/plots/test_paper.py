@@ -1,9 +1,15 @@
-"""The paper's curves against their analytic properties."""
+"""The paper's curves against their analytic properties; the numbers have one owner."""
+
+import ast
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from grainflow import paper as published
 from grainflow.plots import paper
+
+SRC = Path(__file__).resolve().parents[2] / "src" / "grainflow"
 
 
 def test_q_functions_limits():
@@ -16,11 +22,11 @@ def test_branches_solve_F_equals_zero():
     delta = np.linspace(0.27, 0.6, 20)
     stable, unstable = paper.rho_branches(delta)
     for rho in (stable, unstable):
-        F = rho**2 - 2 * paper.RHO_STAR * rho + paper.RHO_STAR**2 * np.exp(
-            -paper.A_EXP * (delta**2 - paper.DELTA_STAR**2))
+        F = rho**2 - 2 * published.RHO_STAR * rho + published.RHO_STAR**2 * np.exp(
+            -published.A * (delta**2 - published.DELTA_STAR**2))
         np.testing.assert_allclose(F, 0, atol=1e-12)
     assert np.all(np.isnan(paper.rho_branches([0.2])[0]))
-    assert paper.rho_branches([paper.DELTA_STAR])[0][0] == pytest.approx(paper.RHO_STAR)
+    assert paper.rho_branches([published.DELTA_STAR])[0][0] == pytest.approx(published.RHO_STAR)
 
 
 def test_correlation_functions():
@@ -42,3 +48,28 @@ def test_kinetic_viscosity_formula():
     nu, T, G = 0.5, 0.04, 2.0
     expected = nu * 0.2 / (2 * np.sqrt(np.pi) * G) * (1 + 2 * G + (1 + 8 / np.pi) * G**2)
     assert paper.kinetic_viscosity(nu, T, G) == pytest.approx(expected)
+
+
+def test_the_curve_module_holds_no_numbers_of_its_own():
+    """Module-level names of plots/paper.py are functions and imports only: the numbers are in
+    grainflow.paper (and the theory's defaults are those numbers, not copies)."""
+    tree = ast.parse((SRC / "plots" / "paper.py").read_text())
+    assert not [n for n in tree.body if isinstance(n, (ast.Assign, ast.AnnAssign))]
+    from grainflow.theory import kinetic, order_parameter
+
+    assert order_parameter.RHO_STAR is published.RHO_STAR and order_parameter.MU_F is published.MU_F
+    assert kinetic.NU_C is published.NU_C
+
+
+def test_calibration_defaults_to_the_paper_and_takes_overrides():
+    assert published.calibration() == published.CALIBRATION
+    assert published.calibration({"mu_f": 10}) == {**published.CALIBRATION, "mu_f": 10.0}
+    with pytest.raises(ValueError, match=r"unknown key\(s\) \['D_paper'\]"):
+        published.calibration({"D_paper": {}})
+
+
+def test_table1_is_read_from_the_table_file(tmp_path):
+    table = tmp_path / "t.tsv"
+    table.write_text("run\tN\tLx\tLy\tP_e\tV\tF_ratio\tminus_sigma_yx\nA1\t10\t50\t10\t10\t5\t\t4.5\n")
+    assert published.table1_sigma_yx(table) == {"A1": 4.5}
+    assert published.table1_sigma_yx()["P10V5"] > 0  # this checkout's config/table1.tsv

@@ -16,31 +16,41 @@ def _rules(text):
     return dict(zip(parts[1::2], parts[2::2]))
 
 
-def test_one_plot_rule_per_figure_with_caption():
-    rules = _rules((RULES / "figures.smk").read_text())
-    assert set(rules) == {f"plot_{name}" for name in FIGURES}
-    for name in FIGURES:
-        body = rules[f"plot_{name}"]
-        assert f'caption="../report/{name}.rst"' in body
+def _figure_table():
+    """FIGURE_TABLE of common.smk: name -> (category, {option: inputs expression})."""
+    common = (RULES / "common.smk").read_text()
+    block = re.search(r"^FIGURE_TABLE = \{\n(.*?)^\}", common, flags=re.S | re.M).group(1)
+    rows = re.findall(r'^    "(\w+)": \("([^"]+)", \{(.*)\}\),$', block, flags=re.M)
+    return {name: (category, re.findall(r'"(\w+)":', inputs)) for name, category, inputs in rows}
+
+
+def test_one_plot_rule_per_figure_from_one_table():
+    table = _figure_table()
+    assert list(table) == list(FIGURES)
+    for name, (category, options) in table.items():
         assert (ROOT / "workflow" / "report" / f"{name}.rst").is_file()
-        assert f'pdf=f"{{RES}}/figures/{name}.pdf"' in body
-        assert f"grainflow plot {name} " in body and "--out {output.png} 2> {log}" in body
-        for habit in ("log:", "threads: 1", "resources:", "conda:", "message:", 'code=code_hash("plots")'):
-            assert habit in body, (name, habit)
+        assert options and set(options) <= {"reduced", "fits", "continuum", "trajectories"}, name
+        assert category in ("Geometry", "Thin layer", "Deep layer", "Continuum")
+    rules = (RULES / "figures.smk").read_text()
+    assert "for _name, (_category, _inputs) in FIGURE_TABLE.items():" in rules
+    for habit in ('f"plot_{_name}"', 'caption=f"../report/{_name}.rst"', 'pdf=f"{RES}/figures/{_name}.pdf"',
+                  'f"{RES}/logs/figures/{_name}.log"', 'f"Plotting {_name}"', 'f"grainflow plot {_name} "',
+                  "--out {output.png} 2> {log}", "threads: 1", "resources:", "conda:", 'code=code_of("plot")'):
+        assert habit in rules, habit
     assert set(PAPER_FINDINGS) == set(FIGURES)
 
 
 def test_workflow_figure_list_matches_the_package():
     common = (RULES / "common.smk").read_text()
-    block = re.search(r"FIGURES = \[(.*?)\]", common, flags=re.S).group(1)
-    assert re.findall(r'"(\w+)"', block) == list(FIGURES)
+    assert "FIGURES = list(FIGURE_TABLE)" in common
+    assert list(_figure_table()) == list(FIGURES)
 
 
 def test_report_rule():
     rules = _rules((RULES / "report.smk").read_text())
     assert set(rules) == {"render_report"}
     body = rules["render_report"]
-    for habit in ("log:", "threads: 1", "conda:", "message:", 'code=code_hash("plots", "report")', "2> {log}"):
+    for habit in ("log:", "threads: 1", "conda:", "message:", 'code=code_of("report")', "2> {log}"):
         assert habit in body
     for path in ("report.rst", "claims.rst"):
         assert (ROOT / "workflow" / "report" / path).is_file()

@@ -22,8 +22,9 @@ def test_relaxation_ratio_says_why_when_both_branches_end_alike():
     from grainflow.report.claims import evaluate
 
     row = {r["id"]: r for r in evaluate({}, {}, {"relaxation_ratio": (value, se, reason)})}
-    assert row["thin.relaxation_ratio"]["status"] == "not-run"
-    assert row["thin.relaxation_ratio"]["reason"] == reason
+    assert row["thin.relaxation_ratio"]["verdict"] == "not-run"
+    assert row["thin.relaxation_ratio"]["why"] == reason
+    assert "flowing above gamma_dot = 0.02" in reason  # the reduction's jam_rate
 
 
 def test_full_stress_at_stop_is_the_last_flowing_delta():
@@ -72,3 +73,15 @@ def test_exponential_velocity_has_r2_one():
     ds["u"] = ("y", 5.0 * np.exp((ds["y"].values - 100.0) / 4.0))
     r2, _ = derived.deep_velocity_exponential({"P10V5": ds})
     assert r2 == pytest.approx(1.0, abs=1e-9)
+
+
+def test_metrics_name_the_runs_marked_not_steady():
+    deep = {r: synthetic.deep_profile(r) for r in ("P10V5", "P50V50")}
+    deep["P50V50"].attrs["steady"] = "false"
+    inp = type("Inputs", (), {"thin": {}, "relax": None, "deep": deep})()
+    got = derived.derived_metrics(inp)
+    assert got["deep_nu_bulk"].unsteady == "reduced run(s) P50V50"
+    deep["P50V50"].attrs["steady"] = 1
+    assert derived.derived_metrics(inp)["deep_nu_bulk"].unsteady == ""
+    assert [derived.is_not_steady(f) for f in (None, True, 1, "true", False, 0, "false", "no")] == [
+        False, False, False, False, True, True, True, True]

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from grainflow.theory.cli import register
+from grainflow.fit.continuum_cli import register
 from grainflow.theory import continuum as ct
 from grainflow.theory import spectral as sp
 from grainflow.theory.order_parameter import fluid_branch, free_energy_slope

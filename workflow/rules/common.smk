@@ -4,12 +4,12 @@
 # grainflow.config; nothing here reads a produced file, so --dry-run resolves.
 import os
 import sys
-from pathlib import Path
 
 import pandas as pd
 
 from grainflow import config as gfconfig
-from grainflow.io.provenance import code_hash as _code_hash
+from grainflow import paper
+from grainflow.io.provenance import stage_hash
 
 # Jobs call the `grainflow` command of the Python running Snakemake, even when
 # its virtual environment is not activated (a conda env, when used, comes first).
@@ -50,12 +50,30 @@ FITS = {name: f"{RES}/fits/{name}.json" for name in (
     "gnu", "temperature", "deep_stress")}
 FITS["thresholds"] = FITS["thin_thresholds"]
 CONTINUUM = expand(f"{RES}/continuum/{{run}}.nc", run=RUNS)
-FIGURES = [
-    "geometry_thin", "geometry_deep", "hysteresis", "rho_vs_delta", "nu_T_vs_rho",
-    "relaxation", "shear_vs_delta", "q_thin", "diagonal_stress", "viscosity_thin",
-    "gnu_thin", "temperature", "deep_profiles", "deep_stress", "q_deep", "deep_rates",
-    "deep_viscosity", "gnu_deep", "continuum_profiles",
-]
+# One row per figure rule of figures.smk (plot_NAME): its report category and the inputs
+# it hands to `grainflow plot NAME` (option name -> files), in the order of the options.
+FIGURE_TABLE = {
+    "geometry_thin": ("Geometry", {"trajectories": THIN_TRAJ}),
+    "geometry_deep": ("Geometry", {"trajectories": DEEP_TRAJ}),
+    "hysteresis": ("Thin layer", {"reduced": THIN_REDUCED, "fits": [FITS["thin_thresholds"]]}),
+    "rho_vs_delta": ("Thin layer", {"reduced": THIN_REDUCED, "fits": [FITS["order_parameter"]]}),
+    "nu_T_vs_rho": ("Thin layer", {"reduced": THIN_REDUCED}),
+    "relaxation": ("Thin layer", {"reduced": RELAX_REDUCED}),
+    "shear_vs_delta": ("Thin layer", {"reduced": THIN_REDUCED}),
+    "q_thin": ("Thin layer", {"reduced": THIN_REDUCED, "fits": [FITS["q_exponents"]]}),
+    "diagonal_stress": ("Thin layer", {"reduced": THIN_REDUCED}),
+    "viscosity_thin": ("Thin layer", {"reduced": THIN_REDUCED, "fits": [FITS["viscosity"]]}),
+    "gnu_thin": ("Thin layer", {"reduced": THIN_REDUCED, "fits": [FITS["gnu"]]}),
+    "temperature": ("Thin layer", {"reduced": THIN_REDUCED, "fits": [FITS["temperature"]]}),
+    "deep_profiles": ("Deep layer", {"reduced": DEEP_REDUCED}),
+    "deep_stress": ("Deep layer", {"reduced": DEEP_REDUCED}),
+    "q_deep": ("Deep layer", {"reduced": DEEP_REDUCED, "fits": [FITS["q_exponents"]]}),
+    "deep_rates": ("Deep layer", {"reduced": DEEP_REDUCED, "fits": [FITS["viscosity"], FITS["deep_stress"]]}),
+    "deep_viscosity": ("Deep layer", {"reduced": DEEP_REDUCED}),
+    "gnu_deep": ("Deep layer", {"reduced": DEEP_REDUCED, "fits": [FITS["gnu"]]}),
+    "continuum_profiles": ("Continuum", {"continuum": CONTINUUM}),
+}
+FIGURES = list(FIGURE_TABLE)
 FIGURE_FILES = expand(f"{RES}/figures/{{name}}.png", name=FIGURES)
 
 STUDY_KNOBS = ["timestep", "skin", "window", "size", "protocol", "deep_length", "contact_model",
@@ -80,16 +98,10 @@ wildcard_constraints:
     knob="|".join(STUDY_KNOBS),
 
 
-# The engine's modules: everything in grainflow.dem but the benchmark tooling, so
-# editing `grainflow bench` never reruns a simulation.
-_BENCH_TOOLS = {"bench", "lammps", "lammps_data", "cli"}
-ENGINE = ["_numba"] + sorted(f"dem.{path.stem}" for path in Path(gfconfig.__file__).parent.joinpath("dem").glob("*.py")
-                             if path.stem not in _BENCH_TOOLS)
-
-
-def code_hash(*subpackages):
-    """Hash of the named grainflow subpackages' sources (a param: code edits rerun their rules)."""
-    return _code_hash(subpackages)
+def code_of(stage):
+    """Hash of the code a stage runs (grainflow.io.provenance.CODE_OF; a param: code edits
+    rerun exactly the rules of the stages they touch)."""
+    return stage_hash(stage)
 
 
 def preset_json():
@@ -116,20 +128,26 @@ deep_run_scene = _deep("deep")
 REDUCE_PARAMS = gfconfig.to_json(PRESET["reduce"])
 
 
+# The continuum solve's constants: the paper's calibration with config.yaml `theory` applied.
+CALIBRATION = paper.calibration(config.get("theory"))
+
+
 def continuum_params(wildcards):
     """Model constants, the paper's D and the solver settings of one continuum solve."""
-    theory = config["theory"]
     return gfconfig.to_json({
         # the stress state of our own MD run (its plate stress), so the model is
         # tested against the system it describes; Table 1's value is shown beside it
-        "run": wildcards.run, "sigma_yx": "plate",
-        "D_paper": theory["D_paper"].get(wildcards.run),
-        "rho_star": theory["rho_star"], "A": theory["A"], "delta_star": theory["delta_star"],
-        "q_exponent": theory["q_exponent"], "mu_f": theory["mu_f"], **PRESET["continuum"]})
+        "run": wildcards.run, "sigma_yx": "plate", "D_paper": paper.D_FIT.get(wildcards.run),
+        **CALIBRATION, **PRESET["continuum"]})
 
 
 E_THIN = gfconfig.restitution_of(config["material"]["thin"])
 E_DEEP = gfconfig.restitution_of(config["material"]["deep"])
-GNU_PARAMS = gfconfig.to_json({"e_thin": E_THIN, "e_deep": E_DEEP, "nu_c": 0.82})
+GNU_PARAMS = gfconfig.to_json({"e_thin": E_THIN, "e_deep": E_DEEP, "nu_c": paper.NU_C})
 VISCOSITY_PARAMS = gfconfig.to_json({"e_thin": E_THIN})
 TABLE_SIGMA = gfconfig.to_json({run: float(TABLE_ROWS[run]["minus_sigma_yx"]) for run in RUNS})
+# What every figure and the report are told about the study: what was asked for, and
+# Table 1's -sigma_yx of every run (the paper's values drawn and judged beside ours).
+FIGURE_PARAMS = gfconfig.to_json({
+    "pressures": PRESSURES, "relax_pressure": RELAX_P, "runs": RUNS, "preset": FID,
+    "sigma_yx_table1": {run: float(row["minus_sigma_yx"]) for run, row in TABLE_ROWS.items()}})

@@ -11,7 +11,7 @@ rule solve_continuum:
         f"{RES}/logs/continuum/{{run}}.log",
     params:
         solver=continuum_params,
-        code=code_hash("theory", "fit"),
+        code=code_of("continuum"),
     threads: 1
     resources:
         runtime=RUNTIME["fit"],

@@ -10,7 +10,7 @@ rule fit_thin_thresholds:
     log:
         f"{RES}/logs/fits/thin_thresholds.log",
     params:
-        code=code_hash("fit", "theory"),
+        code=code_of("fit"),
     threads: 1
     resources:
         runtime=RUNTIME["fit"],
@@ -30,7 +30,7 @@ rule fit_order_parameter:
     log:
         f"{RES}/logs/fits/order_parameter.log",
     params:
-        code=code_hash("fit", "theory"),
+        code=code_of("fit"),
     threads: 1
     resources:
         runtime=RUNTIME["fit"],
@@ -51,7 +51,7 @@ rule fit_q_exponents:
     log:
         f"{RES}/logs/fits/q_exponents.log",
     params:
-        code=code_hash("fit", "theory"),
+        code=code_of("fit"),
     threads: 1
     resources:
         runtime=RUNTIME["fit"],
@@ -72,7 +72,7 @@ rule fit_viscosity:
     log:
         f"{RES}/logs/fits/viscosity.log",
     params:
-        code=code_hash("fit", "theory"),
+        code=code_of("fit"),
         viscosity=VISCOSITY_PARAMS,
     threads: 1
     resources:
@@ -95,7 +95,7 @@ rule fit_gnu:
     log:
         f"{RES}/logs/fits/gnu.log",
     params:
-        code=code_hash("fit", "theory"),
+        code=code_of("fit"),
         gnu=GNU_PARAMS,
     threads: 1
     resources:
@@ -117,7 +117,7 @@ rule fit_temperature:
     log:
         f"{RES}/logs/fits/temperature.log",
     params:
-        code=code_hash("fit", "theory"),
+        code=code_of("fit"),
     threads: 1
     resources:
         runtime=RUNTIME["fit"],
@@ -137,7 +137,7 @@ rule fit_deep_stress:
     log:
         f"{RES}/logs/fits/deep_stress.log",
     params:
-        code=code_hash("fit", "theory"),
+        code=code_of("fit"),
         table=TABLE1,
         expected=TABLE_SIGMA,
     threads: 1

@@ -11,7 +11,7 @@ rule reduce_thin_ramp:
         f"{RES}/logs/reduced/thin/P{{P}}_ramp.log",
     params:
         reduce=REDUCE_PARAMS,
-        code=code_hash("reduce", "io"),
+        code=code_of("reduce"),
     threads: 1
     resources:
         runtime=RUNTIME["reduce"],
@@ -32,7 +32,7 @@ rule reduce_relaxation:
         f"{RES}/logs/reduced/thin/P{{P}}_relax.log",
     params:
         reduce=REDUCE_PARAMS,
-        code=code_hash("reduce", "io"),
+        code=code_of("reduce"),
     threads: 1
     resources:
         runtime=RUNTIME["reduce"],
@@ -53,7 +53,7 @@ rule reduce_deep_profiles:
         f"{RES}/logs/reduced/deep/{{run}}.log",
     params:
         reduce=REDUCE_PARAMS,
-        code=code_hash("reduce", "io"),
+        code=code_of("reduce"),
     threads: 1
     resources:
         runtime=RUNTIME["reduce"],

@@ -24,7 +24,7 @@ rule render_report:
     log:
         f"{RES}/logs/report/report.log",
     params:
-        code=code_hash("plots", "report"),
+        code=code_of("report"),
         preset=preset_json(),
         figure=FIGURE_PARAMS,
     threads: 1

@@ -10,7 +10,7 @@ rule warm_numba_cache:
     log:
         f"{RES}/logs/warm_numba_cache.log",
     params:
-        code=code_hash(*ENGINE, "dem.cli"),
+        code=code_of("warm"),
     threads: 1
     resources:
         runtime=15,
@@ -31,7 +31,7 @@ rule simulate_thin_prep:
         f"{RES}/logs/sim/thin/P{{P}}_prep.log",
     params:
         scene=thin_prep_scene,
-        code=code_hash(*ENGINE, "scenes", "io"),
+        code=code_of("simulate"),
     threads: THREADS
     resources:
         runtime=RUNTIME["prep"],
@@ -53,7 +53,7 @@ rule simulate_thin_ramp:
         f"{RES}/logs/sim/thin/P{{P}}_ramp.log",
     params:
         scene=thin_ramp_scene,
-        code=code_hash(*ENGINE, "scenes", "io"),
+        code=code_of("simulate"),
     threads: THREADS
     resources:
         runtime=RUNTIME["thin_ramp"],
@@ -75,7 +75,7 @@ rule simulate_relaxation:
         f"{RES}/logs/sim/thin/P{{P}}_relax.log",
     params:
         scene=relax_scene,
-        code=code_hash(*ENGINE, "scenes", "io"),
+        code=code_of("simulate"),
     threads: THREADS
     resources:
         runtime=RUNTIME["relax"],
@@ -97,7 +97,7 @@ rule simulate_deep_prep:
         f"{RES}/logs/sim/deep/{{run}}_prep.log",
     params:
         scene=deep_prep_scene,
-        code=code_hash(*ENGINE, "scenes", "io"),
+        code=code_of("simulate"),
     threads: THREADS
     resources:
         runtime=RUNTIME["prep"],
@@ -119,7 +119,7 @@ rule simulate_deep:
         f"{RES}/logs/sim/deep/{{run}}.log",
     params:
         scene=deep_run_scene,
-        code=code_hash(*ENGINE, "scenes", "io"),
+        code=code_of("simulate"),
     threads: THREADS
     resources:
         runtime=RUNTIME["deep"],

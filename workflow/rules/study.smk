@@ -13,7 +13,7 @@ rule study_knob:
         f"{RES}/logs/study/{{knob}}.log",
     params:
         study=study_params,
-        code=code_hash(*ENGINE, "scenes", "reduce", "fit", "theory", "study"),
+        code=code_of("study"),
     threads: THREADS
     resources:
         runtime=RUNTIME["deep"],
@@ -37,7 +37,7 @@ rule recommend_study_settings:
         f"{RES}/logs/study/recommendation.log",
     params:
         preset=gfconfig.to_json({"preset": FID}),
-        code=code_hash("study"),
+        code=code_of("recommend"),
     threads: 1
     resources:
         runtime=RUNTIME["fit"],

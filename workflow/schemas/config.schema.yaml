@@ -52,10 +52,6 @@ properties:
       delta_star: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 2}
       q_exponent: {type: number, exclusiveMinimum: 0}
       mu_f: {type: number, exclusiveMinimum: 0}
-      D_paper:
-        type: object
-        additionalProperties: {type: number, exclusiveMinimum: 0}
-    required: [rho_star, A, delta_star, q_exponent, mu_f, D_paper]
 required: [fidelity, seed, thin, deep, material, theory]
 definitions:
   material:

@@ -12,7 +12,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from grainflow.fit.common import bootstrap, constant, record
-from grainflow.fit.io import code_hash, open_reduced, write_json_atomic
+from grainflow.fit.io import open_reduced, write_json_atomic
+from grainflow.io.provenance import stage_hash
 
 __all__ = ["Core", "Value", "load_group", "run_fit", "FIT_PARAM_DEFAULTS"]
 
@@ -85,7 +86,7 @@ def run_fit(name, core, thin_paths, deep_paths, params, method, out, log=None, g
     constants = {k: constant(v.value, v.stderr, boot.get(k) if v.boot else None, v.units, v.description)
                  for k, v in base.values.items()}
     absent = [g for g, data in (("thin", thin), ("deep", deep)) if g in groups and not data]
-    rec = record(name, list(thin_paths or []) + list(deep_paths or []), code_hash("fit", "theory"), method,
+    rec = record(name, list(thin_paths or []) + list(deep_paths or []), stage_hash("fit"), method,
                  constants, base.data_range, base.residuals, base.n_points,
                  bootstrap={"n_boot": n_boot, "good_replicates": good, "seed": params["seed"],
                             "scheme": "time blocks resampled with replacement (per ramp step for thin "

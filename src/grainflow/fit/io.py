@@ -1,9 +1,7 @@
 """Reading reduced files and writing fit outputs (whole or not at all)."""
 
-from pathlib import Path
-
-from grainflow.cli import parse_json_object
-from grainflow.io.atomic import to_jsonable, write_json, write_netcdf
+from grainflow.io.atomic import load_netcdf, to_jsonable, write_json, write_netcdf
+from grainflow.io.jsonarg import parse_json_object
 from grainflow.io.provenance import code_hash as _code_hash
 
 __all__ = ["code_hash", "write_json_atomic", "write_netcdf_atomic", "open_reduced", "to_jsonable",
@@ -21,13 +19,7 @@ write_netcdf_atomic = write_netcdf
 
 def open_reduced(path):
     """Load a reduced netCDF file into memory (FileNotFoundError naming it if absent)."""
-    import xarray as xr
-
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"reduced file not found: {path}")
-    with xr.open_dataset(path) as ds:
-        return ds.load()
+    return load_netcdf(path, "reduced file")
 
 
 def parse_params(text, name="--params"):

@@ -1,7 +1,8 @@
 """Outputs written whole or not at all: a temporary name beside the target, renamed on success.
 
 Every writer of the package goes through :func:`atomic_path`, so a killed job
-never leaves a half-written result under its final name.
+never leaves a half-written result under its final name; :func:`load_netcdf` is
+the one reader of a whole netCDF file into memory.
 """
 
 import contextlib
@@ -66,3 +67,15 @@ def write_netcdf(path, ds, **to_netcdf_kwargs):
     with atomic_path(path) as tmp:
         ds.to_netcdf(tmp, **to_netcdf_kwargs)
     return Path(path)
+
+
+def load_netcdf(path, what="netCDF file"):
+    """Read a netCDF file into memory as an xarray.Dataset (the file is closed again);
+    FileNotFoundError "``what`` not found: ``path``" if it is absent."""
+    import xarray as xr
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{what} not found: {path}")
+    with xr.open_dataset(path) as ds:
+        return ds.load()

@@ -1,9 +1,10 @@
 """Provenance of outputs: library versions, git commit, hashes of configs and code.
 
 Every output of the study records these so that a result can be traced to the
-code and parameters that made it; the workflow rules pass ``code_hash`` of the
-subpackages a step runs as a parameter, so a code change reruns exactly the
-steps it touches.
+code and parameters that made it.  ``CODE_OF`` is the one list of the code each
+stage of the workflow runs: its rules pass ``code_hash(CODE_OF[stage])`` as a
+parameter (so a code change reruns exactly the stages it touches) and the stage
+writes the same hash into its outputs.
 """
 
 import hashlib
@@ -60,6 +61,35 @@ def config_hash(obj):
     return hashlib.sha256(canonical_json(obj).encode("utf-8")).hexdigest()
 
 
+#: modules inside the engine package that no result depends on: its command-line tools and
+#: the benchmark (hashed only where a stage names them)
+ENGINE_TOOLS = ("dem.cli", "dem.bench", "dem.lammps", "dem.lammps_data")
+#: the engine: grainflow.dem without ENGINE_TOOLS, and the one place of the Numba flags
+ENGINE = ("_numba", "dem")
+
+#: stage of the workflow -> the grainflow subpackages and modules its results depend on.
+#: A change in dem/ reruns every simulation; a change in report/ or plots/ reruns no
+#: simulation, reduction or fit.
+CODE_OF = {
+    "warm": ENGINE + ("dem.cli",),  # ``grainflow warm-cache`` lives in dem.cli
+    "simulate": ENGINE + ("scenes", "io"),
+    "reduce": ("reduce", "io"),
+    "fit": ("fit", "theory", "paper", "io"),
+    "continuum": ("fit", "theory", "paper", "io"),
+    "plot": ("plots", "theory", "paper", "io"),
+    "report": ("report", "plots", "theory", "paper", "io", "study.common", "study.recommend", "study.scales"),
+    "study": ENGINE + ("scenes", "reduce", "fit", "theory", "paper", "study", "io", "config", "cli"),
+    "recommend": ("study",),
+}
+
+
+def stage_hash(stage):
+    """``code_hash`` of the code a workflow stage runs (a key of ``CODE_OF``)."""
+    if stage not in CODE_OF:
+        raise ValueError(f"stage = {stage!r}: not a stage of CODE_OF; allowed: {', '.join(CODE_OF)}")
+    return code_hash(CODE_OF[stage])
+
+
 def _source_files(name):
     """Source files of grainflow subpackage or module ``name`` ("dem", "io", "_numba")."""
     root = Path(grainflow.__file__).resolve().parent
@@ -81,13 +111,18 @@ def code_hash(subpackages):
     Args:
         subpackages: iterable of names such as ``["dem", "scenes", "io", "_numba"]``
             (a str is taken as one name).  Order and duplicates do not matter.
+            The engine's tools (``ENGINE_TOOLS``) count only where they are named
+            themselves, so editing the benchmark never reruns a simulation.
     The hash covers each file's path relative to the package and its bytes, so
     renaming, adding or editing a source file changes it; caches do not.
     """
     if isinstance(subpackages, str):
         subpackages = [subpackages]
     root = Path(grainflow.__file__).resolve().parent
-    files = sorted({f for name in subpackages for f in _source_files(name)})
+    named = set(subpackages)
+    left_out = {f for tool in ENGINE_TOOLS if tool not in named
+                for f in [root.joinpath(*tool.split(".")).with_suffix(".py")] if f.is_file()}
+    files = sorted({f for name in subpackages for f in _source_files(name)} - left_out)
     digest = hashlib.sha256()
     for f in files:
         digest.update(f.relative_to(root).as_posix().encode("utf-8") + b"\0")

@@ -3,7 +3,7 @@ continuum and trajectory files; writes ``--out`` (PNG) and the PDF beside it."""
 
 import sys
 
-from grainflow.cli import parse_json_object
+from grainflow.io.jsonarg import parse_json_object
 
 
 def register(subparsers):
@@ -21,7 +21,8 @@ def register(subparsers):
     p.add_argument("--continuum", nargs="*", default=[], help="continuum netCDF files")
     p.add_argument("--trajectories", nargs="*", default=[], help="trajectory netCDF files (geometry snapshots)")
     p.add_argument("--params", default="{}",
-                   help='JSON: {"pressures": [...], "runs": [...], "preset": str, "code": str}')
+                   help='JSON: {"pressures": [...], "relax_pressure": P, "runs": [...], '
+                        '"sigma_yx_table1": {run: value}, "preset": str}')
     p.add_argument("--out", required=True, help="output PNG; the PDF is written beside it")
     p.add_argument("--code", default="", help="hash of the code that drew it (recorded in the output)")
     p.set_defaults(func=run)
@@ -37,7 +38,7 @@ def run(args):
     from grainflow.plots import render
 
     params = parse_params(args.params)
-    expected = {k: params[k] for k in ("pressures", "runs") if k in params}
+    expected = {k: params[k] for k in ("pressures", "relax_pressure", "runs", "sigma_yx_table1") if k in params}
     meta = {k: params[k] for k in ("preset",) if k in params}
     if args.code:
         meta["code_hash"] = args.code

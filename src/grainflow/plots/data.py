@@ -9,7 +9,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import xarray as xr
+from grainflow.io.atomic import load_netcdf
 
 #: file stem of a fit JSON -> key used in ``FigureInputs.fits`` (the workflow's FITS keys)
 FIT_ALIASES = {"thin_thresholds": "thresholds"}
@@ -51,14 +51,6 @@ class FigureInputs:
         return [r for r in wanted if r not in have]
 
 
-def _open(path):
-    path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"input file {path} does not exist")
-    with xr.open_dataset(path) as ds:
-        return ds.load()
-
-
 def _pressure_of(ds, path):
     if "P" in ds.attrs:
         return int(round(float(ds.attrs["P"])))
@@ -88,7 +80,7 @@ def load_inputs(reduced=(), fits=(), continuum=(), trajectories=(), expected=Non
     """
     inp = FigureInputs(expected=dict(expected or {}))
     for path in reduced:
-        ds = _open(path)
+        ds = load_netcdf(path, "input file")
         inp.sources.append(str(path))
         if "branch" in ds.dims:
             inp.relax = ds
@@ -106,7 +98,7 @@ def load_inputs(reduced=(), fits=(), continuum=(), trajectories=(), expected=Non
         inp.fits[key] = data
         inp.sources.append(str(path))
     for path in continuum:
-        ds = _open(path)
+        ds = load_netcdf(path, "input file")
         inp.continuum[str(ds.attrs.get("run", Path(path).stem))] = ds
         inp.sources.append(str(path))
     for path in trajectories:
@@ -118,7 +110,8 @@ def load_inputs(reduced=(), fits=(), continuum=(), trajectories=(), expected=Non
     return inp
 
 
-def _finite(x):
+def finite_or_none(x):
+    """``x`` as a float if it is a finite number, else None."""
     try:
         x = float(x)
     except (TypeError, ValueError):
@@ -139,12 +132,12 @@ def fit_constant(fits, fit_key, const_key):
     if entry is None:
         return None
     if not isinstance(entry, dict):
-        value = _finite(entry)
+        value = finite_or_none(entry)
         return None if value is None else (value, None)
-    value = _finite(entry.get("value"))
+    value = finite_or_none(entry.get("value"))
     if value is None:
         return None
-    errs = [e for e in (_finite(entry.get("stderr")), _finite(entry.get("bootstrap_stderr"))) if e is not None]
+    errs = [e for e in (finite_or_none(entry.get("stderr")), finite_or_none(entry.get("bootstrap_stderr"))) if e is not None]
     return value, (max(errs) if errs else None)
 
 

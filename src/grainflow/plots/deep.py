@@ -8,6 +8,7 @@ vertical axis, as in the paper.
 import numpy as np
 from matplotlib.ticker import NullFormatter
 
+from grainflow import paper as published
 from grainflow.plots import paper
 from grainflow.plots.data import fit_constant, var
 from grainflow.plots.style import (
@@ -63,7 +64,7 @@ def plot_deep_profiles(inp):
     for ax, name in zip(axes, names):
         ax.set_xlabel(LABEL[name] if name != "rho" else r"$\rho$")
     axes[0].set_ylabel(LABEL["y"])
-    axes[0].axvline(paper.NU_C, **PAPER_STYLE, label=r"$\nu_c = 0.82$")
+    axes[0].axvline(published.NU_C, **PAPER_STYLE, label=rf"$\nu_c = {published.NU_C:g}$")
     axes[1].set_xscale("symlog", linthresh=1e-2)
     axes[2].set_xscale("log")
     axes[0].legend(fontsize=6)
@@ -94,7 +95,9 @@ def plot_deep_stress(inp):
         plate = float(ds.attrs["sigma_yx_plate"])
         res.facts["sigma_yx_plate"] = plate
         axes[2].axvline(-plate, **OURS_STYLE, label=rf"plate: {-plate:.2f}")
-    axes[2].axvline(paper.SIGMA_YX_TABLE1["P20F10"], **PAPER_STYLE, label="Table 1: 20.0")
+    table = inp.expected.get("sigma_yx_table1", {}).get("P20F10")
+    if table is not None:
+        axes[2].axvline(float(table), **PAPER_STYLE, label=f"Table 1: {float(table):.1f}")
     axes[0].set_ylabel(LABEL["y"])
     axes[0].legend(fontsize=7)
     axes[2].legend(fontsize=7)
@@ -168,7 +171,7 @@ def plot_deep_rates(inp):
         ax.set_xlabel(r"local " + LABEL["gamma_dot"])
     if gall:
         gg = np.geomspace(min(gall), max(gall), 50)
-        ax_f.plot(gg, paper.MU_F * gg, **PAPER_STYLE, label=r"paper $\mu_f = 12$")
+        ax_f.plot(gg, published.MU_F * gg, **PAPER_STYLE, label=rf"paper $\mu_f = {published.MU_F:g}$")
         got = fit_constant(inp.fits, "viscosity", "mu_f_deep")
         if got is not None:
             res.facts["mu_f_deep"] = got[0]
@@ -209,11 +212,11 @@ def plot_deep_viscosity(inp):
     if inp.missing_runs():
         res.notes.append("Runs not available: " + ", ".join(inp.missing_runs()) + ".")
     for ax, xl in ((ax_n, LABEL["nu"]), (ax_r, LABEL["rho"])):
-        ax.axhline(paper.MU_F, **PAPER_STYLE, label=r"paper $\mu_f = 12$")
+        ax.axhline(published.MU_F, **PAPER_STYLE, label=rf"paper $\mu_f = {published.MU_F:g}$")
         ax.set_yscale("log")
         ax.set_xlabel(xl)
         ax.set_ylabel(r"$-\sigma_{yx}/\dot\gamma$, $-\sigma^f_{yx}/\dot\gamma$ " + LABEL["viscosity"])
-    ax_n.axvline(paper.NU_C, color="0.5", ls=":", lw=1)
+    ax_n.axvline(published.NU_C, color="0.5", ls=":", lw=1)
     ax_n.legend(fontsize=5, ncol=2)
     return res
 

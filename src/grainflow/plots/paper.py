@@ -1,9 +1,9 @@
-"""The paper's published constants and fitted curves, drawn beside our data.
+"""The paper's fitted curves, drawn beside our data.
 
-Reference values of Volfson, Tsimring & Aranson (PRE 68, 021301, 2003),
-SPEC.md section 7.  The formulas live once, in ``grainflow.theory``; this module
-adapts them for plotting (NaN outside a curve's domain instead of an error or a
-warning, so an axis range never stops a figure).  They are *the paper's*
+The numbers are in :mod:`grainflow.paper` and the formulas in ``grainflow.theory``
+(docs/physics.md section 7); this module adapts the formulas for plotting (NaN
+outside a curve's domain instead of an error or a warning, so an axis range
+never stops a figure).  They are *the paper's*
 curves, not our fits (ours come from ``fits/*.json``).
 """
 
@@ -11,24 +11,8 @@ import warnings
 
 import numpy as np
 
+from grainflow import paper
 from grainflow.theory import kinetic, order_parameter as op
-
-RHO_STAR = op.RHO_STAR  #: rho_* of [GL1]
-A_EXP = op.A_PAPER  #: A of [GL1]
-DELTA_STAR = op.DELTA_STAR  #: delta_* of [GL1]
-Q_EXP = op.Q_EXPONENT  #: q = (1 - rho)^2.5
-QX_EXP = op.QX_EXPONENT  #: q_x = (1 - rho)^1.9
-QY_EXP = op.QY_EXPONENT  #: q_y = (1 - rho^1.2)^1.9
-QY_BETA = op.QY_BETA
-MU_F = op.MU_F  #: fluid viscosity mu_f
-NU_C = kinetic.NU_C  #: random close packing of [gFV]
-NU_0 = kinetic.NU_0  #: Luding's nu_0
-M_0 = kinetic.M_0  #: Luding's m_0
-D_PAPER = {"P10V5": 1.0, "P10V50": 1.0, "P50V5": 5.0, "P50V50": 10.0}  #: the paper's fitted D (Sec. VI)
-SIGMA_YX_TABLE1 = {
-    "P10V5": 5.0, "P10V50": 6.0, "P50V5": 17.0, "P50V50": 25.0,
-    "P50V5L": 18.5, "P50V50L": 26.5, "P20F10": 20.0, "P20F20XL": 20.0,
-}  #: Table 1, -sigma_yx (the same numbers as config/table1.tsv, which the runs use)
 
 
 def _rho(rho):
@@ -50,7 +34,7 @@ def q_y(rho):
     return op.q_y(_rho(rho))
 
 
-def rho_branches(delta, rho_star=RHO_STAR, A=A_EXP, delta_star=DELTA_STAR):
+def rho_branches(delta, rho_star=paper.RHO_STAR, A=paper.A, delta_star=paper.DELTA_STAR):
     """Uniform stationary fluid branches of [GL1] (stable, unstable); NaN for delta < delta_*."""
     return (op.fluid_branch(delta, rho_star, A, delta_star),
             op.unstable_branch(delta, rho_star, A, delta_star))

@@ -7,6 +7,7 @@ noise, so each figure has something meaningful to draw.  Nothing here is ever
 used as a result.
 """
 
+import functools
 import json
 import os
 from pathlib import Path
@@ -15,9 +16,16 @@ import netCDF4
 import numpy as np
 import xarray as xr
 
+from grainflow import paper as published
 from grainflow.plots import paper
 
 COMPONENTS = ("xx", "xy", "yx", "yy")
+
+
+@functools.cache
+def _table1():
+    """Table 1's -sigma_yx per run, from this checkout's config/table1.tsv."""
+    return published.table1_sigma_yx()
 
 
 def _write_nc(ds, path):
@@ -62,12 +70,12 @@ def thin_ramp(P, seed=0, A_T=1.5):
     deltas = np.concatenate([up, up[-2::-1]])
     direction = np.array(["up"] * up.size + ["down"] * (up.size - 1))
     stable, _ = paper.rho_branches(deltas)
-    flowing = np.where(direction == "up", deltas > 12.6 / 40, deltas > paper.DELTA_STAR + 0.01)
+    flowing = np.where(direction == "up", deltas > published.SIGMA_1 / published.THRESHOLD_P, deltas > published.DELTA_STAR + 0.01)
     rho = np.where(flowing, np.nan_to_num(stable, nan=1.0), 1.0)
     rho = np.clip(rho + 0.01 * rng.standard_normal(rho.size) * flowing, 0, 1)
     q = paper.q_shear(rho)
     sxy = -deltas * P
-    gamma_dot = np.where(flowing, q * np.abs(sxy) / paper.MU_F, 0.0)
+    gamma_dot = np.where(flowing, q * np.abs(sxy) / published.MU_F, 0.0)
     T = (A_T * gamma_dot) ** 2 + 1e-6
     nu = 0.78 - 0.04 * (1 - rho) + 0.003 * rng.standard_normal(rho.size)
     data = {"nu": nu, "T": T, "rho": rho, "Z": 3.5 + rho, "Z_s": (3.5 + rho) * rho, "gamma_dot": gamma_dot,
@@ -105,12 +113,12 @@ def deep_profile(run, seed=0, H=100.0):
     rng = np.random.default_rng(seed + sum(map(ord, run)))
     P_e = float(run[1:3])
     V = float(run.split("V")[1].rstrip("L")) if "V" in run else None
-    sig = paper.SIGMA_YX_TABLE1[run]
+    sig = _table1()[run]
     y = np.arange(0.5, H, 1.0)
     width = 2.0 + P_e / 10.0
     rho = 0.97 - 0.92 / (1 + np.exp(-(y - (H - 10)) / width))
     q, qy = paper.q_shear(rho), paper.q_y(rho)
-    gamma_dot = q * sig / paper.MU_F
+    gamma_dot = q * sig / published.MU_F
     u = np.cumsum(gamma_dot) * 1.0
     nu = 0.81 - 0.3 / (1 + np.exp(-(y - (H - 3)) / 1.0)) + 0.003 * rng.standard_normal(y.size)
     T = (1.5 * gamma_dot) ** 2 + 1e-7
@@ -131,7 +139,7 @@ def continuum(run, seed=0):
     """A continuum solution beside MD profiles (interfaces.md section 4)."""
     md = deep_profile(run, seed)
     rng = np.random.default_rng(seed)
-    D = paper.D_PAPER.get(run, np.nan)
+    D = published.D_FIT.get(run, np.nan)
     D_fit = 1.2 * (D if np.isfinite(D) else 2.0)
     return xr.Dataset(
         {"rho": ("y", md["rho"].values + 0.02), "u": ("y", md["u"].values * 1.05),
@@ -169,7 +177,7 @@ def fits(pressures=(20, 30, 40), runs=("P10V5", "P10V50", "P50V5", "P50V50", "P2
         "gnu": {"rms_log_cs_thin": _const(0.08, 0.02), "rms_log_luding_thin": _const(0.1, 0.02),
                 "rms_log_luding_deep": _const(0.15, 0.03)},
         "temperature": {"A_T": _const(1.5, 0.05, "1"), "savage_exponent": _const(1.02, 0.04)},
-        "deep_stress": {**{f"sigma_yx_{r}": _const(paper.SIGMA_YX_TABLE1[r] * 1.02, 0.3) for r in runs},
+        "deep_stress": {**{f"sigma_yx_{r}": _const(_table1()[r] * 1.02, 0.3) for r in runs},
                         "bagnold_exponent": _const(2.0, 0.1)},
     }
     return {name: {"name": name, "inputs": [], "code_hash": "synthetic", "method": "synthetic",

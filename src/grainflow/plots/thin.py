@@ -7,10 +7,13 @@ top plate moving in +x, sigma_yx < 0, so shear stresses are drawn as -sigma.
 """
 
 import json
+import math
 
 import numpy as np
 
+from grainflow import paper as published
 from grainflow.plots import paper
+from grainflow.fit.ramps import ends_flowing, flowing_steps, ramp_directions, relaxation_times
 from grainflow.plots.data import fit_constant, var
 from grainflow.plots.style import (
     LABEL, OURS_STYLE, PAPER_STYLE, FigureResult, colors, errorbar, new_figure, no_data,
@@ -18,19 +21,6 @@ from grainflow.plots.style import (
 
 G_LINEAR_MAX = 150.0  #: top of the linear G(nu) panel; larger G show on the semi-log panel
 THIN_E = 0.92  #: restitution of the thin-layer material (SPEC.md section 3), if a file does not say
-
-
-def ramp_directions(ds):
-    """Boolean masks (up, down) over the ramp steps."""
-    d = np.asarray(ds["direction"].values).astype(str)
-    return d == "up", d == "down"
-
-
-def flowing_steps(ds):
-    """Steps in which the layer flows (flow_state not 'jammed', or gamma_dot > 0)."""
-    if "flow_state" in ds:
-        return np.asarray(ds["flow_state"].values).astype(str) != "jammed"
-    return np.asarray(ds["gamma_dot"].values, dtype=float) > 0
 
 
 def restitution(ds, default=THIN_E):
@@ -76,7 +66,7 @@ def _pick_pressure(inp, wanted, result):
     if wanted in inp.thin:
         return wanted, inp.thin[wanted]
     P = min(inp.thin, key=lambda p: abs(p - wanted))
-    result.notes.append(f"P = {wanted} was not run in this preset; showing P = {P} instead.")
+    result.notes.append(f"P = {wanted:g} was not run in this preset; showing P = {P:g} instead.")
     return P, inp.thin[P]
 
 
@@ -87,10 +77,11 @@ def _missing_note(inp, result):
 
 
 def plot_hysteresis(inp):
-    """gamma_dot and rho vs the applied shear stress F/L_x at P = 40, up and down branches."""
+    """gamma_dot and rho vs the applied shear stress F/L_x at the paper's P = 40 (else the
+    nearest pressure run), up and down branches."""
     fig, (ax_g, ax_r) = new_figure(2)
     res = FigureResult(fig)
-    P, ds = _pick_pressure(inp, 40, res)
+    P, ds = _pick_pressure(inp, published.THRESHOLD_P, res)
     if ds is None:
         for ax in (ax_g, ax_r):
             no_data(ax, "no reduced thin ramp available")
@@ -106,8 +97,10 @@ def plot_hysteresis(inp):
         errorbar(ax_g, sigma[idx], g[idx], g_se[idx] if g_se is not None else None, fmt="o-", label=name, **kw)
         errorbar(ax_r, sigma[idx], r[idx], r_se[idx] if r_se is not None else None, fmt="o-", label=name, **kw)
     for ax in (ax_g, ax_r):
-        ax.axvline(12.6, **{**PAPER_STYLE, "ls": ":"}, label=r"paper $\sigma_1 = 12.6$, $\sigma_2 = 9.4$")
-        ax.axvline(9.4, **{**PAPER_STYLE, "ls": ":"})
+        if P == published.THRESHOLD_P:  # the paper states its thresholds at this pressure only
+            ax.axvline(published.SIGMA_1, **{**PAPER_STYLE, "ls": ":"},
+                       label=rf"paper $\sigma_1 = {published.SIGMA_1:g}$, $\sigma_2 = {published.SIGMA_2:g}$")
+            ax.axvline(published.SIGMA_2, **{**PAPER_STYLE, "ls": ":"})
         for name, ls in (("sigma_1", "-."), ("sigma_2", "--")):
             got = threshold(inp.fits, name, P)
             if got is not None:
@@ -142,7 +135,7 @@ def plot_rho_vs_delta(inp):
                      label=lab)
     consts = [fit_constant(inp.fits, "order_parameter", k) for k in ("rho_star", "A", "delta_star")]
     d_hi = max(0.6, ax.get_xlim()[1], (consts[2][0] + 0.2) if consts[2] is not None else 0.0)
-    dgrid = np.linspace(paper.DELTA_STAR, d_hi, 300)
+    dgrid = np.linspace(published.DELTA_STAR, d_hi, 300)
     stable, unstable = paper.rho_branches(dgrid)
     ax.plot(dgrid, stable, **PAPER_STYLE, label=r"paper: $\rho_*=0.6, A=25, \delta_*=0.26$")
     ax.plot(dgrid, unstable, color="k", ls=":", lw=1)
@@ -196,77 +189,9 @@ def plot_nu_T_vs_rho(inp):
     return res
 
 
-#: strain rate above which a kicked layer still flows at the end of its record
-#: (the reductions' jam_rate default)
-FLOW_RATE = 0.02
-
-
-def ends_flowing(info):
-    """True if a kicked branch (a relaxation_times entry) ends flowing, False if it re-jams,
-    None if unknown: by its final strain rate, else by rho_final < 0.5."""
-    g = info.get("gamma_dot_final")
-    if g is not None and np.isfinite(g):
-        return g > FLOW_RATE
-    if info.get("rho_final") is None:
-        return None
-    return info["rho_final"] < 0.5
-
-
-def relaxation_times(relax, window=5):
-    """Half-relaxation time of rho per kick branch.
-
-    rho is smoothed by a running mean over ``window`` samples (single-frame values
-    are noisy).  A kick knocks contacts loose, so rho just after the kick
-    (rho_kicked, the first sample after it) is the start of the relaxation toward
-    the final value (mean of the last 10 % of the record): back to ~1 when the
-    layer re-jams, to the fluid branch when it flows.  t_1/2 is the time from the
-    kick until rho has covered half of the way from rho_kicked to the final value.
-    gamma_dot_final (mean |strain rate| over the last 10 %, when the file has
-    gamma_dot) tells the two outcomes apart (:func:`ends_flowing`).
-    relax: reduced relaxation dataset (rho(branch, time)).  Returns a list of dicts
-    {kick_amplitude, rho_start (before the kick), rho_kicked, rho_final,
-    gamma_dot_final, t_half} (None where undefined).
-    """
-    t = np.asarray(relax["time"].values, dtype=float)
-    out = []
-    amps = relax["kick_amplitude"].values if "kick_amplitude" in relax.coords else np.arange(relax.sizes["branch"])
-    for b in range(relax.sizes["branch"]):
-        r = np.asarray(relax["rho"].isel(branch=b).values, dtype=float)
-        ok = np.isfinite(r)
-        info = {"kick_amplitude": float(amps[b]), "rho_start": None, "rho_kicked": None, "rho_final": None,
-                "gamma_dot_final": None, "t_half": None}
-        out.append(info)
-        if np.count_nonzero(ok) < 3:
-            continue
-        tt, rr = t[ok], r[ok]
-        w = max(1, min(window, rr.size // 3))
-        rs = np.convolve(rr, np.ones(w) / w, mode="same")
-        edge = w // 2
-        rs[:edge], rs[rs.size - edge:] = rr[:edge], rr[rr.size - edge:]  # no zero padding at the ends
-        before = np.nonzero(tt <= 0)[0]
-        i0 = before[-1] if before.size else 0
-        tail = max(1, (rr.size - i0) // 10)
-        final = float(np.mean(rr[-tail:]))
-        info.update(rho_start=float(rr[i0]), rho_final=final)
-        if "gamma_dot" in relax:
-            g = np.asarray(relax["gamma_dot"].isel(branch=b).values, dtype=float)[ok]
-            info["gamma_dot_final"] = float(np.nanmean(np.abs(g[-tail:])))
-        if i0 + 1 >= rr.size:
-            continue
-        j = i0 + 1
-        kicked = float(rr[j])
-        info["rho_kicked"] = kicked
-        if final == kicked:
-            continue
-        half = 0.5 * (kicked + final)
-        crossed = np.nonzero((np.arange(rr.size) > j) & ((rs - half) * np.sign(final - kicked) >= 0))[0]
-        if crossed.size:
-            info["t_half"] = float(tt[crossed[0]] - tt[j])
-    return out
-
-
 def plot_relaxation(inp):
-    """rho(t) after the two kicks at P = 40, sigma_yx = -12 (one jams, one flows)."""
+    """rho(t) after the two kicks at the relaxation pressure (the paper's: P = 40,
+    sigma_yx = -12), one that jams and one that flows."""
     fig, (ax,) = new_figure(1, width=5.0)
     res = FigureResult(fig)
     relax = inp.relax
@@ -289,7 +214,9 @@ def plot_relaxation(inp):
     ax.set_ylabel(LABEL["rho"])
     ax.set_ylim(-0.05, 1.05)
     ax.legend(fontsize=7)
-    ax.set_title(r"Thin layer, $P = 40$, $\sigma_{yx} = -12$", fontsize=9)
+    P, sigma = (float(relax.attrs.get(k, math.nan)) for k in ("P", "sigma_yx"))
+    res.facts["P"] = P
+    ax.set_title(rf"Thin layer, $P = {P:g}$, $\sigma_{{yx}} = {sigma:g}$", fontsize=9)
     return res
 
 
@@ -428,7 +355,7 @@ def plot_viscosity_thin(inp):
     if not inp.thin:
         no_data(ax_f, "no reduced thin ramp available")
     gg = np.linspace(0, gmax or 1.0, 50)
-    ax_f.plot(gg, paper.MU_F * gg, **PAPER_STYLE, label=r"paper $12\dot\gamma$")
+    ax_f.plot(gg, published.MU_F * gg, **PAPER_STYLE, label=rf"paper ${published.MU_F:g}\dot\gamma$")
     got = _mu_f(inp, "mu_f_thin") or _mu_f(inp)
     if got is not None:
         res.facts["mu_f"] = got[0]
@@ -474,7 +401,7 @@ def gnu_figure(inp, datasets, label_fmt, e_default, tag):
             errorbar(ax, nu[ok], G[ok], xerr=nu_se[ok] if nu_se is not None else None, color=c,
                      label=label_fmt.format(key))
     e = e_used[0] if e_used else e_default
-    ngrid = np.linspace(0.02, paper.NU_C - 0.005, 400)
+    ngrid = np.linspace(0.02, published.NU_C - 0.005, 400)
     for ax in (ax_l, ax_s):
         ax.plot(ngrid, paper.g_cs(ngrid), color="tab:blue", ls="--", lw=1, label="Carnahan-Starling")
         ax.plot(ngrid, paper.g_fv(ngrid, e), color="tab:green", ls=":", lw=1.2, label=f"free volume (e = {e:.2f})")

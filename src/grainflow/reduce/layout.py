@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from grainflow.io import code_hash
+from grainflow.io.provenance import stage_hash
 from grainflow.reduce.blocking import SeriesStore
 from grainflow.reduce.frames import iter_chunks
 from grainflow.reduce.geometry import Bins, max_span
@@ -156,7 +156,7 @@ def common_attrs(hdr, p, layout):
         "source_code_hash": str(hdr.attrs.get("code_hash", "")),
         "source_seed": str(hdr.attrs.get("seed", "")),
         "t_c": float(hdr.attrs.get("t_c", float("nan"))),
-        "code_hash": code_hash(["reduce", "io"]),
+        "code_hash": stage_hash("reduce"),
         "params": json.dumps(p.to_dict()),
         "Lx": hdr.Lx,
         "bin_height": p.bin_height,

@@ -1,17 +1,25 @@
-"""The paper's claims (SPEC.md section 8) as data, and their pass/fail/not-run verdicts.
+"""The paper's claims (docs/physics.md section 8) as data, and their verdicts.
 
 Each claim names where our number comes from: a constant of a fit JSON
 (interfaces.md sections 4 and 4a), an attribute of a continuum file, or a
-metric derived from the reduced files (:mod:`grainflow.report.derived`).
+metric derived from the reduced files (:mod:`grainflow.report.derived`); the
+paper's number comes from :mod:`grainflow.paper` (Table 1 from config/table1.tsv).
 
-Verdict (stated in the report): with our value x, its standard error s (0 if
-unknown), the paper's value p and the tolerance t,
-- kind "equal":    pass iff |x - p| <= t + 2 s and 2 s <= t (a number too
-  uncertain to tell the paper's value from one a tolerance away is no pass);
-- kind "at_least": pass iff x - 2 s >= p (the paper states a lower bound);
-- kind "at_most":  pass iff x + 2 s <= p;
-- otherwise fail; no finite x, or kind "qualitative" (the paper gives no
-  number): not-run.  A claim is never a pass without a number behind it.
+Verdict, with our value x, its standard error s (0 if unknown), the paper's
+value p and the tolerance t (``VERDICTS``):
+- kind "equal": ``disagree`` if |x - p| > t + 2 s; else ``agree`` if 2 s <= t;
+  else ``inconclusive`` (too uncertain to tell p from a value a tolerance away:
+  the ``why`` says how much more averaging would settle it, (2 s / t)^2 times
+  the samples);
+- kind "at_least" (the paper states x >= p): ``agree`` if x - 2 s >= p,
+  ``disagree`` if x + 2 s < p (missed by more than 2 s), else ``inconclusive``;
+  "at_most" the mirror image;
+- ``not-run``: no finite x, a run not in this preset, an input marked not
+  steady (``steady`` false in a reduced file, a fit file or a fit constant: its
+  number is shown but never judged), or kind "qualitative" (the paper gives no
+  number; judged from the figure).
+A claim is never ``agree`` without a number behind it.  ``status`` keeps the
+older two-way reading: agree -> pass, disagree and inconclusive -> fail.
 
 A threshold read off a ramp depends on the protocol (preparation, step, settle
 and averaging time, size) and on the realisation: those claims carry the
@@ -25,11 +33,16 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from grainflow import paper
 from grainflow.io.atomic import atomic_path
-from grainflow.plots import paper
+from grainflow.plots.data import finite_or_none as _finite
+from grainflow.report.derived import is_not_steady
 
-COLUMNS = ("id", "section", "quantity", "paper", "reproduced", "uncertainty", "tolerance", "status",
-           "protocol", "seed_spread")
+COLUMNS = ("id", "section", "quantity", "paper", "reproduced", "uncertainty", "tolerance", "verdict", "why",
+           "status", "protocol", "seed_spread")
+VERDICTS = ("agree", "disagree", "inconclusive", "not-run")
+#: the older pass/fail reading of each verdict (the ``status`` column)
+STATUS_OF = {"agree": "pass", "disagree": "fail", "inconclusive": "fail", "not-run": "not-run"}
 #: thresholds read off a ramp: observable of the study's protocol knob -> claim id pattern
 THRESHOLD_CLAIMS = {"sigma_1": "thin.sigma_1_P{P}", "sigma_2": "thin.sigma_2_P{P}",
                     "gamma_dot_jump": "thin.gamma_dot_jump_P{P}", "rho_jump": "thin.rho_jump_P{P}"}
@@ -42,9 +55,10 @@ class Claim:
 
     id: stable identifier; section: "thin" or "deep"; quantity: what is compared
     (with units); paper: the paper's value (None for qualitative claims);
-    tolerance: allowed |ours - paper| before the uncertainty is added;
-    source: ("fit", file key, constant key) | ("continuum", run, attr) |
-    ("derived", metric name) | None; kind: one of KINDS; figure: where it is shown.
+    tolerance: allowed |ours - paper| before the uncertainty is added (> 0 for
+    kind "equal"); source: ("fit", file key, constant key) | ("continuum", run,
+    attr) | ("derived", metric name) | None; kind: one of KINDS; figure: where
+    it is shown; absent: why this preset has no number for it ("" if it may).
     """
 
     id: str
@@ -55,21 +69,41 @@ class Claim:
     source: tuple
     kind: str = "equal"
     figure: str = ""
+    absent: str = ""
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"claim {self.id}: kind = {self.kind!r}; allowed: {', '.join(KINDS)}")
+        if self.kind == "equal" and not self.tolerance > 0:
+            raise ValueError(f"claim {self.id}: tolerance = {self.tolerance!r}; an 'equal' claim needs one > 0")
+        if (self.paper is None) != (self.kind == "qualitative"):
+            raise ValueError(f"claim {self.id}: paper = {self.paper!r}; only a qualitative claim has none")
 
 
-def _thin_claims():
+def _fmt_p(P):
+    """A pressure as in the file names and fit keys (40, 22.5)."""
+    P = float(P)
+    return f"{int(P)}" if P.is_integer() else f"{P:g}"
+
+
+def _thin_claims(pressures, relax_pressure):
+    P0 = _fmt_p(paper.THRESHOLD_P)
+    ran = {float(P) for P in pressures}
+    no_P0 = "" if paper.THRESHOLD_P in ran else (
+        f"P = {P0} (where the paper states it) is not in thin.pressures = {', '.join(map(_fmt_p, pressures))}")
     c = [
-        Claim("thin.sigma_1_P40", "thin", "flow starts at |sigma_yx| (P = 40) [mg/d]", 12.6, 1.0,
-              ("fit", "thresholds", "sigma_1_P40"), figure="hysteresis"),
-        Claim("thin.sigma_2_P40", "thin", "flow stops at |sigma_yx| (P = 40) [mg/d]", 9.4, 1.0,
-              ("fit", "thresholds", "sigma_2_P40"), figure="hysteresis"),
-        Claim("thin.gamma_dot_jump_P40", "thin", "gamma_dot just above yield (P = 40) [sqrt(g/d)]", 0.35, 0.15,
-              ("fit", "thresholds", "gamma_dot_jump_P40"), figure="hysteresis"),
-        Claim("thin.rho_jump_P40", "thin", "rho just above yield (P = 40)", 0.15, 0.10,
-              ("fit", "thresholds", "rho_jump_P40"), figure="hysteresis"),
+        Claim(f"thin.sigma_1_P{P0}", "thin", f"flow starts at |sigma_yx| (P = {P0}) [mg/d]", paper.SIGMA_1, 1.0,
+              ("fit", "thresholds", f"sigma_1_P{P0}"), figure="hysteresis", absent=no_P0),
+        Claim(f"thin.sigma_2_P{P0}", "thin", f"flow stops at |sigma_yx| (P = {P0}) [mg/d]", paper.SIGMA_2, 1.0,
+              ("fit", "thresholds", f"sigma_2_P{P0}"), figure="hysteresis", absent=no_P0),
+        Claim(f"thin.gamma_dot_jump_P{P0}", "thin", f"gamma_dot just above yield (P = {P0}) [sqrt(g/d)]",
+              paper.GAMMA_DOT_JUMP, 0.15, ("fit", "thresholds", f"gamma_dot_jump_P{P0}"), figure="hysteresis",
+              absent=no_P0),
+        Claim(f"thin.rho_jump_P{P0}", "thin", f"rho just above yield (P = {P0})", paper.RHO_JUMP, 0.10,
+              ("fit", "thresholds", f"rho_jump_P{P0}"), figure="hysteresis", absent=no_P0),
         Claim("thin.rho_star", "thin", "rho_* of F(rho, delta) = 0 (collapse over P)", paper.RHO_STAR, 0.05,
               ("fit", "order_parameter", "rho_star"), figure="rho_vs_delta"),
-        Claim("thin.A", "thin", "A of F(rho, delta) = 0", paper.A_EXP, 5.0,
+        Claim("thin.A", "thin", "A of F(rho, delta) = 0", paper.A, 5.0,
               ("fit", "order_parameter", "A"), figure="rho_vs_delta"),
         Claim("thin.delta_star", "thin", "delta_* of F(rho, delta) = 0", paper.DELTA_STAR, 0.03,
               ("fit", "order_parameter", "delta_star"), figure="rho_vs_delta"),
@@ -77,28 +111,30 @@ def _thin_claims():
               ("derived", "thin_nu_spread"), figure="nu_T_vs_rho"),
         Claim("thin.T_over_P_collapse", "thin", "rms spread of ln(T/P) between pressures at equal rho", 0.0, 0.3,
               ("derived", "thin_T_over_P_spread"), figure="nu_T_vs_rho"),
-        Claim("thin.relaxation_ratio", "thin", "t_1/2 toward flow / t_1/2 back to jammed (> 1: jamming faster)",
+        Claim("thin.relaxation_ratio", "thin",
+              f"t_1/2 toward flow / t_1/2 back to jammed at P = {_fmt_p(relax_pressure)} (> 1: jamming faster)",
               1.0, 0.0, ("derived", "relaxation_ratio"), kind="at_least", figure="relaxation"),
-        Claim("thin.q_alpha", "thin", "exponent of q = (1 - rho)^alpha, sigma_yx", paper.Q_EXP, 0.3,
+        Claim("thin.q_alpha", "thin", "exponent of q = (1 - rho)^alpha, sigma_yx", paper.Q_EXPONENT, 0.3,
               ("fit", "q_exponents", "alpha_thin"), figure="q_thin"),
-        Claim("thin.q_alpha_xy", "thin", "exponent of q, sigma_xy", paper.Q_EXP, 0.3,
+        Claim("thin.q_alpha_xy", "thin", "exponent of q, sigma_xy", paper.Q_EXPONENT, 0.3,
               ("fit", "q_exponents", "alpha_xy_thin"), figure="q_thin"),
-        Claim("thin.q_x_alpha", "thin", "exponent of q_x = (1 - rho)^alpha", paper.QX_EXP, 0.3,
+        Claim("thin.q_x_alpha", "thin", "exponent of q_x = (1 - rho)^alpha", paper.QX_EXPONENT, 0.3,
               ("fit", "q_exponents", "alpha_x_thin"), figure="q_thin"),
-        Claim("thin.q_y_alpha", "thin", "exponent alpha of q_y = (1 - rho^beta)^alpha", paper.QY_EXP, 0.3,
+        Claim("thin.q_y_alpha", "thin", "exponent alpha of q_y = (1 - rho^beta)^alpha", paper.QY_EXPONENT, 0.3,
               ("fit", "q_exponents", "alpha_y_thin"), figure="q_thin"),
         Claim("thin.q_y_beta", "thin", "beta of q_y = (1 - rho^beta)^alpha", paper.QY_BETA, 0.2,
               ("fit", "q_exponents", "beta_y_thin"), figure="q_thin"),
         Claim("thin.fluid_normal_equal", "thin", "median |sigma^f_xx/sigma^f_yy - 1| (flowing steps)", 0.0, 0.1,
               ("derived", "thin_fluid_normal_anisotropy"), figure="diagonal_stress"),
     ]
-    for P in (20, 30, 40):
-        c.append(Claim(f"thin.mu_f_P{P}", "thin", f"mu_f = -sigma^f_yx/gamma_dot at small gamma_dot (P = {P})",
-                       paper.MU_F, 2.0, ("fit", "viscosity", f"mu_f_P{P}"), figure="viscosity_thin"))
+    for P in pressures:
+        c.append(Claim(f"thin.mu_f_P{_fmt_p(P)}", "thin",
+                       f"mu_f = -sigma^f_yx/gamma_dot at small gamma_dot (P = {_fmt_p(P)})",
+                       paper.MU_F, 2.0, ("fit", "viscosity", f"mu_f_P{_fmt_p(P)}"), figure="viscosity_thin"))
     c += [
         Claim("thin.full_stress_finite", "thin", "|sigma_yx|/P at the slowest flowing step (finite as gamma_dot -> 0)",
-              0.235, 0.05, ("derived", "thin_full_stress_at_stop"), figure="viscosity_thin"),
-        Claim("thin.gnu_cs", "thin", "rms of ln(G/G_CS) for nu < 0.67", 0.0, 0.2,
+              paper.FULL_STRESS_AT_STOP, 0.05, ("derived", "thin_full_stress_at_stop"), figure="viscosity_thin"),
+        Claim("thin.gnu_cs", "thin", f"rms of ln(G/G_CS) for nu < {paper.NU_CS_MAX:g}", 0.0, 0.2,
               ("fit", "gnu", "rms_log_cs_thin"), figure="gnu_thin"),
         Claim("thin.gnu_fv", "thin", "rms of ln(G/G_FV) at high nu (free volume)", 0.0, 0.3,
               ("fit", "gnu", "rms_log_fv_thin"), figure="gnu_thin"),
@@ -106,22 +142,28 @@ def _thin_claims():
               ("fit", "gnu", "rms_log_luding_thin"), figure="gnu_thin"),
         Claim("thin.kinetic_collapse", "thin", "slope of -sigma^f_yx/mu_kin vs gamma_dot", 1.0, 0.2,
               ("fit", "viscosity", "kinetic_collapse_slope"), figure="viscosity_thin"),
-        Claim("thin.savage", "thin", "exponent of T^1/2 vs gamma_dot (Savage: 1)", 1.0, 0.2,
-              ("fit", "temperature", "savage_exponent"), figure="temperature"),
+        Claim("thin.savage", "thin", f"exponent of T^1/2 vs gamma_dot (Savage: {paper.SAVAGE_EXPONENT:g})",
+              paper.SAVAGE_EXPONENT, 0.2, ("fit", "temperature", "savage_exponent"), figure="temperature"),
     ]
     return c
 
 
-def _deep_claims():
+def _deep_claims(table1, runs):
+    def absent(*needed):
+        missing = [r for r in needed if runs is not None and r not in runs]
+        return f"run {', '.join(missing)} is not in this preset's deep runs" if missing else ""
+
     c = [Claim(f"deep.sigma_yx_{run}", "deep", f"-sigma_yx of run {run} (Table 1) [mg/d]", value,
-               round(0.15 * value, 3), ("fit", "deep_stress", f"sigma_yx_{run}"), figure="deep_stress")
-         for run, value in paper.SIGMA_YX_TABLE1.items()]
+               round(0.15 * value, 3), ("fit", "deep_stress", f"sigma_yx_{run}"), figure="deep_stress",
+               absent=absent(run))
+         for run, value in table1.items()]
     c += [
         Claim("deep.nu_bulk", "deep", "median nu in the lower half of the bed (near random close packing)",
               paper.NU_C, 0.03, ("derived", "deep_nu_bulk"), figure="deep_profiles"),
         Claim("deep.top_layer_P10V50", "deep", "thickness of the dilute (nu < 0.75) top layer, P10V50 over the "
               "thickest of the other runs (>= 1: strongest for P10V50)", 1.0, 0.0,
-              ("derived", "deep_top_layer_P10V50"), kind="at_least", figure="deep_profiles"),
+              ("derived", "deep_top_layer_P10V50"), kind="at_least", figure="deep_profiles",
+              absent=absent("P10V50")),
         Claim("deep.velocity_exponential", "deep", "median r^2 of ln u linear in y (roughly exponential decay)",
               0.9, 0.0, ("derived", "deep_velocity_exponential"), kind="at_least", figure="deep_profiles"),
         Claim("deep.rho_saturates", "deep", "rho fluid at the top, solid below, saturating slightly below 1",
@@ -129,9 +171,9 @@ def _deep_claims():
         Claim("deep.interface_widens", "deep", "interface width (rho 0.75 -> 0.25), P_e = 50 runs over P_e = 10 "
               "runs (>= 1: widens with P)", 1.0, 0.0, ("derived", "deep_interface_width_ratio"), kind="at_least",
               figure="deep_profiles"),
-        Claim("deep.q_alpha", "deep", "exponent of q = (1 - rho)^alpha, sigma_yx profiles", paper.Q_EXP, 0.4,
+        Claim("deep.q_alpha", "deep", "exponent of q = (1 - rho)^alpha, sigma_yx profiles", paper.Q_EXPONENT, 0.4,
               ("fit", "q_exponents", "alpha_deep"), figure="q_deep"),
-        Claim("deep.q_y_alpha", "deep", "alpha of q_y for sigma_xx and sigma_yy profiles", paper.QY_EXP, 0.4,
+        Claim("deep.q_y_alpha", "deep", "alpha of q_y for sigma_xx and sigma_yy profiles", paper.QY_EXPONENT, 0.4,
               ("fit", "q_exponents", "alpha_y_deep"), figure="q_deep"),
         Claim("deep.q_y_beta", "deep", "beta of q_y for sigma_xx and sigma_yy profiles", paper.QY_BETA, 0.3,
               ("fit", "q_exponents", "beta_y_deep"), figure="q_deep"),
@@ -142,62 +184,100 @@ def _deep_claims():
         Claim("deep.full_viscosity_diverges", "deep", "mu/mu_f = sigma_yx/sigma^f_yx over the densest quarter of "
               "the bed (full viscosity diverges, mu_f finite: we ask >= 10)", 10.0, 0.0,
               ("fit", "viscosity", "full_over_fluid_dense"), kind="at_least", figure="deep_viscosity"),
-        Claim("deep.bagnold", "deep", "exponent of the Reynolds stress vs gamma_dot (Bagnold: 2)", 2.0, 0.3,
+        Claim("deep.bagnold", "deep", f"exponent of the Reynolds stress vs gamma_dot (Bagnold: "
+              f"{paper.BAGNOLD_EXPONENT:g})", paper.BAGNOLD_EXPONENT, 0.3,
               ("fit", "deep_stress", "bagnold_exponent"), figure="deep_rates"),
         Claim("deep.gnu_luding", "deep", "rms of ln(G/G_L) along the profiles", 0.0, 0.3,
               ("fit", "gnu", "rms_log_luding_deep"), figure="gnu_deep"),
     ]
-    for run, D in paper.D_PAPER.items():
+    for run, D in paper.D_FIT.items():
         c.append(Claim(f"deep.D_{run}", "deep", f"fitted diffusion constant D of [GL1], run {run}", D,
-                       0.5 * D, ("continuum", run, "D_fit"), figure="continuum_profiles"))
-    for run in paper.D_PAPER:
+                       0.5 * D, ("continuum", run, "D_fit"), figure="continuum_profiles", absent=absent(run)))
+    for run in paper.D_FIT:
         c.append(Claim(f"deep.rho_rms_{run}", "deep", f"rms(rho_continuum - rho_MD), run {run}, at our D", 0.0,
-                       0.1, ("continuum", run, "rho_rms_fit"), figure="continuum_profiles"))
+                       0.1, ("continuum", run, "rho_rms_fit"), figure="continuum_profiles", absent=absent(run)))
     return c
 
 
-#: every claim of SPEC.md section 8, in report order; ids are stable between versions
-CLAIMS = tuple(_thin_claims() + _deep_claims())
+def build_claims(pressures=None, relax_pressure=None, table1=None, runs=None):
+    """Every claim of docs/physics.md section 8 for one study, in report order.
+
+    pressures: the thin pressures run (config ``thin.pressures``; default the
+    paper's mu_f pressures); relax_pressure: the relaxation experiment's
+    (``thin.relax_pressure``; default the paper's); table1: run id -> Table 1's
+    -sigma_yx (default: read from this checkout's config/table1.tsv); runs: the
+    deep runs of the preset (None: any), so a claim of another run says why it has
+    no number.  Ids are stable between versions.
+    """
+    pressures = [float(P) for P in (paper.MU_F_PRESSURES if pressures is None else pressures)]
+    relax_pressure = paper.RELAX_P if relax_pressure is None else float(relax_pressure)
+    table1 = paper.table1_sigma_yx() if table1 is None else {str(k): float(v) for k, v in table1.items()}
+    runs = None if runs is None else [str(r) for r in runs]
+    return tuple(_thin_claims(pressures, relax_pressure) + _deep_claims(table1, runs))
 
 
-def _finite(x):
-    try:
-        x = float(x)
-    except (TypeError, ValueError):
-        return None
-    return x if math.isfinite(x) else None
-
-
-def verdict(kind, ours, unc, paper_value, tolerance):
-    """'pass', 'fail' or 'not-run' by the rule in the module docstring."""
-    return judge(kind, ours, unc, paper_value, tolerance)[0]
+def _more_averaging(two_se, target):
+    """How much more averaging would bring 2 se down to ``target`` (se ~ 1/sqrt(samples))."""
+    if not target > 0:
+        return "no finite averaging settles it"
+    return f"needs ~{math.ceil((two_se / target) ** 2):d}x the averaging"
 
 
 def judge(kind, ours, unc, paper_value, tolerance):
-    """(status, reason): the verdict of the module docstring and a short why."""
+    """(verdict, why): one of VERDICTS by the rule in the module docstring and one sentence why.
+
+    ours, unc: our value and its standard error (None or non-finite: no value;
+    unc None: unknown, taken as 0; unc inf: undetermined, e.g. a fit at its bound).
+    """
     if kind not in KINDS:
         raise ValueError(f"claim kind {kind!r} is not one of {KINDS}")
-    ours = _finite(ours)
     if kind == "qualitative":
         return "not-run", "qualitative in the paper: judged from the figure"
+    ours = _finite(ours)
     if ours is None or _finite(paper_value) is None:
         return "not-run", "no value in this preset's files"
-    s = math.inf if unc is not None and unc == math.inf else (_finite(unc) or 0.0)
     p, t = float(paper_value), float(tolerance)
+    if unc is not None and _finite(unc) is None and float(unc) == math.inf:
+        return "inconclusive", "the value is undetermined (its fit ran into a bound of its search)"
+    s = _finite(unc) or 0.0
+    two_se = f"{2 * s:.3g}" if unc is not None else "0 (no uncertainty estimate)"
+    dist = abs(ours - p)
     if kind == "equal":
-        if 2.0 * s > t:
-            return "fail", f"too uncertain: 2 se = {2 * s:.3g} exceeds the tolerance {t:g}"
-        ok = abs(ours - p) <= t + 2.0 * s
-        return ("pass", "within tolerance + 2 se") if ok else ("fail", f"|ours - paper| = {abs(ours - p):.3g}")
-    if kind == "at_least":
-        return ("pass", "bound holds beyond 2 se") if ours - 2.0 * s >= p else ("fail", f"not >= {p:g} by 2 se")
-    return ("pass", "bound holds beyond 2 se") if ours + 2.0 * s <= p else ("fail", f"not <= {p:g} by 2 se")
+        if dist > t + 2.0 * s:
+            return "disagree", f"|ours - paper| = {dist:.3g} > tol {t:g} + 2 se {two_se}"
+        if 2.0 * s <= t:
+            return "agree", f"|ours - paper| = {dist:.3g} <= tol {t:g} + 2 se {two_se}"
+        return "inconclusive", f"2 se = {2 * s:.3g} > tol {t:g}: {_more_averaging(2 * s, t)}"
+    side, sign = (">=", 1.0) if kind == "at_least" else ("<=", -1.0)
+    margin = sign * (ours - p)  # > 0: on the paper's side of the bound
+    if margin - 2.0 * s >= 0:
+        return "agree", f"ours {ours:.4g} {side} {p:g} by {margin:.3g}, at least 2 se {two_se}"
+    if margin + 2.0 * s < 0:
+        return "disagree", f"ours {ours:.4g} misses {side} {p:g} by {-margin:.3g} > 2 se {two_se}"
+    how = _more_averaging(2 * s, abs(margin)) if margin != 0 else "it sits on the bound"
+    return "inconclusive", f"ours {ours:.4g} is within 2 se {two_se} of the bound {side} {p:g}: {how}"
+
+
+def verdict(kind, ours, unc, paper_value, tolerance):
+    """One of VERDICTS by the rule in the module docstring."""
+    return judge(kind, ours, unc, paper_value, tolerance)[0]
+
+
+@dataclass(frozen=True)
+class Found:
+    """Our number behind a claim: value, standard error (None: unknown) and, when an input is
+    marked not steady, which (``unsteady``: "" when all are steady)."""
+
+    value: float
+    unc: object = None
+    unsteady: str = ""
 
 
 def lookup(claim, fits, continuum, derived):
-    """(value, uncertainty) for a claim from the loaded files, or None if absent.
+    """Our number (a :class:`Found`) for a claim from the loaded files, or None if absent.
 
-    fits: fit key -> JSON dict; continuum: run -> Dataset; derived: name -> (value, unc).
+    fits: fit key -> JSON dict; continuum: run -> Dataset; derived: name ->
+    :class:`grainflow.report.derived.Metric` or a tuple (value, se[, why]).
     """
     from grainflow.plots.data import fit_constant
 
@@ -205,7 +285,14 @@ def lookup(claim, fits, continuum, derived):
     if src is None:
         return None
     if src[0] == "fit":
-        return fit_constant(fits, src[1], src[2])
+        got = fit_constant(fits, src[1], src[2])
+        if got is None:
+            return None
+        fit = fits[src[1]]
+        entry = fit.get("constants", {}).get(src[2])
+        flags = [fit.get("steady"), entry.get("steady") if isinstance(entry, dict) else None]
+        unsteady = f"fit {src[1]}" if any(is_not_steady(f) for f in flags) else ""
+        return Found(got[0], got[1], unsteady)
     if src[0] == "continuum":
         ds = continuum.get(src[1])
         if ds is None or _finite(ds.attrs.get(src[2])) is None:
@@ -213,12 +300,13 @@ def lookup(claim, fits, continuum, derived):
         unc = _finite(ds.attrs.get(src[2] + "_se"))
         if int(ds.attrs.get(src[2] + "_at_bound", 0) or 0):
             unc = math.inf  # a fit that ran into its bound has not determined the value
-        return float(ds.attrs[src[2]]), unc
+        unsteady = f"continuum {src[1]}" if is_not_steady(ds.attrs.get("steady")) else ""
+        return Found(float(ds.attrs[src[2]]), unc, unsteady)
     if src[0] == "derived":
         got = derived.get(src[1])
         if got is None or _finite(got[0]) is None:
             return None
-        return float(got[0]), _finite(got[1])
+        return Found(float(got[0]), _finite(got[1]), getattr(got, "unsteady", ""))
     raise ValueError(f"claim {claim.id}: source kind {src[0]!r} is not fit, continuum or derived")
 
 
@@ -300,35 +388,41 @@ def _spread_text(ctx):
     return f"sd {ctx['seed_sd']:.3g} over {ctx['seeds']} seeds (mean {ctx['seed_mean']:.4g})"
 
 
-def evaluate(fits, continuum, derived, claims=CLAIMS, context=None):
-    """One row per claim: dict with COLUMNS plus ``reason``, ``kind``, ``figure``, ``source``.
+def evaluate(fits, continuum, derived, claims=None, context=None):
+    """One row per claim: dict with COLUMNS plus ``kind``, ``figure``, ``source``.
 
-    context: {claim id: {"protocol", "seed_sd", "seeds", "seed_mean"}} from
-    :func:`threshold_context`; a claim in it gets the seed spread added to its
-    uncertainty in quadrature.
+    claims: from :func:`build_claims` (default: ``build_claims()``, the paper's
+    pressures and this checkout's Table 1); context: {claim id: {"protocol",
+    "seed_sd", "seeds", "seed_mean", "variants"}} from :func:`threshold_context`;
+    a claim in it gets the seed spread added to its uncertainty in quadrature.
     """
+    claims = build_claims() if claims is None else claims
     context = context or {}
     rows = []
     for claim in claims:
         got = lookup(claim, fits, continuum, derived)
-        ours, unc = got if got is not None else (None, None)
+        ours, unc = (got.value, got.unc) if got is not None else (None, None)
         ctx = context.get(claim.id)
         if ctx and ours is not None and math.isfinite(ctx["seed_sd"]):
             unc = math.hypot(_finite(unc) or 0.0, ctx["seed_sd"])
-        status, reason = judge(claim.kind, ours, unc, claim.paper, claim.tolerance)
+        verdict_, why = judge(claim.kind, ours, unc, claim.paper, claim.tolerance)
         note = derived.get(claim.source[1]) if claim.source and claim.source[0] == "derived" else None
-        if ours is None and status == "not-run" and note is not None and len(note) > 2:
-            reason = note[2]  # the data are there but give no value, and the metric says why
+        if claim.absent and ours is None:
+            why = claim.absent
+        elif ours is None and verdict_ == "not-run" and note is not None and len(note) > 2 and note[2]:
+            why = note[2]  # the data are there but give no value, and the metric says why
+        elif got is not None and got.unsteady:
+            verdict_, why = "not-run", f"not steady: {got.unsteady} is marked steady = false; its number is not judged"
         seed_text = _seed_mean_text(ctx, claim.paper) if ctx and ours is not None else ""
         if seed_text:
-            reason = f"{reason}; {seed_text}"
+            why = f"{why}; {seed_text}"
         rows.append({
             "id": claim.id, "section": claim.section, "quantity": claim.quantity,
             "paper": "" if claim.paper is None else claim.paper,
             "reproduced": "" if ours is None else ours,
             "uncertainty": "" if unc is None else unc,
             "tolerance": _tolerance_text(claim),
-            "status": status, "reason": reason,
+            "verdict": verdict_, "why": why, "status": STATUS_OF[verdict_],
             "protocol": ctx["protocol"] if ctx else "",
             "seed_spread": _spread_text(ctx) if ctx else "",
             "kind": claim.kind, "figure": claim.figure,

@@ -17,7 +17,10 @@ def register(subparsers):
     p.add_argument("--trajectories", nargs="*", default=[], help="trajectory files (provenance only)")
     p.add_argument("--study", nargs="*", default=[], help="speed-accuracy study CSVs, PNGs and recommendation JSON (optional)")
     p.add_argument("--preset", default="", help="the resolved preset and config as JSON (provenance)")
-    p.add_argument("--params", default="{}", help='JSON: {"pressures": [...], "runs": [...]}')
+    p.add_argument("--params", default="{}",
+                   help='JSON: {"pressures": [...], "relax_pressure": P, "runs": [...], '
+                        '"sigma_yx_table1": {run: -sigma_yx}} (the claims follow them; each defaults to the '
+                        "paper's, Table 1 to this checkout's config/table1.tsv)")
     p.add_argument("--out", required=True, help="output report.html")
     p.add_argument("--code", default="", help="hash of the code that drew it (recorded in the output)")
     p.add_argument("--claims", required=True, help="output claims.csv")
@@ -26,13 +29,16 @@ def register(subparsers):
 
 def run(args):
     """Handler of ``grainflow report``; returns 0 on success."""
-    from grainflow.plots.cli import parse_params
-    from grainflow.report import build_report
+    from grainflow.io.jsonarg import parse_json_object
+    from grainflow.report import build_claims, build_report
+    from grainflow.report.claims import VERDICTS
 
-    params = parse_params(args.params)
+    params = parse_json_object(args.params, "--params")
     expected = {k: params[k] for k in ("pressures", "runs") if k in params}
+    claims = build_claims(params.get("pressures"), params.get("relax_pressure"), params.get("sigma_yx_table1"),
+                          params.get("runs"))
     rows = build_report(args.out, args.claims, args.figures, args.fits, args.continuum, args.reduced,
-                        args.trajectories, args.study, args.preset, expected)
-    counts = {s: sum(r["status"] == s for r in rows) for s in ("pass", "fail", "not-run")}
+                        args.trajectories, args.study, args.preset, expected, claims=claims)
+    counts = {v: sum(r["verdict"] == v for r in rows) for v in VERDICTS}
     print(f"report: {len(rows)} claims: {counts}; wrote {args.out} and {args.claims}", file=sys.stderr)
     return 0

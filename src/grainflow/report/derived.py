@@ -2,13 +2,26 @@
 
 Each returns (value, standard error or None), or (None, None, reason) when its
 data are there but give no value (the claim is then not-run for that reason),
-or is absent when its data are missing; :func:`derived_metrics` collects them.
+or None when its data are missing; :func:`derived_metrics` collects them as
+:class:`Metric`, marked with the runs that are not steady.
 """
+
+from typing import NamedTuple
 
 import numpy as np
 
+from grainflow.fit.ramps import ends_flowing, flowing_steps, ramp_directions, relaxation_times
 from grainflow.plots.data import var
-from grainflow.plots.thin import FLOW_RATE, ends_flowing, flowing_steps, ramp_directions, relaxation_times
+
+
+class Metric(NamedTuple):
+    """A derived claim metric: value and standard error (None: none or unknown), why there is
+    no value (""), and the runs behind it marked not steady ("": none)."""
+
+    value: object
+    se: object
+    why: str = ""
+    unsteady: str = ""
 
 
 def thin_nu_spread(thin):
@@ -58,10 +71,11 @@ def relaxation_ratio(relax):
     if not flow or not jam:
         ended = ", ".join(f"amplitude {t['kick_amplitude']:g} "
                           f"{'flowing' if f else 'jammed' if f is False else 'unknown'}"
-                          f" (gamma_dot {t.get('gamma_dot_final', float('nan')):.3g})"
+                          f" (gamma_dot {t.get('gamma_dot_final') or float('nan'):.3g})"
                           for t, f in zip(times, flows))
+        rate = times[0]["jam_rate"] if times else float("nan")
         return None, None, (f"no pair of one branch that flows and one that jams again to compare: "
-                            f"{ended} at the end (flowing above gamma_dot = {FLOW_RATE:g})")
+                            f"{ended} at the end (flowing above gamma_dot = {rate:g})")
     return flow[0]["t_half"] / jam[0]["t_half"], None
 
 
@@ -191,8 +205,22 @@ def deep_top_layer_P10V50(deep, nu_dilute=0.75):
     return thickness(deep["P10V50"]) / max(others), None
 
 
+def is_not_steady(flag):
+    """True if a ``steady`` flag (bool, 0/1, or the text of a netCDF attribute) says not
+    steady; an absent flag (None) is not a "not steady"."""
+    if isinstance(flag, str):
+        return flag.strip().lower() in ("false", "0", "no")
+    return flag is not None and not bool(flag)
+
+
+def not_steady(datasets):
+    """Comma-separated names of the datasets (name -> Dataset) whose ``steady`` attribute
+    says not steady; "" if none does."""
+    return ", ".join(str(name) for name, ds in datasets.items() if is_not_steady(ds.attrs.get("steady")))
+
+
 def derived_metrics(inp):
-    """name -> (value, se) for every metric whose data exist in the FigureInputs ``inp``."""
+    """name -> :class:`Metric` for every metric whose data exist in the FigureInputs ``inp``."""
     out = {}
     candidates = {
         "thin_nu_spread": (thin_nu_spread, inp.thin),
@@ -211,5 +239,6 @@ def derived_metrics(inp):
             continue
         got = fn(data)
         if got is not None:
-            out[name] = got
+            runs = not_steady(data) if isinstance(data, dict) else ""
+            out[name] = Metric(*got, unsteady=f"reduced run(s) {runs}" if runs else "")
     return out

@@ -65,10 +65,9 @@ def claims_table(rows, figures=()):
             if c == "quantity" and r.get("figure") in figures:
                 text = f'<a href="#fig-{_esc(r["figure"])}">{text}</a>'
             cells.append(f"<td{cls}>{text}</td>")
-        cells.append(f"<td>{_esc(r.get('reason', ''))}</td>")
         body.append(f'<tr id="claim-{_esc(r["id"])}" style="background:{STATUS_COLOUR[r["status"]]}">'
                     + "".join(cells) + "</tr>")
-    return f"<table><tr>{head}<th>why</th></tr>{''.join(body)}</table>"
+    return f"<table><tr>{head}</tr>{''.join(body)}</table>"
 
 
 def summary(rows):
@@ -371,12 +370,13 @@ def _preset_of(preset_text):
 
 
 def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(), trajectories=(), study=(),
-                 preset_text="", expected=None):
+                 preset_text="", expected=None, claims=None):
     """Evaluate the claims and write ``out_csv`` and the self-contained ``out_html``.
 
     figures: PNG paths written by ``grainflow plot``; fits, continuum, reduced,
     trajectories: input paths; study: the speed-accuracy study's CSVs, PNGs and
-    recommendation JSON (optional); preset_text: the resolved preset as JSON.
+    recommendation JSON (optional); preset_text: the resolved preset as JSON;
+    claims: from :func:`grainflow.report.claims.build_claims` (None: its defaults).
     Returns the claims rows.
     """
     inp = load_inputs(reduced, fits, continuum, (), expected)
@@ -385,7 +385,7 @@ def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(
             raise FileNotFoundError(f"report input {p} does not exist")
     protocol = [p for p in study if Path(p).name == "protocol.csv"]
     context = threshold_context(protocol[0]) if protocol else {}
-    rows = evaluate(inp.fits, inp.continuum, derived_metrics(inp), context=context)
+    rows = evaluate(inp.fits, inp.continuum, derived_metrics(inp), claims=claims, context=context)
     write_claims_csv(rows, out_csv)
     title = "grainflow: Volfson, Tsimring &amp; Aranson, PRE 68, 021301 (2003), reproduced"
     prov, recorded = provenance({"trajectory": list(map(str, trajectories)), "reduced": list(map(str, reduced)),

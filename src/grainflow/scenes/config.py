@@ -12,7 +12,7 @@ import copy
 import math
 from dataclasses import dataclass
 
-from grainflow.cli import parse_json_object
+from grainflow.io.jsonarg import parse_json_object
 
 KINDS = ("thin_prep", "thin_ramp", "relax", "deep_prep", "deep")
 THIN_KINDS = ("thin_prep", "thin_ramp", "relax")

@@ -20,15 +20,15 @@ import numpy as np
 
 from grainflow import __version__
 from grainflow._numba import engine_flags
-from grainflow.io.provenance import code_hash, git_commit, versions
+from grainflow.io.provenance import CODE_OF, code_hash, git_commit, versions
 from grainflow.io.trajectory import TrajectoryWriter
 from grainflow.scenes import prepare
 from grainflow.scenes.config import steps
 from grainflow.scenes.runner import log
 
 BOTTOM, TOP = 1, 2
-#: subpackages whose code makes a trajectory (recorded as ``code_hash``)
-CODE = ("dem", "scenes", "io", "_numba")
+#: the code that makes a trajectory (recorded as ``code_hash``): the simulate stage's
+CODE = CODE_OF["simulate"]
 #: the groups the scenes' consumers (grainflow.reduce) need; no ``spin``: nothing
 #: in SPEC.md reads the rotation, so it is left out to keep files small
 TRAJECTORY_FIELDS = ("velocities", "plates", "contacts")

@@ -75,6 +75,6 @@ def _warm_once():
 
 
 def _code_hash():
-    from grainflow.io.provenance import code_hash
+    from grainflow.io.provenance import stage_hash
 
-    return code_hash(("dem", "scenes", "reduce", "fit", "theory", "study"))
+    return stage_hash("study")

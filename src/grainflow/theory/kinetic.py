@@ -34,11 +34,9 @@ import warnings
 import numpy as np
 from scipy.special import expit
 
-#: random close packing density of the free-volume G (the paper's nu_c)
-NU_C = 0.82
-#: centre and width of Luding's sigmoid
-NU_0 = 0.7
-M_0 = 0.01
+# the paper's nu_c (random close packing, the pole of G_FV) and the centre and width of
+# Luding's sigmoid
+from grainflow.paper import M_0, NU_0, NU_C
 
 __all__ = [
     "NU_C", "NU_0", "M_0", "g_carnahan_starling", "g_free_volume", "g_luding",

@@ -22,15 +22,10 @@ as rho -> 0 and q -> 0 as rho -> 1.  rho outside [0, 1] is an error.
 
 import numpy as np
 
-#: the paper's constants (thin-layer calibration)
-RHO_STAR = 0.6
-A_PAPER = 25.0
-DELTA_STAR = 0.26
-Q_EXPONENT = 2.5
-QX_EXPONENT = 1.9
-QY_EXPONENT = 1.9
-QY_BETA = 1.2
-MU_F = 12.0
+# the paper's constants (thin-layer calibration) are the defaults of every function here
+from grainflow.paper import (
+    A as A_PAPER, DELTA_STAR, MU_F, Q_EXPONENT, QX_EXPONENT, QY_BETA, QY_EXPONENT, RHO_STAR,
+)
 
 __all__ = [
     "RHO_STAR", "A_PAPER", "DELTA_STAR", "Q_EXPONENT", "QX_EXPONENT", "QY_EXPONENT", "QY_BETA",

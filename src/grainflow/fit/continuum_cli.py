@@ -1,4 +1,9 @@
-"""Command-line step of the continuum theory: ``grainflow continuum solve``."""
+"""Command-line step of the continuum solve: ``grainflow continuum solve``.
+
+The glue between the files and the solver lives with the fits (it reads a reduced
+file and fits D), so that ``grainflow.theory`` stays the formulas and imports no
+file handling.
+"""
 
 import sys
 
@@ -21,7 +26,8 @@ def register(subparsers):
 
 
 def _solve(args):
-    from grainflow.fit.io import code_hash, open_reduced, parse_params, write_netcdf_atomic
+    from grainflow.fit.io import open_reduced, parse_params, write_netcdf_atomic
+    from grainflow.io.provenance import stage_hash
     from grainflow.theory.continuum import ConvergenceError, solve_deep_run
 
     params = parse_params(args.params)
@@ -30,7 +36,7 @@ def _solve(args):
         out = solve_deep_run(ds, params, log=lambda msg: print(msg, file=sys.stderr))
     except (ConvergenceError, FloatingPointError) as err:
         raise ValueError(f"{args.reduced}: {err}") from err
-    out.attrs["code_hash"] = code_hash("theory")
+    out.attrs["code_hash"] = stage_hash("continuum")
     out.attrs["input"] = str(args.reduced)
     write_netcdf_atomic(args.out, out)
     print(f"continuum solve: wrote {args.out} (D_fit = {out.attrs['D_fit']:.4g}, "
