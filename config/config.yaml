@@ -21,12 +21,12 @@ deep:
   # Run ids to simulate; null takes the preset's list.
   runs: null
 
-# Materials (SPEC.md section 3). Give exactly one of e (restitution; gamma_n
+# Materials (docs/physics.md section 3). Give exactly one of e (restitution; gamma_n
 # derived for the mean pair m_e = 1/2) or gamma_n (paper's convention).
 material:
   thin: {mu: 0.5, e: 0.92, k_n: 2.0e+5, kt_over_kn: 0.3333333333333333, clamp_fn: true, polydispersity: 0.2}
   # The paper prints gamma_n = 16.7 with e = 0.82, which disagree; we follow e
-  # (SPEC.md section 3); set gamma_n: 16.7 instead of e to follow the other reading.
+  # (docs/physics.md section 3); set gamma_n: 16.7 instead of e to follow the other reading.
   deep: {mu: 0.3, e: 0.82, k_n: 2.0e+5, kt_over_kn: 0.3333333333333333, clamp_fn: true, polydispersity: 0.2}
 
 # Constants of the continuum solve (rho_star, A, delta_star, q_exponent, mu_f;

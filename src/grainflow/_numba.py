@@ -11,12 +11,11 @@ import os
 
 # OpenMP threads waiting at the end of a parallel region spin for a bounded
 # while (GOMP_SPINCOUNT, libgomp's documented default) and then sleep.  A step
-# is 10-150 us long and has two parallel regions: threads that fall asleep at
-# once (OMP_WAIT_POLICY=PASSIVE) pay a wake-up of tens of us per region, which
-# made 2 threads 2.3x slower than 1 at N = 5000 and 30x slower at N = 500;
-# unbounded spinning (ACTIVE) starves other work on a loaded machine.  Bounded
-# spinning measured 4.7e7 vs 1.7e7 particle-steps/s (PASSIVE) on two quiet
-# cores, and the same as PASSIVE with the other core busy (docs/benchmark.md).
+# is short and has two parallel regions: threads that fall asleep at once
+# (OMP_WAIT_POLICY=PASSIVE) pay a wake-up per region, which made two threads
+# slower than one; unbounded spinning (ACTIVE) starves other work on a loaded
+# machine.  The measurements behind this are in docs/benchmark.md ("Why two
+# threads were slower than one").
 # Read by libgomp when Numba starts its thread pool; an explicit setting wins.
 if "OMP_WAIT_POLICY" not in os.environ:
     os.environ.setdefault("GOMP_SPINCOUNT", "300000")

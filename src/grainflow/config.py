@@ -116,7 +116,7 @@ def deep_geometry(config, preset, row):
 
     ``size_scale`` s multiplies the grain number; L_x and L_y scale with sqrt(s),
     L_x rounded to an even number (the plates are chains of diameter-2 grains).
-    A force-driven run gets F_t = (-sigma_yx of Table 1) * L_x (SPEC.md section 5).
+    A force-driven run gets F_t = (-sigma_yx of Table 1) * L_x (docs/physics.md section 5).
     """
     s = float(preset["deep"]["size_scale"])
     Lx = max(4, 2 * round(float(row["Lx"]) * math.sqrt(s) / 2))

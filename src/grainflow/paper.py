@@ -12,6 +12,10 @@ Units as in docs/physics.md section 1: stresses in m g/d, rates in sqrt(g/d).
 
 from pathlib import Path
 
+# --- the materials (Sec. V and Table 1): restitution coefficients of a head-on collision
+E_THIN = 0.92  #: thin layer
+E_DEEP = 0.82  #: deep layer (the paper's gamma_n = 16.7 gives 0.92 instead: docs/physics.md section 3)
+
 # --- the order-parameter model [GL1], [FF] as calibrated on the thin layer (Sec. V)
 RHO_STAR = 0.6  #: rho_* of F(rho, delta)
 A = 25.0  #: A of E(delta) = exp(-A (delta^2 - delta_*^2))

@@ -5,7 +5,7 @@ a normal piece ``normal_force`` and a tangential piece ``tangential_force``.
 Hookean/Coulomb now; another law (e.g. Hertz) is a new pair of functions with
 the same arguments, bound in :data:`NORMAL` / :data:`TANGENTIAL`.
 
-Conventions (SPEC.md section 2): n points from j to i, t = (n_y, -n_x);
+Conventions (docs/physics.md section 2): n points from j to i, t = (n_y, -n_x);
 v_n = (v_i - v_j).n, v_t = (v_i - v_j).t + R_i w_i + R_j w_j; force on i is
 F_n n + F_t t, torque on i is R_i F_t and on j is R_j F_t.
 """

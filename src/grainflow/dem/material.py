@@ -1,6 +1,6 @@
 """Contact material: Hookean spring-dashpot normal law with Coulomb friction.
 
-Parameters follow SPEC.md section 2: ``F_n = k_n delta_n - 2 gamma_n m_e v_n``
+Parameters follow docs/physics.md section 2: ``F_n = k_n delta_n - 2 gamma_n m_e v_n``
 (clamped at 0 when ``clamp_fn``), tangential spring ``k_t = kt_over_kn k_n``
 with Coulomb limit ``mu F_n``.  For a pair of effective mass ``m_e`` the
 undamped-oscillator solution gives
@@ -16,7 +16,7 @@ MEAN_PAIR_ME = 0.5
 
 @dataclass(frozen=True)
 class Material:
-    """Contact parameters (dimensionless, SPEC.md units).
+    """Contact parameters (dimensionless, docs/physics.md units).
 
     k_n: normal stiffness (force per overlap); kt_over_kn: k_t / k_n;
     gamma_n: normal damping rate (1/time); mu: Coulomb friction coefficient;

@@ -50,8 +50,7 @@ class EngineSettings:
     max_overlap: float = 0.1
     #: the threaded loop runs one thread per at least this many grains: below
     #: it splitting the step (force buffers, their sum, two parallel regions)
-    #: costs more than it saves.  Measured (docs/benchmark.md): N = 500 ran
-    #: 7.9e7 particle-steps/s on 1 thread and 3.1e7 on 2; N = 5000, 3.7e7 and 4.7e7.
+    #: costs more than it saves (measured: docs/benchmark.md, "Measured").
     grains_per_thread: int = 2000
 
     def __post_init__(self):

@@ -1,6 +1,6 @@
 """Particle state as a structure of arrays, and rough-plate builders.
 
-Units (SPEC.md): lengths in d, masses m_i = d_i^2 = (2 R_i)^2, inertia
+Units (docs/physics.md): lengths in d, masses m_i = d_i^2 = (2 R_i)^2, inertia
 I_i = m_i R_i^2 / 2.  ``body`` is 0 for a free grain, 1 for a grain of the
 bottom plate, 2 for a grain of the top plate.  x is periodic in [0, Lx).
 """

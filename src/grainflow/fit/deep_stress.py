@@ -29,17 +29,18 @@ PARAMS = {"table": None}
 
 
 def read_table1(path):
-    """Table 1 (config/table1.tsv): dict run -> minus_sigma_yx (float)."""
-    import pandas as pd
+    """Table 1 (config/table1.tsv, through :func:`grainflow.config.read_table1`): dict run ->
+    minus_sigma_yx (float)."""
+    from grainflow.config import read_table1 as read_rows
 
     try:
-        df = pd.read_csv(path, sep="\t", dtype={"run": str})
+        rows = read_rows(path)
     except FileNotFoundError:
         raise FileNotFoundError(f"Table 1 file not found: {path}") from None
     for col in ("run", "minus_sigma_yx"):
-        if col not in df.columns:
-            raise ValueError(f"{path}: column {col!r} missing (have {list(df.columns)})")
-    return {str(r): float(v) for r, v in zip(df["run"], df["minus_sigma_yx"])}
+        if rows and col not in rows[0]:
+            raise ValueError(f"{path}: column {col!r} missing (have {list(rows[0])})")
+    return {str(row["run"]): float(row["minus_sigma_yx"]) for row in rows}
 
 
 def reynolds_points(ds):

@@ -7,10 +7,9 @@ section 3: a ramp has dim ``step`` with coords ``direction`` ("up"/"down") and
 ``flow_state``; a relaxation record has dims ``branch``, ``time``.
 """
 
-import json
-
 import numpy as np
 
+from grainflow.io.jsonarg import json_attr
 from grainflow.reduce.params import ReduceParams
 
 __all__ = ["ends_flowing", "flowing_steps", "jam_rate", "ramp_directions", "relaxation_times"]
@@ -32,13 +31,8 @@ def flowing_steps(ds):
 def jam_rate(ds):
     """The strain rate below which the reduction counted a layer as jammed: the file's own
     ``params`` attribute, else the reductions' default (:class:`grainflow.reduce.params.ReduceParams`)."""
-    params = ds.attrs.get("params")
-    if isinstance(params, str):
-        try:
-            params = json.loads(params)
-        except json.JSONDecodeError:
-            params = None
-    if isinstance(params, dict) and params.get("jam_rate") is not None:
+    params = json_attr(ds.attrs, "params")
+    if params is not None and params.get("jam_rate") is not None:
         return float(params["jam_rate"])
     return ReduceParams().jam_rate
 

@@ -1,8 +1,9 @@
-"""JSON objects given on the command line (``--params``, ``--scene``)."""
+"""JSON objects given on the command line (``--params``, ``--scene``) or stored as the
+text of a netCDF attribute (``material``, ``params``)."""
 
 import json
 
-__all__ = ["parse_json_object"]
+__all__ = ["json_attr", "parse_json_object"]
 
 
 def parse_json_object(text, name="--params"):
@@ -16,3 +17,15 @@ def parse_json_object(text, name="--params"):
     if not isinstance(value, dict):
         raise ValueError(f"{name} must be a JSON object, got {type(value).__name__}")
     return value
+
+
+def json_attr(attrs, key):
+    """The JSON object stored as text in attribute ``key`` of ``attrs`` (a dict or netCDF
+    attrs; a dict value is taken as is), or None if it is absent or not a JSON object."""
+    value = attrs.get(key)
+    if isinstance(value, str):
+        try:
+            value = json.loads(value)
+        except json.JSONDecodeError:
+            return None
+    return value if isinstance(value, dict) else None

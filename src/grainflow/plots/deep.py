@@ -16,7 +16,7 @@ from grainflow.plots.style import (
 )
 from grainflow.plots.thin import q_fit_curve, gnu_figure, ratio
 
-DEEP_E = 0.82  #: restitution of the deep-layer material (SPEC.md section 3), if a file does not say
+DEEP_E = published.E_DEEP  #: restitution of the deep-layer material, if a file does not say
 PROFILE_RUNS = ("P10V5", "P10V50", "P50V5", "P50V50")
 
 

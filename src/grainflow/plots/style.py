@@ -1,6 +1,6 @@
 """Shared look of the figures: sizes, colours, axis symbols, error bars, saving.
 
-Units are the dimensionless ones of SPEC.md section 1 (d = 1, m = d^2, g = 1,
+Units are the dimensionless ones of docs/physics.md section 1 (d = 1, m = d^2, g = 1,
 t in sqrt(d/g)); axis labels carry them in brackets.
 """
 

@@ -6,32 +6,27 @@ Each takes a :class:`~grainflow.plots.data.FigureInputs` and returns a
 top plate moving in +x, sigma_yx < 0, so shear stresses are drawn as -sigma.
 """
 
-import json
 import math
 
 import numpy as np
 
 from grainflow import paper as published
-from grainflow.plots import paper
 from grainflow.fit.ramps import ends_flowing, flowing_steps, ramp_directions, relaxation_times
+from grainflow.io.jsonarg import json_attr
+from grainflow.plots import paper
 from grainflow.plots.data import fit_constant, var
 from grainflow.plots.style import (
     LABEL, OURS_STYLE, PAPER_STYLE, FigureResult, colors, errorbar, new_figure, no_data,
 )
 
 G_LINEAR_MAX = 150.0  #: top of the linear G(nu) panel; larger G show on the semi-log panel
-THIN_E = 0.92  #: restitution of the thin-layer material (SPEC.md section 3), if a file does not say
+THIN_E = published.E_THIN  #: restitution of the thin-layer material, if a file does not say
 
 
 def restitution(ds, default=THIN_E):
     """The restitution coefficient recorded in a file's ``material`` attribute, else ``default``."""
-    mat = ds.attrs.get("material")
-    if isinstance(mat, str):
-        try:
-            mat = json.loads(mat)
-        except json.JSONDecodeError:
-            mat = None
-    if isinstance(mat, dict) and mat.get("e") is not None:
+    mat = json_attr(ds.attrs, "material")
+    if mat is not None and mat.get("e") is not None:
         return float(mat["e"])
     if "e" in ds.attrs:
         return float(ds.attrs["e"])

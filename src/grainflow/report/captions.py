@@ -1,4 +1,4 @@
-"""What the paper found, per figure, and the decisions SPEC.md asks the report to list.
+"""What the paper found, per figure, and the decisions docs/physics.md asks the report to list.
 
 Text only: our numbers are inserted at report time from the claims table and
 the figure files, never written here.
@@ -62,16 +62,16 @@ PAPER_FINDINGS = {
                            "MD; u is worse near the top for the low-pressure runs."),
 }
 
-#: the decisions and deviations SPEC.md requires the report to state
+#: the decisions and deviations docs/physics.md requires the report to state
 DECISIONS = (
     ("Tangential velocity", "The paper's expression for v_t has n where t belongs; we use "
-     "v_t = (v_i - v_j).t + R_i w_i + R_j w_j (SPEC.md section 2)."),
+     "v_t = (v_i - v_j).t + R_i w_i + R_j w_j (docs/physics.md section 2)."),
     ("Deep-layer restitution", "Table 1 prints gamma_n = 16.7 together with e = 0.82, but gamma_n = 16.7 gives "
      "e = 0.92 at m_e = 1/2 (e = 0.82 needs gamma_n ~ 39.8). By default the deep material is configured by "
-     "e = 0.82 (gamma_n derived), since e also enters the kinetic-theory checks (SPEC.md section 3)."),
+     "e = 0.82 (gamma_n derived), since e also enters the kinetic-theory checks (docs/physics.md section 3)."),
     ("Force-driven runs", "Table 1's force column F_t/(P_e L_x) is ambiguous; in steady state the plate's force "
      "balance gives -sigma_yx = F_t/L_x, and Table 1 lists -sigma_yx = 20 for both force-driven runs, so they "
-     "are driven with F_t = 20 L_x (SPEC.md section 5)."),
+     "are driven with F_t = 20 L_x (docs/physics.md section 5)."),
     ("Normal-force clamp", "F_n is clamped at 0 (no attraction at the end of a collision); the clamp is an option "
      "so its effect can be measured."),
     ("Shear stress axis", "The hysteresis and the thin-layer figures use the applied F/L_x (as the paper does) "
@@ -80,14 +80,15 @@ DECISIONS = (
 
 #: how the verdict is defined (shown above the claims table)
 VERDICT_RULE = (
-    "A claim passes when |ours - paper| <= tolerance + 2 x (our standard error) and 2 standard errors do not "
-    "exceed the tolerance (a number too uncertain to tell the paper's value from one a tolerance away is no "
-    "pass); a bound claim (tolerance '>= p' or '<= p') passes when ours is on the stated side by more than 2 "
-    "standard errors. Every other claim with a number fails. A claim without "
-    "a number behind it (not computed in this preset, or qualitative in the paper) is 'not-run', never "
-    "'pass'. Tolerances are ours: about the run-to-run spread the paper itself mentions (e.g. 1 in "
-    "sigma_1), 0.3 in exponents, 15 % in Table 1 stresses, a factor 1.5 in D. A threshold read off a ramp "
-    "(sigma_1, sigma_2 and the jumps at yield) depends on the protocol and the realisation: its row states "
-    "the protocol and the spread over seeds the study measured for that protocol, and its uncertainty is "
-    "that of one realisation, sqrt(se^2 + sd_seeds^2)."
+    "A claim agrees when |ours - paper| <= tolerance + 2 x (our standard error) and 2 standard errors do not "
+    "exceed the tolerance; it disagrees when |ours - paper| exceeds tolerance + 2 se; it is inconclusive when 2 se "
+    "exceed the tolerance without a disagreement (too uncertain to tell the paper's value from one a tolerance "
+    "away: the row says how much more averaging would settle it). A bound claim (tolerance '>= p' or '<= p') "
+    "agrees when ours is on the stated side by at least 2 se, disagrees when it is on the other side by more "
+    "than 2 se, and is inconclusive in between. A claim without a judged number (not computed in this preset, "
+    "a run marked not steady, or qualitative in the paper) is 'not-run', never 'agree'. Tolerances are ours: "
+    "about the run-to-run spread the paper itself mentions (e.g. 1 in sigma_1), 0.3 in exponents, 15 % in "
+    "Table 1 stresses, a factor 1.5 in D. A threshold read off a ramp (sigma_1, sigma_2 and the jumps at yield) "
+    "depends on the protocol and the realisation: its row states the protocol and the spread over seeds the "
+    "study measured for that protocol, and its uncertainty is that of one realisation, sqrt(se^2 + sd_seeds^2)."
 )

@@ -79,17 +79,22 @@ def relaxation_ratio(relax):
     return flow[0]["t_half"] / jam[0]["t_half"], None
 
 
+def _normal_anisotropy(datasets, xx, yy, where):
+    """Median over ``where(ds)`` of every dataset of |xx/yy - 1| (variables named xx, yy)."""
+    vals = []
+    for ds in datasets.values():
+        sxx, _ = var(ds, xx)
+        syy, _ = var(ds, yy)
+        if sxx is None or syy is None:
+            continue
+        sel = where(ds) & (np.abs(syy) > 0)
+        vals.extend(np.abs(sxx[sel] / syy[sel] - 1.0))
+    return (float(np.median(vals)), None) if vals else None
+
+
 def thin_fluid_normal_anisotropy(thin):
     """Median over flowing steps (all P) of |sigma^f_xx/sigma^f_yy - 1|."""
-    vals = []
-    for ds in thin.values():
-        fxx, _ = var(ds, "sigma_f_xx")
-        fyy, _ = var(ds, "sigma_f_yy")
-        if fxx is None or fyy is None:
-            continue
-        sel = flowing_steps(ds) & (np.abs(fyy) > 0)
-        vals.extend(np.abs(fxx[sel] / fyy[sel] - 1.0))
-    return (float(np.median(vals)), None) if vals else None
+    return _normal_anisotropy(thin, "sigma_f_xx", "sigma_f_yy", flowing_steps)
 
 
 def thin_full_stress_at_stop(thin):
@@ -124,15 +129,7 @@ def deep_nu_bulk(deep):
 
 def deep_normal_anisotropy(deep):
     """Median over the lower half of every run of |sigma_xx/sigma_yy - 1|."""
-    vals = []
-    for ds in deep.values():
-        sxx, _ = var(ds, "sigma_xx")
-        syy, _ = var(ds, "sigma_yy")
-        if sxx is None or syy is None:
-            continue
-        sel = _lower_half(ds) & (np.abs(syy) > 0)
-        vals.extend(np.abs(sxx[sel] / syy[sel] - 1.0))
-    return (float(np.median(vals)), None) if vals else None
+    return _normal_anisotropy(deep, "sigma_xx", "sigma_yy", _lower_half)
 
 
 def interface_width(ds, lo=0.25, hi=0.75):

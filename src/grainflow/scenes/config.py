@@ -134,7 +134,7 @@ def check_soft_contact_pressure(pressure, k_n, where):
     60-grain layer loaded at once from P = 40 to P = 3000 passes it, and a
     loose layer compacted directly at P = 10000 passes 0.3), and the packing
     fraction has risen to 0.86, 4-5 % above the hard-disk value nu_c = 0.82 on
-    which the kinetic theory (G(nu), SPEC.md section 7) is built: the layer no
+    which the kinetic theory (G(nu), docs/physics.md section 7) is built: the layer no
     longer behaves as hard grains.  P = 1 ... 1000 at k_n = 2e5 (mean overlaps
     up to 0.5 % of d) pass with a factor 4 to spare.
 

@@ -6,7 +6,7 @@ statistics) is a small JSON-able dict, so :class:`grainflow.scenes.runner.Runner
 can checkpoint it next to the engine state and resume exactly.  All times are
 converted to whole numbers of steps once, so a resumed run takes the same steps.
 
-Plates (SPEC.md section 5): body 1 is the bottom plate, body 2 the top plate.
+Plates (docs/physics.md section 5): body 1 is the bottom plate, body 2 the top plate.
 Sign conventions: the top plate's shear stress reading is
 sigma_yx = plate_fx[top] / Lx (negative when the top plate is dragged in +x)
 and sigma_yy = plate_fy[top] / Lx (compression positive).
@@ -30,7 +30,7 @@ BOTTOM, TOP = 1, 2
 #: the code that makes a trajectory (recorded as ``code_hash``): the simulate stage's
 CODE = CODE_OF["simulate"]
 #: the groups the scenes' consumers (grainflow.reduce) need; no ``spin``: nothing
-#: in SPEC.md reads the rotation, so it is left out to keep files small
+#: in docs/physics.md reads the rotation, so it is left out to keep files small
 TRAJECTORY_FIELDS = ("velocities", "plates", "contacts")
 
 

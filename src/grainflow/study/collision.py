@@ -1,6 +1,6 @@
 """Engine-only accuracy probes: a two-disk head-on collision and energy drift.
 
-Analytic head-on collision of two disks of effective mass m_e (SPEC.md
+Analytic head-on collision of two disks of effective mass m_e (docs/physics.md
 section 2), overlap delta(t) = (v0/omega) exp(-gamma_n t) sin(omega t) with
 omega = sqrt(k_n/m_e - gamma_n^2):
 

@@ -22,7 +22,7 @@ from grainflow.study.scales import PRESETS
 RESULT_COLUMNS = {
     "setting": "short label of the setting (one label per run of the knob)",
     "observable": "name of the measured quantity",
-    "units": "units of value, stderr, reference and error (SPEC.md units)",
+    "units": "units of value, stderr, reference and error (docs/physics.md units)",
     "value": "measured value",
     "stderr": "standard error of value (block averaging or fit), NaN if none",
     "reference": "what value is compared with (analytic, or the most expensive setting)",

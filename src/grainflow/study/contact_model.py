@@ -1,6 +1,6 @@
 """Knob ``contact_model``: the F_n clamp and the two readings of the deep material.
 
-Variants (SPEC.md sections 2-3): the thin material (e = 0.92), the deep
+Variants (docs/physics.md sections 2-3): the thin material (e = 0.92), the deep
 material read by its restitution (e = 0.82, gamma_n derived: the project's
 default) and by its printed gamma_n = 16.7 (then e = 0.92), each with the
 normal-force clamp on and off.  For each variant:

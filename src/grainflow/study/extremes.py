@@ -4,7 +4,7 @@ Not a speed-accuracy trade: one row per (case, observable), where ``outcome``
 is ``works`` (the numbers are the measurement), ``refused: <message>`` (the
 engine, the scene checks or the theory refused the setting; the message is
 theirs and says why and what is allowed) or ``blow-up: <message>`` (the engine
-stopped a run that had started).  The cases (SPEC.md, DESIGN.md "Extremes"):
+stopped a run that had started).  The cases (docs/physics.md, DESIGN.md "Extremes"):
 
 - time step: a thin layer at dt = t_c/10 of the layer's lightest pair (the
   engine's stability limit) against the same layer at the preset's dt, and

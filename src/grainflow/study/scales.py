@@ -1,7 +1,7 @@
 """How big and how long each knob of the study runs, per fidelity preset.
 
 One table, :data:`SCALES`: ``SCALES[preset][knob]`` is a dict of sizes and
-times (dimensionless units of SPEC.md).  smoke runs each knob in seconds on tiny
+times (dimensionless units of docs/physics.md).  smoke runs each knob in seconds on tiny
 systems (it checks that the study runs, its numbers say little); quick takes a
 few minutes per knob on 2 cores; paper uses the paper's thin-layer size and
 long averages.  ``tiny`` is the scale of the unit tests (smaller than smoke).
@@ -87,7 +87,7 @@ SCALES = {
                  "steps": 20000},
         # delta_step 0.025 as the quick preset: one ramp step (1.0 in sigma at P = 40, 9 % of
         # sigma_2) must be finer than the 10 % threshold budget; at 0.05 (18 %) one step of
-        # chance decided the window verdict (two study runs of 2026-12-13 disagreed)
+        # chance decided the window verdict (the quick preset's basis records the runs)
         "window": {"thin": _thin(250, 24, 10.0, 3.0, 12.0, 0.1, delta_step=0.025),
                    "windows": (1.5, 3.0, 6.0, 12.0), "settles": (0.0, 1.0, 3.0)},
         "size": {"Lxs": (24, 50, 100), "thin": _thin(240, 24, 10.0, 2.0, 4.0, 0.1, delta_step=0.025)},

@@ -8,7 +8,7 @@ the stress ratio.  The local part of [GL1] is
 
 so that d rho/dt = D rho'' + F(rho, delta)  (identical to [GL1]'s
 -(rho - 1)(...)).  The paper's [GL] with [F1] would put a minus sign before F,
-which would make the fluid branch unstable; we follow [GL1] (SPEC.md 7).
+which would make the fluid branch unstable; we follow [GL1] (docs/physics.md section 7).
 
 Uniform stationary states: rho = 1 (solid, always) and, for delta >= delta_*,
 rho_-+ = rho_* (1 -+ sqrt(1 - E(delta))): rho_- is the stable fluid branch,
