@@ -159,7 +159,7 @@ def deep_geometry(config, preset, row):
 
     ``size_scale`` s multiplies the grain number; L_x and L_y scale with sqrt(s),
     L_x rounded to an even number (the plates are chains of diameter-2 grains).
-    A force-driven run gets F_t = (-sigma_yx of Table 1) * L_x (SPEC.md section 5).
+    A force-driven run gets F_t = (-sigma_yx of Table 1) * L_x (docs/physics.md section 5).
     An odd L_x in the table, and a scale leaving fewer than 10 grains or L_x < 4,
     are refused.
     """
@@ -244,10 +244,6 @@ def check_study(config, preset, table):
         if run not in ids:
             raise ValueError(f"deep.runs / preset deep.runs: run {run!r} is not in "
                              f"{config['deep']['table']}; allowed: {', '.join(ids)}")
-    for run in config["theory"]["D_paper"]:
-        if run not in ids:
-            raise ValueError(f"theory.D_paper.{run}: not a run of {config['deep']['table']}; "
-                             f"allowed: {', '.join(ids)}")
 
 
 def study_scenes(config, preset, table):

@@ -6,7 +6,7 @@ statistics) is a small JSON-able dict, so :class:`grainflow.scenes.runner.Runner
 can checkpoint it next to the engine state and resume exactly.  All times are
 converted to whole numbers of steps once, so a resumed run takes the same steps.
 
-Plates (SPEC.md section 5): body 1 is the bottom plate, body 2 the top plate.
+Plates (docs/physics.md section 5): body 1 is the bottom plate, body 2 the top plate.
 Sign conventions: the top plate's shear stress reading is
 sigma_yx = plate_fx[top] / Lx (negative when the top plate is dragged in +x)
 and sigma_yy = plate_fy[top] / Lx (compression positive).
@@ -20,17 +20,17 @@ import numpy as np
 
 from grainflow import __version__
 from grainflow._numba import engine_flags
-from grainflow.io.provenance import code_hash, git_commit, versions
+from grainflow.io.provenance import CODE_OF, code_hash, git_commit, versions
 from grainflow.io.trajectory import TrajectoryWriter
 from grainflow.scenes import prepare
 from grainflow.scenes.config import steps
 from grainflow.scenes.runner import log
 
 BOTTOM, TOP = 1, 2
-#: subpackages whose code makes a trajectory (recorded as ``code_hash``)
-CODE = ("dem", "scenes", "io", "_numba")
+#: the code that makes a trajectory (recorded as ``code_hash``): the simulate stage's
+CODE = CODE_OF["simulate"]
 #: the groups the scenes' consumers (grainflow.reduce) need; no ``spin``: nothing
-#: in SPEC.md reads the rotation, so it is left out to keep files small
+#: in docs/physics.md reads the rotation, so it is left out to keep files small
 TRAJECTORY_FIELDS = ("velocities", "plates", "contacts")
 
 
