@@ -13,7 +13,8 @@ from grainflow.dem import BlowUpError, EngineSettings, Material, PlateControl, S
 from grainflow.dem.warm import tiny_sheared_bed
 
 FIELDS = ("x", "y", "vx", "vy", "omega", "theta", "plate_x", "plate_y", "plate_vx", "plate_vy",
-          "plate_fx", "plate_fy", "ci", "cj", "fn", "ft", "stuck", "age", "solid")
+          "plate_fx", "plate_fy", "plate_fx_mean", "plate_fy_mean", "plate_mean_span", "ci", "cj",
+          "fn", "ft", "stuck", "age", "solid")
 
 
 def assert_samples_identical(a, b):

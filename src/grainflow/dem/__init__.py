@@ -7,9 +7,11 @@ Verlet skin, checkpoint/resume.
 """
 
 from grainflow.dem.material import Material, material_from_config
-from grainflow.dem.simulation import BlowUpError, EngineSettings, PlateControl, Sample, Simulation
+from grainflow.dem.simulation import (BlowUpError, EngineSettings, PlateControl, PlateReading, Sample,
+                                       Simulation)
 from grainflow.dem.state import State, make_state, plate_chain
 from grainflow.dem.warm import warm_cache
 
 __all__ = ["Material", "material_from_config", "State", "make_state", "plate_chain",
-           "PlateControl", "EngineSettings", "Simulation", "Sample", "BlowUpError", "warm_cache"]
+           "PlateControl", "EngineSettings", "Simulation", "Sample", "PlateReading", "BlowUpError",
+           "warm_cache"]

@@ -409,10 +409,17 @@ def plates_drift(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, Lx):
 
 
 @jit
-def plates_finish(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, gc):
+def plates_finish(pa, pq, pinvm, pmode, pext, pf, pimp, pnimp, pidx, pptr, integ, dt, gc):
     """Sum the contact forces on each plate into pf and finish the step of the
-    plates (Verlet: second half kick; Gear: corrector); sets the grains' velocity."""
+    plates (Verlet: second half kick; Gear: corrector); sets the grains' velocity.
+
+    Also accumulates the step's mean contact force by the trapezoidal rule,
+    pimp[p, a] += (F_old + F_new) / 2, and counts the step in pnimp[0]; so
+    pimp / pnimp is the mean force since the last reset, exact for a force
+    linear in time (and, with Verlet, exactly the impulse the plate received
+    divided by the time span)."""
     hdt = 0.5 * dt
+    pnimp[0] += 1
     for p in range(2):
         if pptr[p + 1] == pptr[p]:
             continue
@@ -422,6 +429,8 @@ def plates_finish(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, gc):
             i = pidx[k]
             sx += pa[FX, i]
             sy += pa[FY, i]
+        pimp[p, 0] += 0.5 * (pf[p, 0] + sx)
+        pimp[p, 1] += 0.5 * (pf[p, 1] + sy)
         pf[p, 0] = sx
         pf[p, 1] = sy
         for a in range(2):
@@ -446,14 +455,15 @@ def plates_finish(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, gc):
 
 
 @jit
-def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf, pidx,
-            pptr, prm, iprm, clock, stepc, nsteps, mid_step):
+def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf, pimp, pnimp,
+            pidx, pptr, prm, iprm, clock, stepc, nsteps, mid_step):
     """Run up to nsteps steps on one thread (see module docstring).
 
     pa: (NROW, N) rows; body int8 (N); start/nbr: CSR half list; cdt/ct0/cfn/cst:
     per-pair history; pq (2, 2, 6) plate derivatives; pinvm (2) inverse plate
     masses; pmode (2, 2) control codes; pext (2, 2) external forces; pf (2, 2)
-    contact forces on the plates; pidx/pptr: plate grains per plate; prm/iprm:
+    contact forces on the plates; pimp (2, 2) / pnimp (1): their running sum and
+    step count for the mean force (see ``plates_finish``); pidx/pptr: plate grains per plate; prm/iprm:
     parameters; clock[0]: time; stepc[0]: step.
     Returns (status, steps done, number of bad overlaps).
     """
@@ -497,7 +507,7 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
             correct_gear(0, N, pa, body, gc, g)
         else:
             kick_verlet(0, N, pa, body, dt, g)
-        plates_finish(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, gc)
+        plates_finish(pa, pq, pinvm, pmode, pext, pf, pimp, pnimp, pidx, pptr, integ, dt, gc)
         clock[0] = t_eval
         stepc[0] += 1
         done += 1
@@ -506,7 +516,8 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
 
 @pjit
 def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf,
-                    pidx, pptr, prm, iprm, clock, stepc, nsteps, mid_step, bounds, buf):
+                    pimp, pnimp, pidx, pptr, prm, iprm, clock, stepc, nsteps, mid_step, bounds,
+                    buf):
     """``advance`` with the particle and pair loops split over threads.
 
     bounds (T+1): row ranges of the pair list per thread; buf (T, 3, N):
@@ -549,7 +560,7 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
                 d2c[c] = d2
                 badc[c] = bad
             if pending:
-                plates_finish(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, gc)
+                plates_finish(pa, pq, pinvm, pmode, pext, pf, pimp, pnimp, pidx, pptr, integ, dt, gc)
             pending = False
             d2p, badp = plates_drift(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, Lx)
             if badc.any() or badp:
@@ -576,7 +587,7 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
                     correct_gear(pl[c], pl[c + 1], pa, body, gc, g)
                 else:
                     kick_verlet(pl[c], pl[c + 1], pa, body, dt, g)
-            plates_finish(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, gc)
+            plates_finish(pa, pq, pinvm, pmode, pext, pf, pimp, pnimp, pidx, pptr, integ, dt, gc)
         clock[0] = t_eval
         stepc[0] += 1
         done += 1

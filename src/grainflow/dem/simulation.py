@@ -21,7 +21,7 @@ from grainflow.dem.material import MEAN_PAIR_ME, Material
 from grainflow.dem.neighbors import chunk_bounds, max_cutoff, rebuild
 from grainflow.dem.state import BOTTOM, TOP, State
 
-CHECKPOINT_FORMAT = 1
+CHECKPOINT_FORMAT = 2
 #: contacts older than SOLID_AGE * t_c (mean pair) and stuck are "solid"
 SOLID_AGE = 1.1
 
@@ -124,7 +124,10 @@ class Sample:
     Per grain (N,): x, y, vx, vy, omega, theta.  Per plate (2,) for bodies
     (1, 2), NaN where absent: plate_x (x of the plate's first grain,
     unwrapped), plate_y (mean y of its grains), plate_vx, plate_vy,
-    plate_fx, plate_fy (force from the grains; external load excluded).
+    plate_fx, plate_fy (force from the grains at this instant; external load
+    excluded), plate_fx_mean, plate_fy_mean (the same force averaged over the
+    plate_mean_span time units before this sample, see
+    :meth:`Simulation.plate_reading`).
     Contacts (each pair once, ci < cj): ci, cj (int32), fn, ft (force on ci
     from cj is fn n + ft t, n from cj to ci), stuck, age, solid; None when
     sampled without contacts.
@@ -144,6 +147,9 @@ class Sample:
     plate_vy: np.ndarray
     plate_fx: np.ndarray
     plate_fy: np.ndarray
+    plate_fx_mean: np.ndarray = None
+    plate_fy_mean: np.ndarray = None
+    plate_mean_span: float = 0.0
     ci: np.ndarray = None
     cj: np.ndarray = None
     fn: np.ndarray = None
@@ -151,6 +157,30 @@ class Sample:
     stuck: np.ndarray = None
     age: np.ndarray = None
     solid: np.ndarray = None
+
+
+@dataclass
+class PlateReading:
+    """The plates at one instant, without any per-grain array (cheap).
+
+    Per plate (2,) for bodies (1 bottom, 2 top), NaN where absent: x (x of
+    the plate's first grain, unwrapped, d), y (plate height, d), vx, vy
+    (sqrt(g d)), fx, fy (force of the grains on the plate now; external load
+    excluded; units m g), fx_mean, fy_mean (that force averaged over the last
+    ``span`` time units, trapezoidal rule over the steps).  time, step: when.
+    """
+
+    time: float
+    step: int
+    x: np.ndarray
+    y: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    fx: np.ndarray
+    fy: np.ndarray
+    fx_mean: np.ndarray
+    fy_mean: np.ndarray
+    span: float
 
 
 class Simulation:
@@ -226,6 +256,8 @@ class Simulation:
         self._pmode = np.zeros((2, 2), np.int64)
         self._pext = np.zeros((2, 2))
         self._pf = np.zeros((2, 2))
+        self._pimp = np.zeros((2, 2))
+        self._pnimp = np.zeros(1, np.int64)
         self._controls = {}
         present = sorted(set(np.unique(state.body).tolist()) - {0})
         unknown = set(plates) - {BOTTOM, TOP}
@@ -364,7 +396,7 @@ class Simulation:
         while remaining > 0:
             args = (self._pa, self._body, self._start, self._nbr, self._cdt, self._ct0, self._cfn,
                     self._cst, self._pq, self._pinvm, self._pmode, self._pext, self._pf,
-                    self._pidx, self._pptr, self._prm, self._iprm, self._clock, self._stepc,
+                    self._pimp, self._pnimp, self._pidx, self._pptr, self._prm, self._iprm, self._clock, self._stepc,
                     remaining, mid)
             if threads > 1:
                 status, done, info = K.advance_threads(*args, self._bounds, self._buf)
@@ -458,18 +490,48 @@ class Simulation:
         """Collision time t_c of the mean pair (m_e = 1/2)."""
         return self.material.collision_time(MEAN_PAIR_ME)
 
-    def sample(self, contacts=True):
-        """Snapshot of the current state as a :class:`Sample` (copies)."""
+    def plate_reading(self, reset=True):
+        """The plates' position, velocity and contact force, instant and mean, as a
+        :class:`PlateReading` (a few numbers: no grain array is copied).
+
+        The mean force is the force of the grains on each plate averaged over
+        every step since the last reset (trapezoidal rule over the step ends,
+        so exact for a force linear in time; with Verlet, the impulse the plate
+        received divided by the span).  ``reset=True`` starts a new averaging
+        interval at this instant.  The accumulator starts at construction, is
+        checkpointed, and is reset only here (and by :meth:`sample`, which calls
+        this).  With a span of 0 (no step since the reset) the mean is the
+        instantaneous force, its limit.
+        """
         present = [self._pptr[p + 1] > self._pptr[p] for p in range(2)]
 
         def plate(values):
             return np.array([v if ok else np.nan for v, ok in zip(values, present)])
 
+        count = int(self._pnimp[0])
+        mean = self._pimp / count if count else self._pf.copy()
+        reading = PlateReading(time=self.time, step=self.step, x=plate(self._pq[:, 0, 0]),
+                               y=plate(self._pq[:, 1, 0]), vx=plate(self._pq[:, 0, 1]),
+                               vy=plate(self._pq[:, 1, 1]), fx=plate(self._pf[:, 0]),
+                               fy=plate(self._pf[:, 1]), fx_mean=plate(mean[:, 0]),
+                               fy_mean=plate(mean[:, 1]), span=count * self.settings.dt)
+        if reset:
+            self._pimp[:] = 0.0
+            self._pnimp[0] = 0
+        return reading
+
+    def sample(self, contacts=True, reset_mean=True):
+        """Snapshot of the current state as a :class:`Sample` (copies).
+
+        The plate mean forces cover the time since the previous reset (the
+        previous sample by default); ``reset_mean=False`` leaves the averaging
+        interval running (see :meth:`plate_reading`)."""
+        p = self.plate_reading(reset=reset_mean)
         s = Sample(time=self.time, step=self.step, x=self._orig(X0), y=self._orig(Y0),
                    vx=self._orig(X1), vy=self._orig(Y1), omega=self._orig(T1), theta=self._orig(T0),
-                   plate_x=plate(self._pq[:, 0, 0]), plate_y=plate(self._pq[:, 1, 0]),
-                   plate_vx=plate(self._pq[:, 0, 1]), plate_vy=plate(self._pq[:, 1, 1]),
-                   plate_fx=plate(self._pf[:, 0]), plate_fy=plate(self._pf[:, 1]))
+                   plate_x=p.x, plate_y=p.y, plate_vx=p.vx, plate_vy=p.vy,
+                   plate_fx=p.fx, plate_fy=p.fy, plate_fx_mean=p.fx_mean,
+                   plate_fy_mean=p.fy_mean, plate_mean_span=p.span)
         if contacts:
             npair = self._start[-1]
             rows = np.repeat(np.arange(self.n), np.diff(self._start))
@@ -490,7 +552,7 @@ class Simulation:
 
     # ------------------------------------------------------------- checkpoint
     _ARRAYS = ("_pa", "_body", "_pid", "_start", "_nbr", "_cdt", "_ct0", "_cfn", "_cst", "_pq",
-               "_pinvm", "_pmode", "_pext", "_pf", "_clock", "_stepc")
+               "_pinvm", "_pmode", "_pext", "_pf", "_pimp", "_pnimp", "_clock", "_stepc")
 
     def checkpoint(self, path):
         """Write everything needed for a bitwise resume to ``path`` (npz), whole
