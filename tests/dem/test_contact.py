@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from dem_helpers import track_collision, two_disks
-from grainflow.dem import EngineSettings, Material, Simulation
+from grainflow.dem import EngineSettings, Material, PlateControl, Simulation, make_state
 from grainflow.dem.contact import coulomb_tangential, hooke_normal
 
 
@@ -100,3 +100,59 @@ def test_oblique_collision_sticking_follows_spring_law():
     omega_t = math.sqrt(3 * mat.k_t / 0.5)
     assert v_t_after == pytest.approx(v_t_before * math.cos(omega_t * t_c), abs=2e-2 * v_t_before)
     assert v_t_after == pytest.approx(-v_t_before, rel=2e-2)
+
+
+def grain_onto_plate(plate_control, convention, mat, dt, integrator):
+    """A free grain (R = 0.5, m = 1) moving head-on at speed 1 (along -y, no
+    gravity) onto a one-grain plate (R = 0.5, its grain of mass 1)."""
+    state = make_state([10.0, 10.0], [5.0, 6.005], [0.5, 0.5], 20.0, body=np.array([1, 0]),
+                       vy=np.array([0.0, -1.0]))
+    return Simulation(state, mat, EngineSettings(dt=dt, integrator=integrator,
+                                                 plate_contact_mass=convention),
+                      {1: plate_control})
+
+
+@pytest.mark.parametrize("integrator", ["verlet", "gear"])
+@pytest.mark.parametrize("case", ["free body", "fixed body", "free grain convention"])
+def test_grain_plate_collision_uses_the_plate_body_mass(integrator, case):
+    """Restitution and duration of a grain-plate collision.  The overlap obeys
+    mu_r delta'' = -k_n delta - 2 gamma_n m_e delta' with the reduced mass mu_r =
+    m M / (m + M) of grain and plate body; with the default convention m_e =
+    mu_r (M the body's mass, 3, when the plate is free in y; M infinite, m_e = m,
+    when it is fixed), so t_c and e are the pair law's for m_e.  With the "grain"
+    convention m_e = 1/2 (the plate grain weighs 1) while mu_r = 3/4: the
+    damping rate is gamma_n m_e / mu_r."""
+    mat = Material(k_n=2e5, gamma_n=16.7, mu=0.0, clamp_fn=False)
+    M = 3.0
+    free_y = PlateControl("fixed", y_mode="load", y_value=0.0, mass=M)
+    plate, convention, mu_r, me = {
+        "free body": (free_y, "body", M / (1 + M), M / (1 + M)),
+        "fixed body": (PlateControl("fixed", mass=M), "body", 1.0, 1.0),
+        "free grain convention": (free_y, "grain", M / (1 + M), 0.5)}[case]
+    rate = mat.gamma_n * me / mu_r
+    t_c = math.pi / math.sqrt(mat.k_n / mu_r - rate ** 2)
+    e_expected = math.exp(-rate * t_c)
+    if me == mu_r:
+        assert t_c == pytest.approx(mat.collision_time(me)) and e_expected == pytest.approx(mat.restitution(me))
+    sim = grain_onto_plate(plate, convention, mat, t_c / 50, integrator)
+    t_start = t_end = None
+    prev = 1.0 - (sim.sample(contacts=False).y[1] - 5.0)
+    for _ in range(2000):
+        t_prev = sim.time
+        sim.run(1)
+        s = sim.sample(contacts=False)
+        delta = 1.0 - (s.y[1] - s.y[0])
+        if t_start is None and prev <= 0 < delta:
+            t_start = t_prev + (sim.time - t_prev) * (-prev) / (delta - prev)
+        elif t_start is not None and prev > 0 >= delta:
+            t_end = t_prev + (sim.time - t_prev) * prev / (prev - delta)
+            break
+        prev = delta
+    assert t_end is not None, "collision did not end"
+    sim.run(5)
+    s = sim.sample(contacts=False)
+    e = (s.vy[1] - s.plate_vy[0]) / 1.0
+    assert t_end - t_start == pytest.approx(t_c, rel=5e-3)
+    assert e == pytest.approx(e_expected, rel=5e-3)
+    if case != "fixed body":   # momentum of grain + plate conserved
+        assert s.vy[1] + M * s.plate_vy[0] == pytest.approx(-1.0, abs=1e-12)

@@ -128,16 +128,16 @@ def test_resting_pile_force_balance():
     mat = Material.from_restitution(0.5, 0.5)
     sim = Simulation(state, mat, EngineSettings(gravity=1.0), {1: PlateControl("fixed")})
     weight = np.sum(state.mass[state.body == 0])
-    sim.run(80000)
-    forces = []
-    for _ in range(100):
-        sim.run(37)
+    for _ in range(30):          # the pile avalanches a few times before it rests
+        sim.run(10000)
         s = sim.sample()
-        forces.append((s.plate_fx[0], s.plate_fy[0]))
-    fx_mean, fy_mean = np.mean(forces, axis=0)
-    assert np.max(np.hypot(s.vx, s.vy)) < 1e-3, "the pile did not come to rest"
-    assert fy_mean == pytest.approx(-weight, rel=1e-3)
-    assert fx_mean == pytest.approx(0.0, abs=1e-3 * weight)
+        if np.max(np.hypot(s.vx, s.vy)) < 1e-4:
+            break
+    assert np.max(np.hypot(s.vx, s.vy)) < 1e-4, "the pile did not come to rest"
+    sim.run(3700)
+    r = sim.plate_reading()
+    assert r.fy_mean[0] == pytest.approx(-weight, rel=1e-3)
+    assert r.fx_mean[0] == pytest.approx(0.0, abs=1e-3 * weight)
     assert np.isnan(s.plate_fy[1])
     assert s.solid.sum() > 0.5 * s.ci.size
 

@@ -84,7 +84,7 @@ def test_free_grains_any_cell_count(Lx, skin):
 def test_rebuild_keeps_contact_history():
     state, plates = random_bed(spacing=0.93, jitter=0.02)
     sim = Simulation(state, Material(mu=0.5), EngineSettings(skin=0.3), plates)
-    sim.run(800)
+    sim.run(600)  # mid-way between two rebuilds, so the forced one re-sorts
     before = sim.sample()
     assert before.ci.size > 15 and before.stuck.any()
     order_before = sim._pid.copy()

@@ -90,3 +90,22 @@ def test_sample_carries_the_mean_since_the_previous_sample():
     c = sim.sample(contacts=False)            # no step since b: the mean is the instant force
     assert c.plate_mean_span == 0.0
     np.testing.assert_array_equal(c.plate_fy_mean, c.plate_fy)
+
+
+def test_plate_y_is_the_centre_of_mass():
+    """A top plate of two unequal grains (masses 4 and 1, heights 10 and 11):
+    plate_y is their mass-weighted mean 10.2, not the plain mean 10.5, and it
+    moves with the plate."""
+    Lx = 10.0
+    x = [2.0, 6.0, 5.0]
+    y = [10.0, 11.0, 5.0]
+    r = [1.0, 0.5, 0.5]
+    state = make_state(x, y, r, Lx, body=np.array([2, 2, 0]))
+    sim = Simulation(state, Material(), EngineSettings(),
+                     {2: PlateControl("fixed", y_mode="load", y_value=1.0)})
+    assert sim.plate_reading().y[1] == pytest.approx(10.2, rel=1e-14)
+    sim.run(100)
+    s = sim.sample(contacts=False)
+    top = state.body == 2
+    assert s.plate_y[1] == pytest.approx(np.average(s.y[top], weights=state.mass[top]), rel=1e-14)
+    assert s.plate_y[1] < 10.2

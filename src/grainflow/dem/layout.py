@@ -9,6 +9,8 @@ uses rows 0 (position) and 1 (velocity) of each.
 X0, X1, X2, X3, X4, X5 = 0, 1, 2, 3, 4, 5
 Y0, Y1, Y2, Y3, Y4, Y5 = 6, 7, 8, 9, 10, 11
 T0, T1, T2, T3, T4, T5 = 12, 13, 14, 15, 16, 17
+#: INVM of a plate grain is the inverse plate-side mass its contacts use in m_e
+#: (see EngineSettings.plate_contact_mass), not necessarily 1 / MASS
 RAD, MASS, INVM, INVI = 18, 19, 20, 21
 FX, FY, TQ = 22, 23, 24          # contact force and torque of the last evaluation
 XREF, YREF = 25, 26              # positions at the last neighbour-list build

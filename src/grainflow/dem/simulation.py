@@ -39,7 +39,13 @@ class EngineSettings:
     run uses fewer where they do not pay, see :attr:`Simulation.threads_used`); gravity: g along
     -y acting on free grains (0 for none); max_overlap: blow-up threshold as a
     fraction of the pair's summed radii; grains_per_thread: fewest grains per
-    thread (see below).
+    thread (see below); plate_contact_mass: the plate-side mass in the
+    effective mass m_e = m M / (m + M) of a grain-plate contact's damping:
+    "body" (default) M is the mass of the plate body (:class:`PlateControl`
+    ``mass``), since the plate moves as one rigid body, and infinite for a
+    plate none of whose axes responds to forces (fixed or velocity-driven in
+    x and fixed in y), so such a contact damps as against a wall; "grain"
+    (the convention before 2026-12) M is the touching plate grain's own mass.
     """
 
     dt: float = 1e-4
@@ -53,6 +59,7 @@ class EngineSettings:
     #: costs more than it saves.  Measured (docs/benchmark.md): N = 500 ran
     #: 7.9e7 particle-steps/s on 1 thread and 3.1e7 on 2; N = 5000, 3.7e7 and 4.7e7.
     grains_per_thread: int = 2000
+    plate_contact_mass: str = "body"
 
     def __post_init__(self):
         if not (math.isfinite(self.dt) and self.dt > 0):
@@ -68,6 +75,9 @@ class EngineSettings:
             raise ValueError(f"gravity = {self.gravity} out of range: allowed >= 0")
         if not (isinstance(self.grains_per_thread, (int, np.integer)) and self.grains_per_thread >= 1):
             raise ValueError(f"grains_per_thread = {self.grains_per_thread} out of range: allowed integer >= 1")
+        if self.plate_contact_mass not in ("body", "grain"):
+            raise ValueError(f"plate_contact_mass = {self.plate_contact_mass!r} not known: "
+                             "allowed 'body', 'grain'")
         if not (0 < self.max_overlap < 1):
             raise ValueError(f"max_overlap = {self.max_overlap} out of range: allowed 0 < max_overlap < 1")
 
@@ -87,9 +97,12 @@ class PlateControl:
     x_mode: "fixed" | "free" | "velocity" (x velocity held at x_value) |
     "force" (constant external force x_value along +x);
     y_mode: "fixed" | "load" (external force of magnitude y_value toward the
-    bed: -y on the top plate, +y on the bottom one); mass: plate mass
-    (default: the sum of its grain masses).  Plates feel no gravity: the
-    load is the whole external force.
+    bed: -y on the top plate, +y on the bottom one); mass: the mass M of the
+    plate body (default: the sum of its grain masses), which the load and the
+    grains' forces accelerate and which, by default, enters the damping of its
+    contacts (see :attr:`EngineSettings.plate_contact_mass`).  Plates feel no
+    gravity: the load is the whole external force on them, so a plate's
+    weight is not part of the load unless it is included in ``y_value``.
     """
 
     x_mode: str
@@ -123,7 +136,8 @@ class Sample:
 
     Per grain (N,): x, y, vx, vy, omega, theta.  Per plate (2,) for bodies
     (1, 2), NaN where absent: plate_x (x of the plate's first grain,
-    unwrapped), plate_y (mean y of its grains), plate_vx, plate_vy,
+    unwrapped), plate_y (height of the plate's centre of mass, the
+    mass-weighted mean y of its grains), plate_vx, plate_vy,
     plate_fx, plate_fy (force from the grains at this instant; external load
     excluded), plate_fx_mean, plate_fy_mean (the same force averaged over the
     plate_mean_span time units before this sample, see
@@ -164,7 +178,8 @@ class PlateReading:
     """The plates at one instant, without any per-grain array (cheap).
 
     Per plate (2,) for bodies (1 bottom, 2 top), NaN where absent: x (x of
-    the plate's first grain, unwrapped, d), y (plate height, d), vx, vy
+    the plate's first grain, unwrapped, d), y (height of the plate's centre of
+    mass, d), vx, vy
     (sqrt(g d)), fx, fy (force of the grains on the plate now; external load
     excluded; units m g), fx_mean, fy_mean (that force averaged over the last
     ``span`` time units, trapezoidal rule over the steps).  time, step: when.
@@ -274,7 +289,7 @@ class Simulation:
             idx = np.nonzero(state.body == b)[0]
             p = b - 1
             x0 = state.x[idx[0]]
-            y0 = state.y[idx].mean()
+            y0 = np.average(state.y[idx], weights=state.mass[idx])  # centre of mass
             pa[OFFX, idx] = np.mod(state.x[idx] - x0, state.Lx)
             pa[OFFY, idx] = state.y[idx] - y0
             self._pq[p, 0, 0] = x0
@@ -316,6 +331,15 @@ class Simulation:
             sel = self._pidx[self._pptr[p]:self._pptr[p + 1]]
             self._pa[X1, sel] = self._pq[p, 0, 1]
             self._pa[Y1, sel] = self._pq[p, 1, 1]
+            self._pa[INVM, sel] = self._contact_inverse_mass(p, sel)
+
+    def _contact_inverse_mass(self, p, sel):
+        """1/M that the contacts of plate p's grains ``sel`` use in m_e (the INVM
+        row of a plate grain holds it; the plate itself moves with 1/pinvm)."""
+        if self.settings.plate_contact_mass == "grain":
+            return 1.0 / self._pa[MASS, sel]
+        responds = K._plate_integrated(self._pmode, p, 0) or K._plate_integrated(self._pmode, p, 1)
+        return self._pinvm[p] if responds else 0.0
 
     def _params(self):
         mat, s = self.material, self.settings
