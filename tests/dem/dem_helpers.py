@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from grainflow.dem import make_state
+from grainflow.dem import PlateControl, make_state, plate_chain
 
 
 def two_disks(R1=0.5, R2=0.5, v0=1.0, gap=0.01, Lx=20.0, omega=(0.0, 0.0), vy=(0.0, 0.0)):
@@ -37,3 +37,23 @@ def track_collision(sim, max_steps=100000):
     assert t_end is not None, "collision did not end"
     sim.run(5)
     return t_end - t_start, sim.state
+
+
+def random_bed(Lx=12.0, rows=6, seed=3, jitter=0.05, spacing=1.02):
+    """Free grains on a perturbed lattice (row spacing ``spacing``) between a
+    bottom and a top plate; spacing < 1 makes a compressed, contact-rich bed."""
+    rng = np.random.default_rng(seed)
+    bx, by, br, bb = plate_chain(Lx, 0.0, 1)
+    ncol = int(Lx / spacing)
+    fx = np.tile((np.arange(ncol) + 0.5) * (Lx / ncol), rows) + rng.uniform(-jitter, jitter, ncol * rows)
+    fy = np.repeat(1.55 + spacing * np.arange(rows), ncol) + rng.uniform(-jitter, jitter, ncol * rows)
+    fr = rng.uniform(0.45, 0.5, fx.size)
+    tx, ty, tr, tb = plate_chain(Lx, fy.max() + 1.55, 2)
+    state = make_state(np.concatenate([bx, fx, tx]), np.concatenate([by, fy, ty]),
+                       np.concatenate([br, fr, tr]), Lx,
+                       body=np.concatenate([bb, np.zeros(fx.size, np.int8), tb]),
+                       vx=np.concatenate([np.zeros(bx.size), rng.normal(0, 1, fx.size), np.zeros(tx.size)]),
+                       vy=np.concatenate([np.zeros(bx.size), rng.normal(0, 1, fx.size), np.zeros(tx.size)]))
+    top = PlateControl("velocity", 2.0, "load", 10 * Lx) if spacing >= 1 else PlateControl("velocity", 2.0)
+    plates = {1: PlateControl("fixed"), 2: top}
+    return state, plates

@@ -4,6 +4,7 @@ forces, the plate's momentum balance), its reset, and the cheap readings."""
 import numpy as np
 import pytest
 
+from dem_helpers import random_bed
 from grainflow.dem import EngineSettings, Material, PlateControl, Simulation, make_state, plate_chain
 from grainflow.dem.warm import tiny_sheared_bed
 
@@ -109,3 +110,13 @@ def test_plate_y_is_the_centre_of_mass():
     top = state.body == 2
     assert s.plate_y[1] == pytest.approx(np.average(s.y[top], weights=state.mass[top]), rel=1e-14)
     assert s.plate_y[1] < 10.2
+
+
+def test_contact_counts_match_the_sampled_contacts():
+    state, plates = random_bed(spacing=0.93, jitter=0.02)
+    sim = Simulation(state, Material(mu=0.5), EngineSettings(), plates)
+    sim.run(600)
+    s = sim.sample()
+    expected = np.bincount(np.concatenate([s.ci, s.cj]), minlength=state.n)
+    assert s.ci.size > 10
+    np.testing.assert_array_equal(sim.contact_counts(), expected)

@@ -624,3 +624,17 @@ def evaluate_forces(pa, start, nbr, cdt, ct0, cfn, cst, prm, iprm, t_eval):
     return pair_forces(0, N, pa, start, nbr, cdt, ct0, cfn, cst, pa[FX], pa[FY], pa[TQ],
                        prm[P_LX], prm[P_KN], prm[P_KT], prm[P_GN], prm[P_MU],
                        iprm[I_CLAMP] != 0, 0.0, t_eval, prm[P_MAXOV])
+
+
+@jit
+def contact_counts(start, nbr, cst, pid):
+    """Touching contacts per grain (int64, N, original order) from the pair
+    states cst of the half list start/nbr; pid: original index of each row."""
+    n = start.shape[0] - 1
+    out = np.zeros(n, np.int64)
+    for i in range(n):
+        for k in range(start[i], start[i + 1]):
+            if cst[k] != 0:
+                out[pid[i]] += 1
+                out[pid[nbr[k]]] += 1
+    return out

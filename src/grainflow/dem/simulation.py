@@ -544,6 +544,11 @@ class Simulation:
             self._pnimp[0] = 0
         return reading
 
+    def contact_counts(self):
+        """Number of grains (free or plate) each grain touches now (int64, N,
+        original order); one pass over the pair list, no other array copied."""
+        return K.contact_counts(self._start, self._nbr, self._cst, self._pid)
+
     def sample(self, contacts=True, reset_mean=True):
         """Snapshot of the current state as a :class:`Sample` (copies).
 
