@@ -21,6 +21,7 @@ COMMAND_MODULES = (
     "grainflow.plots.cli",
     "grainflow.report.cli",
     "grainflow.dem.cli",
+    "grainflow.bench.cli",
     "grainflow.study.cli",
 )
 

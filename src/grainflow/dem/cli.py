@@ -1,4 +1,5 @@
-"""Command-line steps of the engine: ``grainflow bench`` and ``grainflow warm-cache``."""
+"""Command-line step of the engine: ``grainflow warm-cache`` (``grainflow bench`` is in
+:mod:`grainflow.bench.cli`)."""
 
 import json
 import sys
@@ -8,91 +9,13 @@ from grainflow.io.atomic import write_text
 
 
 def register(subparsers):
-    """Add the ``bench`` and ``warm-cache`` subcommands."""
-    p = subparsers.add_parser(
-        "bench", help="time the engine on the sheared dense bed (and LAMMPS beside it, when installed)",
-        description="Particle-steps per second of the engine on the benchmark bed of "
-        "shared/bench/README.md (N = 500, 5000, 20000, L_x = 50), for 1 and 2 threads, each in "
-        "its own process, and the same configuration through LAMMPS when its Python module "
-        "loads; prints the ratio grainflow/LAMMPS and peak memory.")
-    p.add_argument("--n", type=int, action="append", help="bed size (repeatable; default 500 5000 20000)")
-    p.add_argument("--threads", type=int, action="append", help="thread count (repeatable; default 1 2)")
-    p.add_argument("--steps", type=int, help="timed steps (default: 100000, 2000, 1000 for N = 500, 5000, 20000)")
-    p.add_argument("--warmup", type=int, help="untimed warm-up steps (default: 10000, 10000, 2500)")
-    p.add_argument("--init", help="start from this LAMMPS data file (atom_style sphere, types 1 "
-                   "mobile, 2 frozen row, 3 plate) instead of the engine-built bed")
-    p.add_argument("--repeats", type=int, default=1, help="alternating repetitions of every case (default 1)")
-    p.add_argument("--no-lammps", action="store_true", help="time grainflow only")
-    p.add_argument("--profile", type=int, default=0, metavar="STEPS",
-                   help="also profile STEPS further grainflow steps (first repeat) and print where time goes")
-    p.add_argument("--seed", type=int, default=0, help="seed of the engine-built bed (default 0)")
-    p.add_argument("--json", action="store_true", help="one JSON object per line instead of the table")
-    p.add_argument("--out", help="also write all results as JSON lines to this file")
-    p.set_defaults(func=cmd_bench)
-
+    """Add the ``warm-cache`` subcommand."""
     w = subparsers.add_parser("warm-cache", help="compile every engine kernel once (Numba cache)",
                               description="Call grainflow.dem.warm_cache(): every Numba kernel is "
                               "compiled once into the on-disk cache, so parallel jobs load it "
                               "instead of compiling into one cache at once.")
     w.add_argument("--out", help="write a JSON record (flags, seconds, cache dir) here")
     w.set_defaults(func=cmd_warm_cache)
-
-
-def cmd_bench(args):
-    """``grainflow bench``: run the cases, print a table (or JSON lines)."""
-    from grainflow.dem import bench
-
-    ns = args.n or ([] if args.init else [500, 5000, 20000])
-    if args.init and not ns:
-        from grainflow.dem.lammps_data import read_lammps_data
-
-        ns = [read_lammps_data(args.init).n]
-    for n in ns:
-        if n < 1:
-            raise ValueError(f"--n {n}: allowed >= 1")
-    threads = args.threads or [1, 2]
-    if args.profile < 0:
-        raise ValueError(f"--profile {args.profile}: allowed >= 0")
-
-    def log(r):
-        print(f"bench: {r['engine']:9s} n={r['n']} threads={r['threads']} steps={r['steps']} "
-              f"{r['particle_steps_per_s']:.3e} particle-steps/s ({r['seconds']:.2f} s)",
-              file=sys.stderr, flush=True)
-        if args.json:
-            print(json.dumps({k: v for k, v in r.items() if k != "profile"}), flush=True)
-
-    try:
-        results, note = bench.run_bench(ns, threads, steps=args.steps, warmup=args.warmup,
-                                        init=args.init, repeats=args.repeats,
-                                        lammps=not args.no_lammps, profile=args.profile,
-                                        seed=args.seed, log=log)
-    except RuntimeError as err:
-        if "not settled" in str(err):
-            # the dispatcher reports ValueError cleanly; say what to do instead
-            raise ValueError(f"{err}; start from a settled bed instead: --init "
-                             "shared/bench/bed{N}_settled.data") from err
-        raise
-    summary = bench.summarize(results)
-    if not args.json:
-        print(bench.format_table(summary, note))
-        for r in results:
-            if r.get("profile"):
-                print(f"\nprofile, grainflow n={r['n']} threads={r['threads']} (own time, top functions):")
-                for p in r["profile"]:
-                    print(f"  {p['share']:6.1%} {p['seconds']:8.3f} s {p['calls']:>8d} calls  {p['name']}")
-            if r.get("kernels_us"):
-                k = r["kernels_us"]
-                print(f"kernels, n={r['n']}, one thread, microseconds per step: step {k['step']:.1f} = "
-                      f"forces {k['forces']:.1f} + drift {k['drift']:.1f} + kick {k['kick']:.1f} + "
-                      f"rebuild {k['rebuild_per_step']:.1f} ({k['rebuild']:.0f} per call, "
-                      f"{k['rebuilds_per_1000_steps']:.1f} per 1000 steps) + other {k['other']:.1f}; "
-                      f"{k['pairs_per_grain']:.2f} listed pairs and {k['contacts_per_grain']:.2f} "
-                      "contacts per grain")
-    if not any(r["engine"] == "lammps" for r in results):
-        print(f"bench: LAMMPS not run: {note}", file=sys.stderr)
-    if args.out:
-        write_text(args.out, "".join(json.dumps(r) + "\n" for r in results))
-    return 0
 
 
 def cmd_warm_cache(args):

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grainflow.dem.lammps_data import (LammpsData, disc_density_3d, read_lammps_data,
+from grainflow.bench.lammps_data import (LammpsData, disc_density_3d, read_lammps_data,
                                        write_lammps_data)
 
 BENCH_DIR = Path(__file__).resolve().parents[3] / "shared" / "bench"

@@ -8,10 +8,10 @@ rotating, dragged in x at V = 5.  Frozen-frozen and plate-plate pairs do not
 interact.  Protocol: untimed warm-up, then a timed run; throughput is
 N x steps / seconds with every grain counted.
 
-Every measurement runs in its own process (``python -m grainflow.dem.bench
+Every measurement runs in its own process (``python -m grainflow.bench.harness
 JSON``): Numba's thread count is fixed per process, and the RSS high-water
 mark is then that of one run.  The bed is a LAMMPS data file, so LAMMPS
-(:mod:`grainflow.dem.lammps`) starts from exactly the same configuration.
+(:mod:`grainflow.bench.lammps`) starts from exactly the same configuration.
 """
 
 from __future__ import annotations
@@ -26,8 +26,8 @@ import time
 
 import numpy as np
 
-from grainflow.dem.lammps import cache_dir, peak_rss_bytes
-from grainflow.dem.lammps_data import LammpsData, disc_density_3d, read_lammps_data, write_lammps_data
+from grainflow.bench.lammps import cache_dir, peak_rss_bytes
+from grainflow.bench.lammps_data import LammpsData, disc_density_3d, read_lammps_data, write_lammps_data
 
 #: N -> (untimed warm-up steps, timed steps), from shared/bench/README.md
 PROTOCOL = {500: (10000, 100000), 5000: (10000, 2000), 20000: (2500, 1000)}
@@ -314,7 +314,7 @@ def bed_file(n, init=None, seed=0, scene=SCENE):
     """Path of the bed to start from: ``init`` if given, else the cached engine-built bed.
 
     The built bed is cached as ``<cache>/bench/bed{n}_seed{seed}_v{BED_VERSION}.data``
-    (see :func:`grainflow.dem.lammps.cache_dir`) and built on first use.
+    (see :func:`grainflow.bench.lammps.cache_dir`) and built on first use.
     """
     if init is not None:
         path = os.fspath(init)
@@ -497,7 +497,7 @@ def run_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profil
     env = dict(os.environ)
     env["NUMBA_NUM_THREADS"] = str(int(threads))
     env["OMP_NUM_THREADS"] = str(int(threads))
-    res = subprocess.run([sys.executable, "-m", "grainflow.dem.bench", json.dumps(job)],
+    res = subprocess.run([sys.executable, "-m", "grainflow.bench.harness", json.dumps(job)],
                          capture_output=True, text=True, timeout=timeout, env=env)
     rows = [line for line in res.stdout.splitlines() if line.startswith("{")]
     if res.returncode != 0 or not rows:
@@ -518,7 +518,7 @@ def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, in
     profile: steps of the profiled grainflow run (0: none).  ``log``: callable
     receiving each result as it arrives.  Returns (results, lammps_note).
     """
-    from grainflow.dem import lammps as lmp
+    from grainflow.bench import lammps as lmp
 
     if repeats < 1:
         raise ValueError(f"repeats = {repeats}: allowed >= 1")

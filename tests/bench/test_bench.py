@@ -1,4 +1,4 @@
-"""Tests of the engine benchmark (grainflow.dem.bench, grainflow.dem.lammps, the CLI)."""
+"""Tests of the engine benchmark (grainflow.bench.harness, grainflow.bench.lammps, the CLI)."""
 
 import json
 import os
@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grainflow.dem import bench
-from grainflow.dem import lammps as lmp
-from grainflow.dem.lammps_data import read_lammps_data
+from grainflow.bench import harness as bench
+from grainflow.bench import lammps as lmp
+from grainflow.bench.lammps_data import read_lammps_data
 
 BENCH_DIR = Path(__file__).resolve().parents[3] / "shared" / "bench"
 if not BENCH_DIR.is_dir():
@@ -141,10 +141,10 @@ def test_lammps_env_makes_mpi_shim(tmp_path, monkeypatch):
 
 
 def run_cli(argv, capsys):
-    """Run a subcommand of grainflow.dem.cli as the ``grainflow`` dispatcher does."""
+    """Run a subcommand of grainflow.bench.cli as the ``grainflow`` dispatcher does."""
     import argparse
 
-    from grainflow.dem import cli
+    from grainflow.bench import cli
 
     parser = argparse.ArgumentParser(prog="grainflow")
     cli.register(parser.add_subparsers(dest="command"))

@@ -264,7 +264,7 @@ def run_lammps(data_file, scene, warmup, steps, ranks=1, omp_threads=1, trace=No
         job = {"data_file": os.path.abspath(os.fspath(data_file)), "scene": scene,
                "warmup": int(warmup), "steps": int(steps), "omp_threads": omp_threads,
                "out_dir": out_dir, "trace": list(trace) if trace else None}
-        # run this file by path: ``-m grainflow.dem.lammps`` would import the engine
+        # run this file by path: ``-m grainflow.bench.lammps`` would import the engine
         # package (Numba, LLVM) into the LAMMPS process and inflate its peak RSS
         cmd = [sys.executable, "-c", "import runpy, sys; runpy.run_path(sys.argv[1], run_name='__main__')",
                os.path.abspath(__file__), json.dumps(job)]
