@@ -80,9 +80,9 @@ wildcard_constraints:
     knob="|".join(STUDY_KNOBS),
 
 
-# The engine's modules: everything in grainflow.dem but the benchmark tooling, so
-# editing `grainflow bench` never reruns a simulation.
-_BENCH_TOOLS = {"bench", "lammps", "lammps_data", "cli"}
+# The engine's modules: everything in grainflow.dem but its cli (warm-cache); the
+# benchmark lives in grainflow.bench, so editing `grainflow bench` never reruns a simulation.
+_BENCH_TOOLS = {"cli"}
 ENGINE = ["_numba"] + sorted(f"dem.{path.stem}" for path in Path(gfconfig.__file__).parent.joinpath("dem").glob("*.py")
                              if path.stem not in _BENCH_TOOLS)
 
