@@ -20,6 +20,7 @@ COMMAND_MODULES = (
     "grainflow.plots.cli",
     "grainflow.report.cli",
     "grainflow.dem.cli",
+    "grainflow.bench.cli",
     "grainflow.study.cli",
 )
 

@@ -21,7 +21,7 @@ from grainflow.dem.material import MEAN_PAIR_ME, Material, check_time_step
 from grainflow.dem.neighbors import chunk_bounds, max_cutoff, rebuild
 from grainflow.dem.state import BOTTOM, TOP, State
 
-CHECKPOINT_FORMAT = 1
+CHECKPOINT_FORMAT = 2
 #: contacts older than SOLID_AGE * t_c (mean pair) and stuck are "solid"
 SOLID_AGE = 1.1
 
@@ -39,7 +39,13 @@ class EngineSettings:
     run uses fewer where they do not pay, see :attr:`Simulation.threads_used`); gravity: g along
     -y acting on free grains (0 for none); max_overlap: blow-up threshold as a
     fraction of the pair's summed radii; grains_per_thread: fewest grains per
-    thread (see below).
+    thread (see below); plate_contact_mass: the plate-side mass in the
+    effective mass m_e = m M / (m + M) of a grain-plate contact's damping:
+    "body" (default) M is the mass of the plate body (:class:`PlateControl`
+    ``mass``), since the plate moves as one rigid body, and infinite for a
+    plate none of whose axes responds to forces (fixed or velocity-driven in
+    x and fixed in y), so such a contact damps as against a wall; "grain"
+    (the convention before 2026-12) M is the touching plate grain's own mass.
     """
 
     dt: float = 1e-4
@@ -52,6 +58,7 @@ class EngineSettings:
     #: it splitting the step (force buffers, their sum, two parallel regions)
     #: costs more than it saves (measured: docs/benchmark.md, "Measured").
     grains_per_thread: int = 2000
+    plate_contact_mass: str = "body"
 
     def __post_init__(self):
         if not (math.isfinite(self.dt) and self.dt > 0):
@@ -67,6 +74,9 @@ class EngineSettings:
             raise ValueError(f"gravity = {self.gravity} out of range: allowed >= 0")
         if not (isinstance(self.grains_per_thread, (int, np.integer)) and self.grains_per_thread >= 1):
             raise ValueError(f"grains_per_thread = {self.grains_per_thread} out of range: allowed integer >= 1")
+        if self.plate_contact_mass not in ("body", "grain"):
+            raise ValueError(f"plate_contact_mass = {self.plate_contact_mass!r} not known: "
+                             "allowed 'body', 'grain'")
         if not (0 < self.max_overlap < 1):
             raise ValueError(f"max_overlap = {self.max_overlap} out of range: allowed 0 < max_overlap < 1")
 
@@ -86,9 +96,12 @@ class PlateControl:
     x_mode: "fixed" | "free" | "velocity" (x velocity held at x_value) |
     "force" (constant external force x_value along +x);
     y_mode: "fixed" | "load" (external force of magnitude y_value toward the
-    bed: -y on the top plate, +y on the bottom one); mass: plate mass
-    (default: the sum of its grain masses).  Plates feel no gravity: the
-    load is the whole external force.
+    bed: -y on the top plate, +y on the bottom one); mass: the mass M of the
+    plate body (default: the sum of its grain masses), which the load and the
+    grains' forces accelerate and which, by default, enters the damping of its
+    contacts (see :attr:`EngineSettings.plate_contact_mass`).  Plates feel no
+    gravity: the load is the whole external force on them, so a plate's
+    weight is not part of the load unless it is included in ``y_value``.
     """
 
     x_mode: str
@@ -122,8 +135,12 @@ class Sample:
 
     Per grain (N,): x, y, vx, vy, omega, theta.  Per plate (2,) for bodies
     (1, 2), NaN where absent: plate_x (x of the plate's first grain,
-    unwrapped), plate_y (mean y of its grains), plate_vx, plate_vy,
-    plate_fx, plate_fy (force from the grains; external load excluded).
+    unwrapped), plate_y (height of the plate's centre of mass, the
+    mass-weighted mean y of its grains), plate_vx, plate_vy,
+    plate_fx, plate_fy (force from the grains at this instant; external load
+    excluded), plate_fx_mean, plate_fy_mean (the same force averaged over the
+    plate_mean_span time units before this sample, see
+    :meth:`Simulation.plate_reading`).
     Contacts (each pair once, ci < cj): ci, cj (int32), fn, ft (force on ci
     from cj is fn n + ft t, n from cj to ci), stuck, age, solid; None when
     sampled without contacts.
@@ -143,6 +160,9 @@ class Sample:
     plate_vy: np.ndarray
     plate_fx: np.ndarray
     plate_fy: np.ndarray
+    plate_fx_mean: np.ndarray = None
+    plate_fy_mean: np.ndarray = None
+    plate_mean_span: float = 0.0
     ci: np.ndarray = None
     cj: np.ndarray = None
     fn: np.ndarray = None
@@ -150,6 +170,31 @@ class Sample:
     stuck: np.ndarray = None
     age: np.ndarray = None
     solid: np.ndarray = None
+
+
+@dataclass
+class PlateReading:
+    """The plates at one instant, without any per-grain array (cheap).
+
+    Per plate (2,) for bodies (1 bottom, 2 top), NaN where absent: x (x of
+    the plate's first grain, unwrapped, d), y (height of the plate's centre of
+    mass, d), vx, vy
+    (sqrt(g d)), fx, fy (force of the grains on the plate now; external load
+    excluded; units m g), fx_mean, fy_mean (that force averaged over the last
+    ``span`` time units, trapezoidal rule over the steps).  time, step: when.
+    """
+
+    time: float
+    step: int
+    x: np.ndarray
+    y: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    fx: np.ndarray
+    fy: np.ndarray
+    fx_mean: np.ndarray
+    fy_mean: np.ndarray
+    span: float
 
 
 class Simulation:
@@ -221,6 +266,8 @@ class Simulation:
         self._pmode = np.zeros((2, 2), np.int64)
         self._pext = np.zeros((2, 2))
         self._pf = np.zeros((2, 2))
+        self._pimp = np.zeros((2, 2))
+        self._pnimp = np.zeros(1, np.int64)
         self._controls = {}
         present = sorted(set(np.unique(state.body).tolist()) - {0})
         unknown = set(plates) - {BOTTOM, TOP}
@@ -237,7 +284,7 @@ class Simulation:
             idx = np.nonzero(state.body == b)[0]
             p = b - 1
             x0 = state.x[idx[0]]
-            y0 = state.y[idx].mean()
+            y0 = np.average(state.y[idx], weights=state.mass[idx])  # centre of mass
             pa[OFFX, idx] = np.mod(state.x[idx] - x0, state.Lx)
             pa[OFFY, idx] = state.y[idx] - y0
             self._pq[p, 0, 0] = x0
@@ -279,6 +326,15 @@ class Simulation:
             sel = self._pidx[self._pptr[p]:self._pptr[p + 1]]
             self._pa[X1, sel] = self._pq[p, 0, 1]
             self._pa[Y1, sel] = self._pq[p, 1, 1]
+            self._pa[INVM, sel] = self._contact_inverse_mass(p, sel)
+
+    def _contact_inverse_mass(self, p, sel):
+        """1/M that the contacts of plate p's grains ``sel`` use in m_e (the INVM
+        row of a plate grain holds it; the plate itself moves with 1/pinvm)."""
+        if self.settings.plate_contact_mass == "grain":
+            return 1.0 / self._pa[MASS, sel]
+        responds = K._plate_integrated(self._pmode, p, 0) or K._plate_integrated(self._pmode, p, 1)
+        return self._pinvm[p] if responds else 0.0
 
     def _params(self):
         mat, s = self.material, self.settings
@@ -359,7 +415,7 @@ class Simulation:
         while remaining > 0:
             args = (self._pa, self._body, self._start, self._nbr, self._cdt, self._ct0, self._cfn,
                     self._cst, self._pq, self._pinvm, self._pmode, self._pext, self._pf,
-                    self._pidx, self._pptr, self._prm, self._iprm, self._clock, self._stepc,
+                    self._pimp, self._pnimp, self._pidx, self._pptr, self._prm, self._iprm, self._clock, self._stepc,
                     remaining, mid)
             if threads > 1:
                 status, done, info = K.advance_threads(*args, self._bounds, self._buf)
@@ -453,18 +509,53 @@ class Simulation:
         """Collision time t_c of the mean pair (m_e = 1/2)."""
         return self.material.collision_time(MEAN_PAIR_ME)
 
-    def sample(self, contacts=True):
-        """Snapshot of the current state as a :class:`Sample` (copies)."""
+    def plate_reading(self, reset=True):
+        """The plates' position, velocity and contact force, instant and mean, as a
+        :class:`PlateReading` (a few numbers: no grain array is copied).
+
+        The mean force is the force of the grains on each plate averaged over
+        every step since the last reset (trapezoidal rule over the step ends,
+        so exact for a force linear in time; with Verlet, the impulse the plate
+        received divided by the span).  ``reset=True`` starts a new averaging
+        interval at this instant.  The accumulator starts at construction, is
+        checkpointed, and is reset only here (and by :meth:`sample`, which calls
+        this).  With a span of 0 (no step since the reset) the mean is the
+        instantaneous force, its limit.
+        """
         present = [self._pptr[p + 1] > self._pptr[p] for p in range(2)]
 
         def plate(values):
             return np.array([v if ok else np.nan for v, ok in zip(values, present)])
 
+        count = int(self._pnimp[0])
+        mean = self._pimp / count if count else self._pf.copy()
+        reading = PlateReading(time=self.time, step=self.step, x=plate(self._pq[:, 0, 0]),
+                               y=plate(self._pq[:, 1, 0]), vx=plate(self._pq[:, 0, 1]),
+                               vy=plate(self._pq[:, 1, 1]), fx=plate(self._pf[:, 0]),
+                               fy=plate(self._pf[:, 1]), fx_mean=plate(mean[:, 0]),
+                               fy_mean=plate(mean[:, 1]), span=count * self.settings.dt)
+        if reset:
+            self._pimp[:] = 0.0
+            self._pnimp[0] = 0
+        return reading
+
+    def contact_counts(self):
+        """Number of grains (free or plate) each grain touches now (int64, N,
+        original order); one pass over the pair list, no other array copied."""
+        return K.contact_counts(self._start, self._nbr, self._cst, self._pid)
+
+    def sample(self, contacts=True, reset_mean=True):
+        """Snapshot of the current state as a :class:`Sample` (copies).
+
+        The plate mean forces cover the time since the previous reset (the
+        previous sample by default); ``reset_mean=False`` leaves the averaging
+        interval running (see :meth:`plate_reading`)."""
+        p = self.plate_reading(reset=reset_mean)
         s = Sample(time=self.time, step=self.step, x=self._orig(X0), y=self._orig(Y0),
                    vx=self._orig(X1), vy=self._orig(Y1), omega=self._orig(T1), theta=self._orig(T0),
-                   plate_x=plate(self._pq[:, 0, 0]), plate_y=plate(self._pq[:, 1, 0]),
-                   plate_vx=plate(self._pq[:, 0, 1]), plate_vy=plate(self._pq[:, 1, 1]),
-                   plate_fx=plate(self._pf[:, 0]), plate_fy=plate(self._pf[:, 1]))
+                   plate_x=p.x, plate_y=p.y, plate_vx=p.vx, plate_vy=p.vy,
+                   plate_fx=p.fx, plate_fy=p.fy, plate_fx_mean=p.fx_mean,
+                   plate_fy_mean=p.fy_mean, plate_mean_span=p.span)
         if contacts:
             npair = self._start[-1]
             rows = np.repeat(np.arange(self.n), np.diff(self._start))
@@ -485,7 +576,7 @@ class Simulation:
 
     # ------------------------------------------------------------- checkpoint
     _ARRAYS = ("_pa", "_body", "_pid", "_start", "_nbr", "_cdt", "_ct0", "_cfn", "_cst", "_pq",
-               "_pinvm", "_pmode", "_pext", "_pf", "_clock", "_stepc")
+               "_pinvm", "_pmode", "_pext", "_pf", "_pimp", "_pnimp", "_clock", "_stepc")
 
     def checkpoint(self, path):
         """Write everything needed for a bitwise resume to ``path`` (npz), whole

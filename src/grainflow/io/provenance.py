@@ -61,9 +61,9 @@ def config_hash(obj):
     return hashlib.sha256(canonical_json(obj).encode("utf-8")).hexdigest()
 
 
-#: modules inside the engine package that no result depends on: its command-line tools and
-#: the benchmark (hashed only where a stage names them)
-ENGINE_TOOLS = ("dem.cli", "dem.bench", "dem.lammps", "dem.lammps_data")
+#: modules inside the engine package that no result depends on: its command-line tool
+#: (hashed only where a stage names it; the benchmark lives in grainflow.bench)
+ENGINE_TOOLS = ("dem.cli",)
 #: the engine: grainflow.dem without ENGINE_TOOLS, and the one place of the Numba flags
 ENGINE = ("_numba", "dem")
 
