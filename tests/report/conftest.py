@@ -20,3 +20,26 @@ def tree(tmp_path_factory):
                expected={"pressures": [20, 30, 40], "runs": RUNS})
         paths["figures"].append(out)
     return paths
+
+
+#: the claims table's verdict for each old pass/fail status, for rows built here before the
+#: claims module writes ``verdict`` and ``why`` itself (a real verdict column is kept)
+VERDICT_OF_STATUS = {"pass": "agree", "fail": "disagree", "not-run": "not-run"}
+
+
+def with_verdict(row):
+    """A claims row with the ``verdict`` and ``why`` columns the report reads."""
+    out = dict(row)
+    out.setdefault("verdict", VERDICT_OF_STATUS[row["status"]])
+    out.setdefault("why", row.get("reason", ""))
+    return out
+
+
+@pytest.fixture
+def verdict_rows(monkeypatch):
+    """build_report on claims rows that carry verdict and why (whatever evaluate returns)."""
+    from grainflow.report import html
+
+    plain = html.evaluate
+    monkeypatch.setattr(html, "evaluate", lambda *a, **k: [with_verdict(r) for r in plain(*a, **k)])
+    return with_verdict

@@ -5,7 +5,7 @@ import csv
 from grainflow.cli import main
 
 
-def test_report_command(tree, tmp_path, capsys):
+def test_report_command(tree, tmp_path, capsys, verdict_rows):
     html, claims = tmp_path / "out" / "report.html", tmp_path / "out" / "claims.csv"
     rc = main(["report", "--figures", *map(str, tree["figures"]), "--fits", *map(str, tree["fits"]),
                "--continuum", *map(str, tree["continuum"]), "--reduced", *map(str, tree["thin"] + tree["deep"]),

@@ -9,6 +9,7 @@ import csv
 import datetime
 import html
 import json
+import math
 import os
 from pathlib import Path
 
@@ -21,21 +22,39 @@ from grainflow.report.captions import DECISIONS, PAPER_FINDINGS, VERDICT_RULE
 from grainflow.report.claims import COLUMNS, evaluate, threshold_context, write_claims_csv
 from grainflow.report.derived import derived_metrics
 
-STATUS_COLOUR = {"pass": "#c8ecc8", "fail": "#f6c4c4", "not-run": "#e6e6e6"}
+#: the verdicts of the claims table's ``verdict`` column: row colour, badge colour
+VERDICTS = ("agree", "disagree", "inconclusive", "not-run")
+VERDICT_COLOUR = {"agree": "#dff3df", "disagree": "#f8dada", "inconclusive": "#fbefd0", "not-run": "#efefef"}
+BADGE_COLOUR = {"agree": "#2e7d32", "disagree": "#c62828", "inconclusive": "#a66a00", "not-run": "#707070"}
 #: attributes that record decisions or deviations, collected from every input file
 DECISION_ATTRS = ("deviations", "decisions", "warnings")
 TIMING_HINTS = ("wall", "cpu", "elapsed", "runtime", "seconds", "time")  # wall-clock and simulated times
+DIGITS = 4  #: significant digits of the numbers the report prints (the CSVs keep them all)
 
 CSS = """
-body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222;line-height:1.35}
-table{border-collapse:collapse;font-size:0.85em;margin:0.5em 0}
-td,th{border:1px solid #bbb;padding:2px 6px;vertical-align:top}
-th{background:#eee}
-td.num{text-align:right;font-family:monospace}
+body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222;line-height:1.4;
+ overflow-wrap:anywhere}
+h1{font-size:1.6em}
+nav.toc{background:#f6f6f6;border:1px solid #ddd;padding:0.5em 1em;margin:1em 0}
+nav.toc ul{margin:0.2em 0;padding-left:1.4em}
+nav.toc li{margin:0.1em 0}
+.tablewrap{max-width:100%;overflow-x:auto;margin:0.5em 0}
+table{border-collapse:collapse;font-size:1em;margin:0}
+table.fixed{table-layout:fixed;width:100%}
+td,th{border:1px solid #bbb;padding:3px 6px;vertical-align:top;word-break:break-word}
+th{background:#eee;text-align:left}
+td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
+td.id{font-size:0.9em;color:#444}
+table.small{font-size:0.9em}
+details summary{cursor:pointer}
+td details{margin:0}
+td details div{margin-top:0.3em;padding:0.3em;background:rgba(255,255,255,0.6);font-size:0.95em}
+.badge{display:inline-block;padding:1px 7px;border-radius:9px;color:#fff;font-weight:bold;font-size:0.9em;
+ white-space:nowrap}
 figure{margin:1.5em 0;border-top:1px solid #ddd;padding-top:0.5em}
-figure img{max-width:100%}
-figcaption{font-size:0.9em}
-pre{background:#f6f6f6;padding:0.5em;overflow-x:auto;font-size:0.8em;max-height:30em}
+figure img{max-width:100%;height:auto}
+figcaption{font-size:0.95em}
+pre{background:#f6f6f6;padding:0.5em;overflow-x:auto;font-size:0.85em;max-height:30em;white-space:pre-wrap}
 .summary span{display:inline-block;padding:2px 8px;margin-right:6px;border-radius:3px}
 """
 
@@ -44,40 +63,96 @@ def _esc(x):
     return html.escape(str(x), quote=True)
 
 
-def _fmt(x):
+def _fmt(x, digits=DIGITS):
+    """A value as the report prints it: floats (and numeric text) to ``digits`` significant digits."""
     if x == "" or x is None:
         return ""
+    if isinstance(x, bool):
+        return str(x)
     if isinstance(x, float):
-        return f"{x:.4g}"
+        return f"{x:.{digits}g}"
+    if isinstance(x, str):
+        try:
+            v = float(x)
+        except ValueError:
+            return x
+        return f"{v:.{digits}g}" if any(c in x for c in ".eE") else x
     return str(x)
 
 
+def _wrap(table_html):
+    """A table inside a horizontally scrolling wrapper, so no table widens the page."""
+    return f'<div class="tablewrap">{table_html}</div>'
+
+
+def check_claim_rows(rows):
+    """Raise ValueError unless every claims row has a ``verdict`` in VERDICTS and a ``why``."""
+    for r in rows:
+        for col in ("verdict", "why"):
+            if col not in r:
+                raise ValueError(f"claims row {r.get('id', '?')!r} has no {col!r} column: the report needs "
+                                 f"'verdict' (one of {', '.join(VERDICTS)}) and 'why' beside 'status'")
+        if r["verdict"] not in VERDICTS:
+            raise ValueError(f"claims row {r.get('id', '?')!r}: verdict = {r['verdict']!r} is not one of "
+                             f"{', '.join(VERDICTS)}")
+
+
+def badge(verdict):
+    """A coloured verdict label."""
+    return f'<span class="badge" style="background:{BADGE_COLOUR[verdict]}">{_esc(verdict)}</span>'
+
+
+def _ours(r):
+    """Our value with its standard error, as printed in the claims table."""
+    if r["reproduced"] == "":
+        return ""
+    unc = r.get("uncertainty", "")
+    if unc == "":
+        return _esc(_fmt(r["reproduced"]))
+    if isinstance(unc, float) and math.isinf(unc):
+        return f"{_esc(_fmt(r['reproduced']))} ± ∞"
+    return f"{_esc(_fmt(r['reproduced']))} ± {_esc(_fmt(unc, 2))}"
+
+
+def _claim_details(r):
+    """The folded part of a claims row: why, tolerance, protocol, seed spread, status."""
+    items = [("why", r.get("why", "")), ("tolerance", r.get("tolerance", "")),
+             ("protocol", r.get("protocol", "")), ("seed spread", r.get("seed_spread", "")),
+             ("status (pass/fail rule)", r.get("status", ""))]
+    return "<br>".join(f"<b>{_esc(k)}:</b> {_esc(_fmt(v))}" for k, v in items if v not in ("", None))
+
+
 def claims_table(rows, figures=()):
-    """HTML of the claims table, one colour per status; quantities link to their figure
-    when it is in ``figures`` (names)."""
-    head = "".join(f"<th>{_esc(c)}</th>" for c in COLUMNS)
+    """HTML of the compact claims table: id, quantity, paper, ours ± error, verdict; one
+    colour per verdict; the why, tolerance and protocol folded in each row's quantity cell.
+    Quantities link to their figure when it is in ``figures`` (names)."""
+    check_claim_rows(rows)
     body = []
     for r in rows:
-        cells = []
-        for c in COLUMNS:
-            cls = ' class="num"' if c in ("paper", "reproduced", "uncertainty", "tolerance") else ""
-            text = _esc(_fmt(r[c]))
-            if c == "quantity" and r.get("figure") in figures:
-                text = f'<a href="#fig-{_esc(r["figure"])}">{text}</a>'
-            cells.append(f"<td{cls}>{text}</td>")
-        cells.append(f"<td>{_esc(r.get('reason', ''))}</td>")
-        body.append(f'<tr id="claim-{_esc(r["id"])}" style="background:{STATUS_COLOUR[r["status"]]}">'
-                    + "".join(cells) + "</tr>")
-    return f"<table><tr>{head}<th>why</th></tr>{''.join(body)}</table>"
+        quantity = _esc(r["quantity"])
+        link = (f' <a href="#fig-{_esc(r["figure"])}">[figure]</a>' if r.get("figure") in figures else "")
+        details = _claim_details(r)
+        cell = (f"<details><summary>{quantity}</summary><div>{details}{link}</div></details>" if details
+                else quantity + link)
+        body.append(f'<tr id="claim-{_esc(r["id"])}" style="background:{VERDICT_COLOUR[r["verdict"]]}">'
+                    f'<td class="id">{_esc(r["id"])}</td><td>{cell}</td>'
+                    f'<td class="num">{_esc(_fmt(r["paper"]))}</td><td class="num">{_ours(r)}</td>'
+                    f"<td>{badge(r['verdict'])}</td></tr>")
+    head = ("<colgroup><col style='width:19%'><col style='width:47%'><col style='width:9%'>"
+            "<col style='width:13%'><col style='width:12%'></colgroup>"
+            "<tr><th>id</th><th>quantity (click: why, tolerance, protocol)</th><th>paper</th>"
+            "<th>ours ± se</th><th>verdict</th></tr>")
+    return _wrap(f"<table class='fixed claims'>{head}{''.join(body)}</table>")
 
 
 def summary(rows):
-    """Counts per status, coloured: all claims, then per section."""
+    """Counts per verdict, coloured: all claims, then per section."""
+    check_claim_rows(rows)
     lines = []
     for label, sel in (("all", rows), ("thin layer", [r for r in rows if r["section"] == "thin"]),
                        ("deep layer", [r for r in rows if r["section"] == "deep"])):
-        parts = [f'<span style="background:{STATUS_COLOUR[st]}">{st}: {sum(r["status"] == st for r in sel)}</span>'
-                 for st in ("pass", "fail", "not-run")]
+        parts = [f'<span style="background:{VERDICT_COLOUR[v]}">{badge(v)} {sum(r["verdict"] == v for r in sel)}'
+                 "</span>" for v in VERDICTS]
         lines.append(f'<p class="summary"><b>{label}</b> ({len(sel)} claims): {"".join(parts)}</p>')
     return "".join(lines)
 
@@ -85,9 +160,9 @@ def summary(rows):
 def _claim_sentence(r):
     if r["reproduced"] == "":
         return f"{r['quantity']}: not computed in this preset (paper: {_fmt(r['paper']) or 'qualitative'})."
-    unc = f" ± {_fmt(r['uncertainty'])}" if r["uncertainty"] != "" else ""
+    unc = f" ± {_fmt(r['uncertainty'], 2)}" if r["uncertainty"] != "" else ""
     return (f"{r['quantity']}: ours {_fmt(r['reproduced'])}{unc}, paper {_fmt(r['paper'])} "
-            f"(tolerance {r['tolerance']}) — {r['status']}.")
+            f"(tolerance {r['tolerance']}): {r['verdict']}.")
 
 
 def _flat_facts(facts, prefix=""):
@@ -115,7 +190,7 @@ def figure_block(png, rows):
     if facts:
         parts.append("<i>Read from the data:</i> " + _esc("; ".join(facts)) + ".")
     if info.get("notes"):
-        parts.append("<i>Missing:</i> " + _esc(" ".join(info["notes"])))
+        parts.append("<i>Notes:</i> " + _esc(" ".join(info["notes"])))
     return (f'<figure id="fig-{_esc(name)}"><img alt="{_esc(name)}" src="data:image/png;base64,{data}">'
             f"<figcaption>{'<br>'.join(parts)}</figcaption></figure>")
 
@@ -154,8 +229,8 @@ def provenance(paths_by_kind, fits, preset_text):
     recorded = []
     out = ["<h2 id='provenance'>Provenance</h2>",
            f"<p>Report built {datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds')}.</p>",
-           "<h3>Versions (report step)</h3><table>"
-           + "".join(f"<tr><td>{_esc(k)}</td><td>{_esc(v)}</td></tr>" for k, v in vers.items()) + "</table>"]
+           "<h3>Versions (report step)</h3>" + _wrap("<table class='small'>"
+           + "".join(f"<tr><td>{_esc(k)}</td><td>{_esc(v)}</td></tr>" for k, v in vers.items()) + "</table>")]
     try:
         preset = json.loads(preset_text) if preset_text else None
     except json.JSONDecodeError:
@@ -164,7 +239,7 @@ def provenance(paths_by_kind, fits, preset_text):
     for kind, paths in paths_by_kind.items():
         if not paths:
             continue
-        out.append(f"<h3>{_esc(kind.capitalize())} files</h3><table><tr><th>file</th><th>seed</th><th>code hash</th>"
+        out.append(f"<h3>{_esc(kind.capitalize())} files</h3><div class='tablewrap'><table class='small'><tr><th>file</th><th>seed</th><th>code hash</th>"
                    "<th>version</th><th>times</th><th>configuration</th></tr>")
         for p in paths:
             a = _nc_attrs(p)
@@ -179,9 +254,9 @@ def provenance(paths_by_kind, fits, preset_text):
                        f"<td>{_esc(timing)}</td>"
                        f"<td><details><summary>config</summary><pre>{_esc(json.dumps(cfg, indent=1, default=str))}"
                        "</pre></details></td></tr>")
-        out.append("</table>")
+        out.append("</table></div>")
     if fits:
-        out.append("<h3>Fit files</h3><table><tr><th>fit</th><th>method</th><th>code hash</th><th>points</th>"
+        out.append("<h3>Fit files</h3><div class='tablewrap'><table class='small'><tr><th>fit</th><th>method</th><th>code hash</th><th>points</th>"
                    "<th>bootstrap</th><th>absent inputs</th><th>inputs</th></tr>")
         for key, fit in fits.items():
             for dkey in DECISION_ATTRS:
@@ -193,7 +268,7 @@ def provenance(paths_by_kind, fits, preset_text):
                        f"<td>{_esc(_bootstrap(fit.get('bootstrap')))}</td>"
                        f"<td>{_esc(', '.join(map(str, fit.get('absent', []) or [])))}</td>"
                        f"<td>{_esc(', '.join(map(str, fit.get('inputs', []))))}</td></tr>")
-        out.append("</table>")
+        out.append("</table></div>")
     return "\n".join(out), recorded
 
 
@@ -256,10 +331,11 @@ def recommendation_table(data):
         cells = []
         for k in knobs:
             rec = v.get(k, {}).get("recommended") if isinstance(v.get(k), dict) else None
-            cells.append(", ".join(f"{a} = {b}" for a, b in rec.items()) if isinstance(rec, dict) else "")
+            cells.append(", ".join(f"{a} = {_fmt(b)}" for a, b in rec.items()) if isinstance(rec, dict) else "")
         rows.append(f"<tr><td>{_esc(preset)}</td>" + "".join(f"<td>{_esc(c)}</td>" for c in cells) + "</tr>")
     head = "<th>preset</th>" + "".join(f"<th>{_esc(k)}</th>" for k in knobs)
-    return f"<p>Recommended settings per preset:</p><table><tr>{head}</tr>{''.join(rows)}</table>"
+    return (f"<p>Recommended settings per preset (the cheapest setting within each preset's error budget):</p>"
+            + _wrap(f"<table class='small'><tr>{head}</tr>{''.join(rows)}</table>"))
 
 
 def preset_comparison(data, preset):
@@ -275,89 +351,175 @@ def preset_comparison(data, preset):
     return (f"<p>Settings of the preset run here ({_esc(preset.get('name', '?'))}) against the study's "
             "recommendation for it (follows: equal within 1 %; safer: costs more than the budget needs; "
             "outside: less than the study supports; basis: the measurement the preset cites):</p>"
-            f"<table><tr>{head}</tr>{body}</table>")
+            + _wrap(f"<table class='small'><tr>{head}</tr>{body}</table>"))
 
 
-#: how the study section shows a CSV or PNG of a given stem (others: every column, and
-#: "cost against error" under the Pareto plot): a caption above the table, the columns shown
-#: (the CSV keeps them all), those printed only where they change within a case, and the
-#: caption of the figure
+#: how the study section summarises a knob's CSV (stem -> view): ``summary`` "pivot" (one row
+#: per setting, one column per observable, the ``cell`` column in each: rel_error or value)
+#: or "cases" (the ``columns`` listed, one row per distinct combination); a caption above
+#: the summary and the caption of the knob's figure.  The full CSV is folded below and
+#: attached whole.
 STUDY_VIEWS = {
     "extremes": {
-        "caption": "What was tried at the extremes and what happened: one row per case and "
-                   "observable. outcome is works (the numbers are measured), refused: (the engine, "
-                   "the scene checks or the theory refused the setting, in its own words) or "
-                   "blow-up: (the engine stopped a run that had started). reference: the baseline "
-                   "layer for the layer cases, the analytic law for collisions, P/k_n for the mean "
-                   "overlap, the analytic limit for the continuum and G(nu). Costs and errors: "
-                   "extremes.csv.",
-        "columns": ["case", "tried", "outcome", "warnings", "state", "observable", "units",
-                    "value", "reference"],
-        "once": ["case", "tried", "outcome", "warnings", "state"],
-        "digits": {"value": 4, "reference": 4},
+        "summary": "cases",
+        "columns": ["case", "tried", "outcome"],
+        "caption": "What was tried at the extremes and what happened: one row per case. outcome is works "
+                   "(the numbers are measured), refused: (the engine, the scene checks or the theory refused "
+                   "the setting, in its own words) or blow-up: (the engine stopped a run that had started). "
+                   "The full table gives, per case and observable, the measured value against its reference "
+                   "(the baseline layer for the layer cases, the analytic law for collisions, P/k_n for the "
+                   "mean overlap, the analytic limit for the continuum and G(nu)).",
         "figure": "extremes: mean and largest overlap per diameter against P, with the estimate "
                   "P/k_n and the soft-contact limit of the scene checks; rho and nu of every layer "
                   "case that ran",
     },
+    "protocol": {"summary": "pivot", "cell": "value",
+                 "caption": "Thresholds per protocol variant and seed: value ± standard error."},
 }
+DEFAULT_VIEW = {"summary": "pivot", "cell": "rel_error",
+                "caption": "|relative error| per setting (rows) and observable (columns), against the "
+                           "reference of the full table; CPU s: the cost of the setting's runs; outcome: "
+                           "where a run did not end ok."}
 
 
-def _study_cell(text, digits):
-    """A CSV cell, numbers rounded to ``digits`` significant digits (None: as written)."""
-    if digits is None:
-        return text
+def _num_or_none(text):
     try:
-        return f"{float(text):.{digits}g}" if text else text
-    except ValueError:
-        return text
+        v = float(text)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) else None
 
 
-def _study_table(stem, rows):
-    """HTML table of a study CSV (header row + rows), through its STUDY_VIEWS entry if any:
-    a ``once`` column is printed where it changes within a case (the first column)."""
-    view = STUDY_VIEWS.get(stem, {})
-    header = rows[0]
-    cols = [header.index(c) for c in view.get("columns", header) if c in header]
-    once = {header.index(c) for c in view.get("once", ()) if c in header}
-    digits = {header.index(c): n for c, n in view.get("digits", {}).items() if c in header}
-    key = cols[0] if cols else 0
-    head = "".join(f"<th>{_esc(header[i])}</th>" for i in cols)
-    body, last = [], None
-    for r in rows[1:]:
-        new = last is None or r[key] != last[key]
-        cells = [_esc(_study_cell(r[i], digits.get(i))) if new or i not in once or r[i] != last[i]
-                 else "" for i in cols]
-        last = r
-        body.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
-    caption = f"<p>{_esc(view['caption'])}</p>" if "caption" in view else ""
-    return f"<h3>{_esc(stem)}</h3>{caption}<table><tr>{head}</tr>{''.join(body)}</table>"
+def _outcome_short(text):
+    """An outcome cell shortened to its kind ("refused", "blow-up", "warned"); ok and empty stay empty."""
+    text = (text or "").strip()
+    if text in ("", "ok"):
+        return ""
+    return text.split(":", 1)[0]
+
+
+def _pivot_summary(header, rows, cell):
+    """One row per setting, one column per observable: ``cell`` (3 significant digits, with
+    ± stderr for values), then CPU s and outcome."""
+    ix = {c: i for i, c in enumerate(header)}
+    if "setting" not in ix or "observable" not in ix:
+        return ""
+    settings = list(dict.fromkeys(r[ix["setting"]] for r in rows))
+    observables = list(dict.fromkeys(r[ix["observable"]] for r in rows))
+    grid, cpu, outcome = {}, {}, {}
+    for r in rows:
+        s, o = r[ix["setting"]], r[ix["observable"]]
+        v = _num_or_none(r[ix[cell]]) if cell in ix else None
+        if v is not None:
+            text = f"{abs(v) if cell == 'rel_error' else v:.3g}"
+            se = _num_or_none(r[ix["stderr"]]) if cell == "value" and "stderr" in ix else None
+            grid[s, o] = text + (f" ± {se:.2g}" if se is not None else "")
+        c = _num_or_none(r[ix["cpu_s"]]) if "cpu_s" in ix else None
+        if c is not None:
+            cpu[s] = max(cpu.get(s, 0.0), c)
+        short = _outcome_short(r[ix["outcome"]]) if "outcome" in ix else ""
+        if short:
+            outcome.setdefault(s, (short, r[ix["outcome"]]))
+    head = "<th>setting</th>" + "".join(f"<th>{_esc(o)}</th>" for o in observables) + "<th>CPU s</th><th>outcome</th>"
+    body = []
+    for s in settings:
+        cells = "".join(f'<td class="num">{_esc(grid.get((s, o), ""))}</td>' for o in observables)
+        short, full = outcome.get(s, ("", ""))
+        body.append(f"<tr><td>{_esc(s)}</td>{cells}<td class='num'>{_esc(f'{cpu[s]:.3g}' if s in cpu else '')}</td>"
+                    f"<td title=\"{_esc(full)}\">{_esc(short)}</td></tr>")
+    return _wrap(f"<table class='small'><tr>{head}</tr>{''.join(body)}</table>")
+
+
+def _cases_summary(header, rows, columns):
+    """The listed columns, one row per distinct combination (first seen order)."""
+    idx = [header.index(c) for c in columns if c in header]
+    seen = list(dict.fromkeys(tuple(r[i] for i in idx) for r in rows))
+    head = "".join(f"<th>{_esc(header[i])}</th>" for i in idx)
+    body = "".join("<tr>" + "".join(f"<td>{_esc(v)}</td>" for v in row) + "</tr>" for row in seen)
+    return _wrap(f"<table class='small'><tr>{head}</tr>{body}</table>")
+
+
+def _full_table(header, rows):
+    """Every column and row of a study CSV, numbers to DIGITS significant digits."""
+    head = "".join(f"<th>{_esc(c)}</th>" for c in header)
+    body = "".join("<tr>" + "".join(f"<td>{_esc(_fmt(v))}</td>" for v in r) + "</tr>" for r in rows)
+    return _wrap(f"<table class='small'><tr>{head}</tr>{body}</table>")
+
+
+def _study_table(stem, rows, raw=b""):
+    """The summary of a study CSV (header row + rows) through its STUDY_VIEWS entry, the full
+    table folded below it, and the CSV itself attached (``raw``: its bytes)."""
+    view = {**DEFAULT_VIEW, **STUDY_VIEWS.get(stem, {})}
+    header, data = rows[0], rows[1:]
+    if view["summary"] == "cases":
+        summ = _cases_summary(header, data, view["columns"])
+    else:
+        summ = _pivot_summary(header, data, view["cell"])
+    link = ""
+    if raw:
+        link = (f' <a download="{_esc(stem)}.csv" href="data:text/csv;base64,'
+                f'{base64.b64encode(raw).decode("ascii")}">{_esc(stem)}.csv</a> (every digit).')
+    return (f"<p>{_esc(view['caption'])}</p>{summ}"
+            f"<details><summary>full table: {len(data)} rows, numbers to {DIGITS} significant digits"
+            f"</summary>{_full_table(header, data)}</details><p>Download:{link}</p>")
+
+
+def _study_png(p):
+    data = base64.b64encode(Path(p).read_bytes()).decode("ascii")
+    caption = STUDY_VIEWS.get(Path(p).stem, {}).get("figure", f"{Path(p).stem}: cost against error "
+                                                   "(Pareto front: no cheaper setting is more accurate)")
+    return (f'<figure><img alt="{_esc(Path(p).stem)}" src="data:image/png;base64,{data}">'
+            f"<figcaption>{_esc(caption)}</figcaption></figure>")
+
+
+def _recommendation_block(p, preset):
+    data = json.loads(Path(p).read_text())
+    return ((preset_comparison(data, preset) if preset else "") + recommendation_table(data)
+            + "<details><summary>full recommendation record (JSON)</summary><pre>"
+            f"{_esc(json.dumps(data, indent=1, sort_keys=True))}</pre></details>")
+
+
+def study_parts(paths, preset=None):
+    """The study section as [(anchor, title, html)]: the recommendation JSONs first (with,
+    given the preset dict, its settings against the recommendation), then one part per knob:
+    its figure, the summary of its CSV, the full table folded and the CSV attached."""
+    for p in paths:
+        if Path(p).suffix not in (".json", ".csv", ".png"):
+            raise ValueError(f"study input {p}: suffix {Path(p).suffix!r} not one of .json, .csv, .png")
+    parts = []
+    for p in sorted(p for p in paths if Path(p).suffix == ".json"):
+        parts.append((f"study-{Path(p).stem}", f"{Path(p).stem} (what the study recommends)",
+                      _recommendation_block(p, preset)))
+    stems = list(dict.fromkeys(Path(p).stem for p in sorted(paths, key=str) if Path(p).suffix != ".json"))
+    for stem in stems:
+        out = []
+        for p in paths:
+            if Path(p).stem == stem and Path(p).suffix == ".png":
+                out.append(_study_png(p))
+        for p in paths:
+            if Path(p).stem == stem and Path(p).suffix == ".csv":
+                raw = Path(p).read_bytes()
+                with open(p, newline="") as fh:
+                    rows = list(csv.reader(fh))
+                if rows:
+                    out.append(_study_table(stem, rows, raw))
+        parts.append((f"study-{stem}", stem, "\n".join(out)))
+    return parts
 
 
 def study_section(paths, preset=None):
-    """The speed-accuracy study: recommendation JSONs as text (and, given the preset
-    dict, its settings against the recommendation), CSVs as tables, PNGs embedded."""
-    out = []
-    for p in sorted(paths, key=lambda q: (Path(q).suffix != ".json", str(q))):
-        p = Path(p)
-        if p.suffix == ".json":
-            data = json.loads(p.read_text())
-            out.append(f"<h3>{_esc(p.stem)}</h3>" + recommendation_table(data)
-                       + (preset_comparison(data, preset) if preset else "")
-                       + f"<details><summary>full record</summary><pre>"
-                       f"{_esc(json.dumps(data, indent=1, sort_keys=True))}</pre></details>")
-        elif p.suffix == ".csv":
-            with open(p, newline="") as fh:
-                rows = list(csv.reader(fh))
-            if rows:
-                out.append(_study_table(p.stem, rows))
-        elif p.suffix == ".png":
-            data = base64.b64encode(p.read_bytes()).decode("ascii")
-            caption = STUDY_VIEWS.get(p.stem, {}).get("figure", f"{p.stem}: cost against error")
-            out.append(f'<figure><img alt="{_esc(p.stem)}" src="data:image/png;base64,{data}">'
-                       f"<figcaption>{_esc(caption)}</figcaption></figure>")
-        else:
-            raise ValueError(f"study input {p}: suffix {p.suffix!r} not one of .json, .csv, .png")
-    return "\n".join(out)
+    """HTML of :func:`study_parts`, one h3 per part."""
+    return "\n".join(f"<h3 id='{_esc(a)}'>{_esc(t)}</h3>{h}" for a, t, h in study_parts(paths, preset))
+
+
+def toc(entries):
+    """Table of contents: entries are (anchor, title, [(anchor, title), ...])."""
+    items = []
+    for anchor, title, subs in entries:
+        sub = "".join(f'<li><a href="#{_esc(a)}">{_esc(t)}</a></li>' for a, t in subs)
+        items.append(f'<li><a href="#{_esc(anchor)}">{_esc(title)}</a>' + (f"<ul>{sub}</ul>" if sub else "")
+                     + "</li>")
+    return f"<nav class='toc'><b>Contents</b><ul>{''.join(items)}</ul></nav>"
 
 
 def _preset_of(preset_text):
@@ -386,29 +548,50 @@ def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(
     protocol = [p for p in study if Path(p).name == "protocol.csv"]
     context = threshold_context(protocol[0]) if protocol else {}
     rows = evaluate(inp.fits, inp.continuum, derived_metrics(inp), context=context)
+    check_claim_rows(rows)
     write_claims_csv(rows, out_csv)
+    write_report_html(out_html, rows, figures, inp.fits, continuum, reduced, trajectories, study, preset_text)
+    return rows
+
+
+def write_report_html(out_html, rows, figures=(), fits=None, continuum=(), reduced=(), trajectories=(),
+                      study=(), preset_text=""):
+    """Write the self-contained report of the evaluated claims ``rows`` (each with ``verdict``
+    and ``why``); fits: fit key -> JSON (provenance); the other arguments as for
+    :func:`build_report`."""
+    check_claim_rows(rows)
     title = "grainflow: Volfson, Tsimring &amp; Aranson, PRE 68, 021301 (2003), reproduced"
     prov, recorded = provenance({"trajectory": list(map(str, trajectories)), "reduced": list(map(str, reduced)),
-                                 "continuum": list(map(str, continuum))}, inp.fits, preset_text)
+                                 "continuum": list(map(str, continuum))}, fits or {}, preset_text)
     deep_traj = [t for t in trajectories if "/deep/" in str(t).replace(os.sep, "/")]
     decisions = [f"<li><b>{_esc(k)}.</b> {_esc(v)}</li>" for k, v in DECISIONS]
     decisions += [f"<li><b>Material as run.</b> {_esc(s)}.</li>" for s in _material_choices(deep_traj)]
     decisions += [f"<li><b>Recorded in {_esc(f)}.</b> {_esc(t)}</li>" for f, t in recorded + _run_flags(deep_traj)]
+    fig_names = [Path(p).stem for p in figures]
+    parts = study_parts(study, _preset_of(preset_text)) if study else []
+    contents = [("claims", "Claims: paper vs ours", []),
+                ("figures", "Figures", [(f"fig-{n}", PAPER_FINDINGS.get(n, (n, ""))[0]) for n in fig_names]),
+                ("decisions", "Deviations and decisions", [])]
+    if parts:
+        contents.append(("study", "Speed-accuracy study, recommended settings and extremes",
+                         [(a, t) for a, t, _ in parts]))
+    contents.append(("provenance", "Provenance", []))
     body = [
         f"<h1>{title}</h1>",
+        toc(contents),
         "<h2 id='claims'>Claims: paper vs ours</h2>",
         summary(rows),
-        f"<p>{_esc(VERDICT_RULE)}</p>",
-        claims_table(rows, [Path(p).stem for p in figures]),
+        f"<details><summary>How the verdict is decided</summary><p>{_esc(VERDICT_RULE)}</p></details>",
+        claims_table(rows, fig_names),
         "<h2 id='figures'>Figures</h2>",
         *[figure_block(p, rows) for p in figures],
         "<h2 id='decisions'>Deviations and decisions</h2><ul>" + "".join(decisions) + "</ul>",
     ]
-    if study:
+    if parts:
         body += ["<h2 id='study'>Speed-accuracy study, recommended settings and extremes</h2>",
-                 study_section(study, _preset_of(preset_text))]
+                 "\n".join(f"<h3 id='{_esc(a)}'>{_esc(t)}</h3>{h}" for a, t, h in parts)]
     body.append(prov)
-    doc = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>grainflow report</title>"
+    doc = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+           "<meta name='viewport' content='width=device-width, initial-scale=1'><title>grainflow report</title>"
            f"<style>{CSS}</style></head><body>" + "\n".join(body) + "</body></html>")
     write_text(out_html, doc)
-    return rows
