@@ -22,3 +22,26 @@ def test_plot_writes_a_png_with_zero_and_missing_errors(tmp_path):
     pareto_plot(frame, str(path), "test", group="g")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not [p for p in tmp_path.iterdir() if p.name.endswith(".tmp.png")]
+
+
+def test_plot_leaves_out_panels_without_finite_points(tmp_path, monkeypatch):
+    """An observable no setting measured gets no panel; a refused setting is named in its panel."""
+    import matplotlib.pyplot as plt
+
+    from grainflow.study import plot as plot_module
+
+    frame = pd.DataFrame({"setting": ["v tc/10", "v tc/20", "v tc/10", "v tc/20"],
+                          "observable": ["x", "x", "y", "y"], "units": ["1"] * 4,
+                          "cpu_s": [0.0, 2.0, 0.0, math.nan], "rel_error": [math.nan, 0.01, math.nan, math.nan],
+                          "outcome": ["refused: dt too large", "ok", "refused: dt too large", "ok"],
+                          "integrator": ["v"] * 4})
+    seen = {}
+    monkeypatch.setattr(plot_module, "save_png", lambda fig, path: seen.update(fig=fig))
+    pareto_plot(frame, str(tmp_path / "p.png"), "test", group="integrator")
+    fig = seen["fig"]
+    visible = [ax for ax in fig.axes if ax.get_visible()]
+    assert [ax.get_title() for ax in visible] == ["x"]
+    texts = " ".join(t.get_text() for t in visible[0].texts)
+    assert "not plotted: v tc/10 (refused)" in texts and "tc/20" in texts  # the label, group prefix dropped
+    assert "not drawn: y" in fig._suptitle.get_text()
+    plt.close(fig)

@@ -11,7 +11,8 @@ from matplotlib.ticker import NullFormatter
 from grainflow.plots import paper
 from grainflow.plots.data import fit_constant, var
 from grainflow.plots.style import (
-    LABEL, OURS_STYLE, PAPER_STYLE, FigureResult, colors, errorbar, new_figure, no_data,
+    LABEL, OURS_STYLE, PAPER_STYLE, FigureResult, band, colors, errorbar, legend_below, mark_outside,
+    new_figure, no_data, robust_range,
 )
 from grainflow.plots.thin import q_fit_curve, gnu_figure, ratio
 
@@ -51,7 +52,7 @@ def plot_deep_profiles(inp):
             v, se = var(ds, name)
             if v is None:
                 continue
-            errorbar(ax, v, y, xerr=se, fmt="o-", ms=2, lw=0.8, color=c, label=run)
+            band(ax, v, y, se, color=c, lw=1.0, label=run, log=name in ("u", "T"))
         nu, _ = var(ds, "nu")
         rho, _ = var(ds, "rho")
         lower = y < 0.5 * np.nanmax(y)
@@ -62,11 +63,14 @@ def plot_deep_profiles(inp):
             no_data(ax, "no deep profile")
     for ax, name in zip(axes, names):
         ax.set_xlabel(LABEL[name] if name != "rho" else r"$\rho$")
-    axes[0].set_ylabel(LABEL["y"])
+        ax.set_ylabel(LABEL["y"])
     axes[0].axvline(paper.NU_C, **PAPER_STYLE, label=r"$\nu_c = 0.82$")
     axes[1].set_xscale("symlog", linthresh=1e-2)
     axes[2].set_xscale("log")
-    axes[0].legend(fontsize=6)
+    axes[0].set_xlim(0.0, 1.0)
+    axes[3].set_xlim(-0.03, 1.03)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=5, fontsize=7, frameon=False,
+               bbox_to_anchor=(0.5, -0.04))
     return res
 
 
@@ -90,6 +94,7 @@ def plot_deep_stress(inp):
             kw = {"mfc": mfc} if mfc else {}
             errorbar(ax, sign * v, y, xerr=se, fmt="o", ms=2.5, label=name, **kw)
         ax.set_xlabel((r"$-\sigma_{yx}$" if comp == "yx" else rf"$\sigma_{{{comp}}}$") + r" [$mg/d$]")
+        ax.set_ylabel(LABEL["y"])
     if "sigma_yx_plate" in ds.attrs:
         plate = float(ds.attrs["sigma_yx_plate"])
         res.facts["sigma_yx_plate"] = plate
@@ -145,16 +150,19 @@ def plot_deep_rates(inp):
     """(a) -sigma^f_yx and (b) Reynolds -sigma^k_yx vs the local gamma_dot, mu_f and Bagnold lines."""
     fig, (ax_f, ax_r) = new_figure(2)
     res = FigureResult(fig)
-    gall, rall = [], []
+    gall, rall, fall = [], [], []
     for (run, ds), c in zip(inp.deep.items(), colors(len(inp.deep))):
         g, g_se = var(ds, "gamma_dot")
         f, f_se = var(ds, "sigma_f_yx")
         k, k_se = var(ds, "sigma_k_yx")
         ok = _bulk(ds) & (g > 0)
-        errorbar(ax_f, g[ok], -f[ok], f_se[ok] if f_se is not None else None, ms=3, color=c, label=run)
+        okf = ok & (-f > 0)
+        errorbar(ax_f, g[okf], -f[okf], f_se[okf] if f_se is not None else None, ms=3, color=c, label=run, log="y")
+        fall.extend(-f[okf])
         if k is not None:
             okk = ok & (-k > 0)
-            errorbar(ax_r, g[okk], -k[okk], k_se[okk] if k_se is not None else None, ms=3, color=c, label=run)
+            errorbar(ax_r, g[okk], -k[okk], k_se[okk] if k_se is not None else None, ms=3, color=c, label=run,
+                     log="y")
             gall.extend(g[okk])
             rall.extend(-k[okk])
     if not inp.deep:
@@ -180,10 +188,16 @@ def plot_deep_rates(inp):
         if got is not None:
             res.facts["bagnold_exponent"] = got[0]
             ax_r.plot(gg, r0 * (gg / g0) ** got[0], **OURS_STYLE, label=rf"ours slope {got[0]:.2f}")
+    for ax, values in ((ax_f, fall), (ax_r, rall)):
+        lim = robust_range(values, log=True)
+        if lim is not None:
+            ax.set_ylim(*lim)
     ax_f.set_ylabel(r"$-\sigma^f_{yx}$ [$mg/d$]")
     ax_r.set_ylabel(r"Reynolds $-\sigma^R_{yx}$ [$mg/d$]")
-    ax_f.legend(fontsize=6)
-    ax_r.legend(fontsize=6)
+    ax_f.legend(fontsize=6.5)
+    ax_r.legend(fontsize=6.5)
+    if inp.deep:
+        res.notes.append("Open faint points: a standard error of at least half the value (no bar drawn).")
     return res
 
 
@@ -191,6 +205,7 @@ def plot_deep_viscosity(inp):
     """Full -sigma_yx/gamma_dot (closed) and fluid -sigma^f_yx/gamma_dot (open) vs nu and rho."""
     fig, (ax_n, ax_r) = new_figure(2)
     res = FigureResult(fig)
+    mus = []
     for (run, ds), c in zip(inp.deep.items(), colors(len(inp.deep))):
         g, g_se = var(ds, "gamma_dot")
         tot, tot_se = var(ds, "sigma_yx")
@@ -201,8 +216,12 @@ def plot_deep_viscosity(inp):
         mu, mu_se = ratio(-tot, tot_se, g, g_se)
         mu_f, mu_f_se = ratio(-f, f_se, g, g_se)
         for ax, x in ((ax_n, nu), (ax_r, r)):
-            errorbar(ax, x[ok], mu[ok], mu_se[ok], ms=3, color=c, label=f"{run} full")
-            errorbar(ax, x[ok], mu_f[ok], mu_f_se[ok], ms=3, color=c, mfc="none", label=f"{run} fluid")
+            pos, posf = ok & (mu > 0), ok & (mu_f > 0)
+            errorbar(ax, x[pos], mu[pos], mu_se[pos], ms=3, color=c, label=f"{run} full", log="y")
+            errorbar(ax, x[posf], mu_f[posf], mu_f_se[posf], ms=3, color=c, mfc="none", label=f"{run} fluid",
+                     log="y")
+        mus.extend(mu[ok & (mu > 0)])
+        mus.extend(mu_f[ok & (mu_f > 0)])
     if not inp.deep:
         for ax in (ax_n, ax_r):
             no_data(ax, "no deep profile")
@@ -213,8 +232,18 @@ def plot_deep_viscosity(inp):
         ax.set_yscale("log")
         ax.set_xlabel(xl)
         ax.set_ylabel(r"$-\sigma_{yx}/\dot\gamma$, $-\sigma^f_{yx}/\dot\gamma$ " + LABEL["viscosity"])
-    ax_n.axvline(paper.NU_C, color="0.5", ls=":", lw=1)
-    ax_n.legend(fontsize=5, ncol=2)
+    lim = robust_range(mus + [paper.MU_F], log=True)
+    if lim is not None:
+        for ax in (ax_n, ax_r):
+            ax.set_ylim(*lim)
+    ax_n.set_xlim(right=1.0)
+    ax_r.set_xlim(-0.03, 1.03)
+    ax_n.axvline(paper.NU_C, color="0.5", ls=":", lw=1, label=r"$\nu_c = 0.82$")
+    handles, labels = ax_n.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.02), ncol=4, fontsize=7,
+               frameon=False)
+    if inp.deep:
+        res.notes.append("Open faint points: a standard error of at least half the value (no bar drawn).")
     return res
 
 
@@ -236,18 +265,20 @@ def _finite_attr(attrs, key):
 
 
 def plot_continuum_profiles(inp):
-    """Continuum rho(y), u(y) (lines) vs MD (open symbols) per run, u also on log scale."""
+    """Continuum rho(y), u(y) (lines) vs MD (points with a shaded error band) per run (rows),
+    u also on a log scale; one legend for the figure."""
     runs = list(inp.continuum)
     n = max(len(runs), 1)
-    fig, axes = new_figure(3, n, width=3.0, height=3.0)
+    fig, axes = new_figure(3, n, width=3.0, height=2.8)
     axes = axes.reshape(n, 3)
     res = FigureResult(fig)
     missing = inp.missing_runs(have=inp.continuum)
     if missing:
         res.notes.append("No continuum solution for: " + ", ".join(missing) + ".")
     if not runs:
-        for ax in axes[0]:
-            no_data(ax, "no continuum solution")
+        no_data(axes[0][0], "no continuum solution")
+    handles = {}
+    clipped = 0
     for row, run in zip(axes, runs):
         cs = inp.continuum[run]
         y = np.asarray(cs["y"].values, dtype=float)
@@ -255,34 +286,45 @@ def plot_continuum_profiles(inp):
         D, D_se, D_p = (_finite_attr(a, k) for k in ("D_fit", "D_fit_se", "D_paper"))
         res.facts[run] = {k: _finite_attr(a, k) for k in
                           ("D_fit", "D_fit_se", "D_paper", "rho_rms_fit", "rho_rms_paper", "u_rms_fit", "u_rms_paper")}
-        lab = "continuum"
-        if D is not None:
-            lab += f" D = {D:.3g}" + (f" ± {D_se:.2g}" if D_se is not None else "")
-        row[0].plot(cs["rho"].values, y, **OURS_STYLE, label=lab)
+        row[0].plot(cs["rho"].values, y, **OURS_STYLE, label="continuum, fitted D")
         rho_md, rho_se = var(cs, "rho_md")
-        errorbar(row[0], rho_md, y, xerr=rho_se, mfc="none", ms=3, color="k", label="MD")
+        band(row[0], rho_md, y, rho_se, color="k", lw=0, marker="o", ms=2.5, mfc="none", mew=0.6, label="MD")
         u = np.asarray(cs["u"].values, float)
         u_md, u_se = var(cs, "u_md")
         for ax in row[1:]:
-            ax.plot(u, y, **OURS_STYLE)
-            errorbar(ax, u_md, y, xerr=u_se, mfc="none", ms=3, color="k")
+            ax.plot(u, y, **OURS_STYLE, label="continuum, fitted D")
+            band(ax, u_md, y, u_se, color="k", lw=0, marker="o", ms=2.5, mfc="none", mew=0.6, label="MD")
         if "rho_paper" in cs and D_p is not None:
-            row[0].plot(cs["rho_paper"].values, y, **PAPER_STYLE, label=f"continuum, paper D = {D_p:g}")
+            row[0].plot(cs["rho_paper"].values, y, **PAPER_STYLE, label="continuum, paper's D")
             if "u_paper" in cs:
                 for ax in row[1:]:
-                    ax.plot(cs["u_paper"].values, y, **PAPER_STYLE)
-        elif D_p is not None:
-            row[0].plot([], [], " ", label=f"paper D = {D_p:g}")
+                    ax.plot(cs["u_paper"].values, y, **PAPER_STYLE, label="continuum, paper's D")
+        text = f"{run}\nD = {D:.3g}" + (f" ± {D_se:.2g}" if D_se is not None else "") if D is not None else run
+        if D_p is not None:
+            text += f"\npaper D = {D_p:g}"
+        row[0].text(0.04, 0.04, text, transform=row[0].transAxes, fontsize=7, va="bottom",
+                    bbox={"fc": "white", "ec": "0.8", "alpha": 0.85})
+        row[0].set_xlim(-0.03, 1.03)  # rho in [0, 1]: an outlier is marked at the edge
+        clipped += mark_outside(row[0], rho_md, y, axis="x")
         row[2].set_xscale("log")
         row[2].xaxis.set_minor_formatter(NullFormatter())
         pos = u_md[np.isfinite(u_md) & (u_md > 0)]
         if pos.size:
             row[2].set_xlim(max(pos.min(), 1e-4 * pos.max()), 2 * pos.max())
-        row[0].set_xlabel(LABEL["rho"])
-        row[1].set_xlabel(LABEL["u"])
-        row[2].set_xlabel(LABEL["u"] + " (log)")
+        row[0].set_ylabel(f"{run}: " + LABEL["y"])
         for ax in row:
+            handles.update(zip(*reversed(ax.get_legend_handles_labels())))
+    for ax, title in zip(axes[0], (r"order parameter $\rho(y)$", r"velocity $u(y)$", r"$u(y)$, log scale")):
+        ax.set_title(title, fontsize=9)
+    for row in axes:
+        for ax, lab in zip(row, (LABEL["rho"], LABEL["u"], LABEL["u"])):
+            ax.set_xlabel(lab)
+        for ax in row[1:]:
             ax.set_ylabel(LABEL["y"])
-        row[0].set_title(run, fontsize=9, loc="left")
-        row[0].legend(fontsize=6)
+    if clipped:
+        res.notes.append(f"{clipped} MD point(s) outside the axes' range drawn as triangles at the edge.")
+    handles = {k: v for k, v in handles.items() if not k.startswith("_")}
+    if handles:
+        fig.legend(list(handles.values()), list(handles.keys()), loc="lower center", ncol=len(handles),
+                   fontsize=8, frameon=False, bbox_to_anchor=(0.5, 1.0))
     return res

@@ -59,35 +59,210 @@ def colors(n):
     return [plt.cm.viridis(v) for v in np.linspace(0.0, 0.85, max(n, 1))]
 
 
-def errorbar(ax, x, y, yerr=None, xerr=None, **kw):
-    """ax.errorbar on finite points only; standard errors may be None or contain NaN."""
+#: how error bars look: thin, no caps (dense data: a shaded band, :func:`band`)
+ERRORBAR_STYLE = {"capsize": 0, "elinewidth": 0.6}
+
+
+def errorbar(ax, x, y, yerr=None, xerr=None, log=None, **kw):
+    """ax.errorbar on finite points only, thin bars without caps; standard errors may be
+    None or contain NaN.
+
+    log: "x" or "y" for a log axis: a point whose error bar on that axis would reach zero
+    (se >= value / 2) has no bar there and is drawn faint, so bars that carry no
+    information do not run to the axis floor (its label says so).
+    """
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
     ok = np.isfinite(x) & np.isfinite(y)
 
-    def _err(e):
+    def _err(e, sel):
         if e is None:
             return None
-        e = np.nan_to_num(np.abs(np.asarray(e, dtype=float))[ok], nan=0.0)
+        e = np.nan_to_num(np.abs(np.asarray(e, dtype=float))[sel], nan=0.0)
         return e if np.any(e > 0) else None
 
     kw.setdefault("fmt", "o")
     kw.setdefault("ms", 4)
-    kw.setdefault("capsize", 2)
-    kw.setdefault("elinewidth", 0.8)
-    return ax.errorbar(x[ok], y[ok], yerr=_err(yerr), xerr=_err(xerr), **kw)
+    for k, v in ERRORBAR_STYLE.items():
+        kw.setdefault(k, v)
+    if log in ("x", "y"):
+        v, e = (x, xerr) if log == "x" else (y, yerr)
+        if e is not None:
+            e = np.abs(np.asarray(e, dtype=float))
+            faint = ok & np.isfinite(e) & (e >= 0.5 * np.abs(v))
+            if np.any(faint):
+                fkw = {k: kw[k] for k in ("color", "ms") if k in kw}
+                ax.plot(x[faint], y[faint], "o", alpha=0.3, mfc="none", mew=0.6, **fkw,
+                        label="_faint: se >= value/2, no bar")
+                ok = ok & ~faint
+    return ax.errorbar(x[ok], y[ok], yerr=_err(yerr, ok), xerr=_err(xerr, ok), **kw)
+
+
+def band(ax, value, y, se, color, label=None, log=False, **kw):
+    """A profile value(y) as a line with a shaded +- se band across it (dense profiles,
+    where error bars would merge); NaNs break the line.  log: the value axis is
+    logarithmic, and the band is left out where value - se <= 0 (it would reach the floor)."""
+    value = np.asarray(value, dtype=float)
+    y = np.asarray(y, dtype=float)
+    line = ax.plot(value, y, color=color, label=label, **kw)
+    if se is not None:
+        se = np.nan_to_num(np.abs(np.asarray(se, dtype=float)), nan=0.0)
+        ok = np.isfinite(value) & np.isfinite(y)
+        if log:
+            ok &= value - se > 0
+        ax.fill_betweenx(y, np.where(ok, value - se, np.nan), np.where(ok, value + se, np.nan),
+                         color=color, alpha=0.2, lw=0, label="_band")
+    return line
+
+
+def robust_range(values, lo=None, hi=None, log=False, fence=3.0, pad=0.05):
+    """Axis limits that show the bulk of ``values`` inside the physical range [lo, hi]:
+    points beyond ``fence`` interquartile ranges from the quartiles do not stretch the
+    axis (mark them with :func:`mark_outside`).  log: limits for a log axis (positive
+    values only).  Returns (low, high), or None when no value is usable."""
+    v = np.asarray(values, dtype=float).ravel()
+    v = v[np.isfinite(v)]
+    if log:
+        v = np.log10(v[v > 0])
+    if lo is not None and not log:
+        v = v[v >= lo]
+    if hi is not None and not log:
+        v = v[v <= hi]
+    if v.size == 0:
+        return None
+    q1, q3 = np.percentile(v, [25, 75])
+    iqr = q3 - q1
+    inside = v[(v >= q1 - fence * iqr) & (v <= q3 + fence * iqr)] if iqr > 0 else v
+    a, b = float(inside.min()), float(inside.max())
+    span = (b - a) or max(abs(a), 1.0) * 0.1
+    a, b = a - pad * span, b + pad * span
+    if log:
+        return 10.0 ** a, 10.0 ** b
+    if lo is not None:
+        a = max(a, lo - pad * span)
+    if hi is not None:
+        b = min(b, hi + pad * span)
+    return a, b
+
+
+def mark_outside(ax, x, y, axis="y", limits=None, color="0.3"):
+    """Points of (x, y) beyond ``limits`` on ``axis`` drawn as triangles at the edge (labelled
+    "outside the axis"); limits default to the axis' current ones.  Returns how many."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    lo, hi = limits if limits is not None else (ax.get_ylim() if axis == "y" else ax.get_xlim())
+    v, w = (y, x) if axis == "y" else (x, y)
+    wlo, whi = sorted(ax.get_xlim() if axis == "y" else ax.get_ylim())
+    ok = np.isfinite(x) & np.isfinite(y) & (w >= wlo) & (w <= whi)  # only points inside the other axis
+    n = 0
+    for sel, edge, marker in ((ok & (v < lo), lo, "v" if axis == "y" else "<"),
+                              (ok & (v > hi), hi, "^" if axis == "y" else ">")):
+        if np.any(sel):
+            n += int(np.count_nonzero(sel))
+            px, py = (x[sel], np.full(np.count_nonzero(sel), edge)) if axis == "y" else \
+                (np.full(np.count_nonzero(sel), edge), y[sel])
+            ax.plot(px, py, marker, color=color, ms=5, clip_on=False, label="outside the axis")
+    return n
+
+
+def legend_below(ax, ncol=2, fontsize=7, **kw):
+    """A legend below the axes, off the data (one entry per label)."""
+    handles, labels = ax.get_legend_handles_labels()
+    seen = dict(zip(labels, handles))
+    return ax.legend(seen.values(), seen.keys(), loc="upper center", bbox_to_anchor=(0.5, -0.18),
+                     ncol=ncol, fontsize=fontsize, frameon=False, **kw)
+
+
+def has_data(ax):
+    """True if an axes draws any data: a line or collection with points, an image or a patch
+    other than the background."""
+    for line in ax.lines:
+        if np.size(line.get_xdata()) and np.any(np.isfinite(np.asarray(line.get_ydata(), dtype=float))):
+            return True
+    for coll in ax.collections:
+        if len(coll.get_offsets()) or (hasattr(coll, "get_paths") and coll.get_paths()):
+            return True
+    return bool(ax.images)
+
+
+def drop_empty_panels(fig):
+    """Remove every axes that draws no data (a figure with no data at all keeps its first
+    axes, which :func:`no_data` has marked).  Returns the number removed."""
+    axes = [ax for ax in fig.axes if ax.get_visible()]
+    empty = [ax for ax in axes if not has_data(ax)]
+    keep_one = len(empty) == len(axes)
+    removed = 0
+    for ax in empty[1:] if keep_one else empty:
+        fig.delaxes(ax)
+        removed += 1
+    return removed
+
+
+#: labels of artists that belong to another legend entry (the band of a line, the faint
+#: points of a series whose bars say nothing)
+COMPANION_LABELS = ("_band", "_faint")
+
+
+def _drawn(artist):
+    if hasattr(artist, "lines") and isinstance(artist.lines, tuple) and artist.lines[0] is not None:
+        return _drawn(artist.lines[0])  # an errorbar container: drawn if its data line is
+    if hasattr(artist, "get_xdata"):
+        return bool(np.size(artist.get_xdata()))
+    return bool(len(artist.get_offsets())) if hasattr(artist, "get_offsets") else True
+
+
+def figure_problems(fig):
+    """What a reader would trip over in a drawn figure, as sentences (empty: none): an axes
+    without data and without a message, one without axis labels, a line or point set that
+    is in no legend."""
+    from matplotlib.collections import PathCollection
+
+    problems = []
+    in_legend = set()
+    for leg in [ax.get_legend() for ax in fig.axes] + list(fig.legends):
+        if leg is not None:
+            in_legend |= {t.get_text() for t in leg.get_texts()}
+    for k, ax in enumerate(fig.axes):
+        if not ax.get_visible() or getattr(ax, "_colorbar", None) is not None:
+            continue  # a colorbar carries its own label
+        if not has_data(ax):
+            if not any(t.get_text() for t in ax.texts):
+                problems.append(f"axes {k}: no data and no message")
+            continue
+        if not ax.get_xlabel() or not ax.get_ylabel():
+            problems.append(f"axes {k}: missing axis label")
+        parts = set()
+        for c in ax.containers:
+            parts |= {id(a) for a in c.get_children()}
+        artists = [a for a in ax.lines if id(a) not in parts]
+        artists += [a for a in ax.collections if isinstance(a, PathCollection) and id(a) not in parts]
+        artists += list(ax.containers)
+        for a in artists:
+            label = a.get_label() or ""
+            if label.startswith(COMPANION_LABELS) or not _drawn(a):
+                continue
+            if not label or label.startswith("_"):
+                problems.append(f"axes {k}: a {type(a).__name__} has no label")
+            elif label not in in_legend:
+                problems.append(f"axes {k}: {label!r} is in no legend")
+    return problems
 
 
 def no_data(ax, text):
-    """Mark an empty panel: it says what is missing instead of drawing anything."""
+    """Mark a panel that has nothing to show: it says what is missing (and is removed when
+    another panel of the figure has data, see :func:`drop_empty_panels`)."""
     ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=9,
             color="0.35", wrap=True)
+    ax.set_xticks([])
+    ax.set_yticks([])
 
 
 def add_notes(fig, notes):
-    """Print the notes (missing data) along the bottom edge of the figure."""
+    """Print the notes (missing data, clipped points) below everything else in the figure."""
     if notes:
-        fig.text(0.01, 0.005, "\n".join(notes), fontsize=7, color="0.3", va="bottom", ha="left")
+        renderer = fig.canvas.get_renderer()
+        bottom = fig.get_tightbbox(renderer).y0 / fig.get_figheight()  # inches -> figure fraction
+        fig.text(0.01, bottom - 0.01, "\n".join(notes), fontsize=7, color="0.3", va="top", ha="left")
 
 
 def save_figure(result, png_path, metadata=None):
@@ -105,6 +280,7 @@ def save_figure(result, png_path, metadata=None):
     info = {"notes": result.notes, "facts": result.facts, **(metadata or {})}
     text = json.dumps(info, sort_keys=True, default=float)
     fig = result.fig
+    drop_empty_panels(fig)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # tight_layout may not fit insets; bbox_inches="tight" still applies
         fig.tight_layout()

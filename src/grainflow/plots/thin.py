@@ -9,11 +9,13 @@ top plate moving in +x, sigma_yx < 0, so shear stresses are drawn as -sigma.
 import json
 
 import numpy as np
+from matplotlib.ticker import NullFormatter
 
 from grainflow.plots import paper
 from grainflow.plots.data import fit_constant, var
 from grainflow.plots.style import (
-    LABEL, OURS_STYLE, PAPER_STYLE, FigureResult, colors, errorbar, new_figure, no_data,
+    LABEL, OURS_STYLE, PAPER_STYLE, FigureResult, colors, errorbar, legend_below, mark_outside, new_figure,
+    no_data, robust_range,
 )
 
 G_LINEAR_MAX = 150.0  #: top of the linear G(nu) panel; larger G show on the semi-log panel
@@ -106,8 +108,8 @@ def plot_hysteresis(inp):
         errorbar(ax_g, sigma[idx], g[idx], g_se[idx] if g_se is not None else None, fmt="o-", label=name, **kw)
         errorbar(ax_r, sigma[idx], r[idx], r_se[idx] if r_se is not None else None, fmt="o-", label=name, **kw)
     for ax in (ax_g, ax_r):
-        ax.axvline(12.6, **{**PAPER_STYLE, "ls": ":"}, label=r"paper $\sigma_1 = 12.6$, $\sigma_2 = 9.4$")
-        ax.axvline(9.4, **{**PAPER_STYLE, "ls": ":"})
+        ax.axvline(12.6, **{**PAPER_STYLE, "ls": ":"}, label=r"paper $\sigma_1 = 12.6$")
+        ax.axvline(9.4, **{**PAPER_STYLE, "ls": (0, (1, 3))}, label=r"paper $\sigma_2 = 9.4$")
         for name, ls in (("sigma_1", "-."), ("sigma_2", "--")):
             got = threshold(inp.fits, name, P)
             if got is not None:
@@ -117,8 +119,12 @@ def plot_hysteresis(inp):
         ax.set_xlabel(r"$F/L_x = -\sigma_{yx}$ [$mg/d$]")
     ax_g.set_ylabel(LABEL["gamma_dot"])
     ax_r.set_ylabel(LABEL["rho"])
-    ax_r.set_ylim(-0.05, 1.05)
-    ax_g.legend(fontsize=7)
+    ax_r.set_ylim(-0.03, 1.03)
+    lim = robust_range(g, lo=0.0)
+    if lim is not None:
+        ax_g.set_ylim(min(lim[0], -0.02 * lim[1]), lim[1])
+        mark_outside(ax_g, sigma, g)
+    legend_below(ax_g, ncol=3)
     fig.suptitle(f"Thin layer, P = {P}: hysteresis of the fluidization transition", fontsize=10)
     res.facts["P"] = P
     res.facts["max_gamma_dot"] = float(np.nanmax(g)) if np.any(np.isfinite(g)) else None
@@ -144,23 +150,30 @@ def plot_rho_vs_delta(inp):
     d_hi = max(0.6, ax.get_xlim()[1], (consts[2][0] + 0.2) if consts[2] is not None else 0.0)
     dgrid = np.linspace(paper.DELTA_STAR, d_hi, 300)
     stable, unstable = paper.rho_branches(dgrid)
-    ax.plot(dgrid, stable, **PAPER_STYLE, label=r"paper: $\rho_*=0.6, A=25, \delta_*=0.26$")
-    ax.plot(dgrid, unstable, color="k", ls=":", lw=1)
-    ax.axhline(1.0, color="0.6", lw=0.8)
+    ax.plot(dgrid, _physical(stable), **PAPER_STYLE, label=r"paper: $\rho_*=0.6, A=25, \delta_*=0.26$")
+    ax.plot(dgrid, _physical(unstable), color="k", ls=":", lw=1, label="paper: unstable branch")
     if all(c is not None for c in consts):
         rs, A, ds_ = (c[0] for c in consts)
         res.facts.update(rho_star=rs, A=A, delta_star=ds_)
         dg = np.linspace(ds_, dgrid[-1], 300)
         st, un = paper.rho_branches(dg, rs, A, ds_)
-        ax.plot(dg, st, **OURS_STYLE, label=rf"ours: $\rho_*={rs:.2f}, A={A:.1f}, \delta_*={ds_:.3f}$")
-        ax.plot(dg, un, color="tab:red", ls=":", lw=1)
+        ax.plot(dg, _physical(st), **OURS_STYLE, label=rf"ours: $\rho_*={rs:.2f}, A={A:.1f}, \delta_*={ds_:.3f}$")
+        ax.plot(dg, _physical(un), color="tab:red", ls=":", lw=1, label="ours: unstable branch")
     else:
         res.notes.append("No order-parameter fit available: only the paper's curve is drawn.")
     ax.set_xlabel(LABEL["delta"])
     ax.set_ylabel(LABEL["rho"])
-    ax.set_ylim(-0.05, 1.1)
-    ax.legend(fontsize=6, ncol=2)
+    ax.set_ylim(-0.03, 1.03)  # rho is a fraction of solid contacts: [0, 1]
+    for (P, ds), c in zip(inp.thin.items(), colors(len(inp.thin))):
+        mark_outside(ax, ds["applied_delta"].values, var(ds, "rho")[0], color=c)
+    legend_below(ax, ncol=3, fontsize=6.5)
     return res
+
+
+def _physical(rho):
+    """A branch of F(rho, delta) = 0 inside the physical range [0, 1] of rho (NaN outside)."""
+    rho = np.asarray(rho, dtype=float)
+    return np.where((rho >= 0.0) & (rho <= 1.0), rho, np.nan)
 
 
 def plot_nu_T_vs_rho(inp):
@@ -284,7 +297,7 @@ def plot_relaxation(inp):
         ax.plot(t[ok], r[ok], ls="-" if end == "flows" else "--",
                 label=f"kick amplitude {info['kick_amplitude']:.3g} ({end}{th})")
         res.facts[f"branch{b}"] = info
-    ax.axvline(0.0, color="0.6", lw=0.8)
+    ax.axvline(0.0, color="0.6", lw=0.8, label="kick")
     ax.set_xlabel(r"$t$ since kick [$\sqrt{d/g}$]")
     ax.set_ylabel(LABEL["rho"])
     ax.set_ylim(-0.05, 1.05)
@@ -405,13 +418,14 @@ def _mu_f(inp, key="mu_f"):
 
 
 def plot_viscosity_thin(inp):
-    """(a) -sigma^f_yx vs gamma_dot with the mu_f line, inset scaled by the kinetic
-    viscosity [shear] with G_L; (b) -sigma_yx vs gamma_dot."""
-    fig, (ax_f, ax_t) = new_figure(2)
+    """(a) -sigma^f_yx vs gamma_dot with the mu_f lines; (b) the same scaled by the kinetic
+    viscosity (shear, with G_L) against the paper's collapse onto gamma_dot; (c) -sigma_yx
+    vs gamma_dot.  Flowing steps of every pressure."""
+    fig, (ax_f, ax_k, ax_t) = new_figure(3, width=3.6)
     res = FigureResult(fig)
     _missing_note(inp, res)
-    inset = ax_f.inset_axes([0.58, 0.1, 0.38, 0.38])
     gmax = 0.0
+    scaled_all = []
     for (P, ds), c in zip(inp.thin.items(), colors(len(inp.thin))):
         m = flowing_steps(ds)
         g, g_se = var(ds, "gamma_dot")
@@ -422,7 +436,11 @@ def plot_viscosity_thin(inp):
         nu, _ = var(ds, "nu")
         T, _ = var(ds, "T")
         mu_k = paper.kinetic_viscosity(nu, T, paper.g_luding(nu, restitution(ds)))
-        inset.plot(g[m], -f[m] / mu_k[m], "o", ms=2.5, color=c)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            scaled = -f[m] / mu_k[m]
+            scaled_se = f_se[m] / np.abs(mu_k[m]) if f_se is not None else None
+        errorbar(ax_k, g[m], scaled, scaled_se, color=c, label=f"P = {P}")
+        scaled_all.extend(scaled[np.isfinite(scaled)])
         if np.any(m):
             gmax = max(gmax, float(np.nanmax(g[m])))
     if not inp.thin:
@@ -433,16 +451,18 @@ def plot_viscosity_thin(inp):
     if got is not None:
         res.facts["mu_f"] = got[0]
         ax_f.plot(gg, got[0] * gg, **OURS_STYLE, label=rf"ours $\mu_f = {got[0]:.1f}$")
-    inset.plot(gg, gg, "k--", lw=1)
-    inset.set_xlabel(r"$\dot\gamma$", fontsize=7)
-    inset.set_ylabel(r"$-\sigma^f_{yx}/\mu_{kin}$", fontsize=7)
-    inset.tick_params(labelsize=6)
-    ax_f.set_xlabel(LABEL["gamma_dot"])
-    ax_f.set_ylabel(r"$-\sigma^f_{yx}$ [$mg/d$]")
-    ax_t.set_xlabel(LABEL["gamma_dot"])
-    ax_t.set_ylabel(LABEL["sigma_yx"])
-    ax_f.legend(fontsize=7, loc="upper left")
-    ax_t.legend(fontsize=7)
+    if inp.thin:
+        ax_k.plot(gg, gg, **PAPER_STYLE, label=r"paper: $-\sigma^f_{yx}/\mu_{kin} = \dot\gamma$")
+        lim = robust_range(scaled_all + list(gg), lo=0.0)
+        if lim is not None:
+            ax_k.set_ylim(min(lim[0], 0.0), lim[1])
+    for ax, lab in ((ax_f, r"$-\sigma^f_{yx}$ [$mg/d$]"),
+                    (ax_k, r"$-\sigma^f_{yx}/\mu_{kin}$ [$\sqrt{g/d}$]"), (ax_t, LABEL["sigma_yx"])):
+        ax.set_xlabel(LABEL["gamma_dot"])
+        ax.set_ylabel(lab)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7, loc="best")
+    ax_k.set_title(r"scaled by the kinetic viscosity ($G_L$)", fontsize=8)
     return res
 
 
@@ -456,6 +476,7 @@ def gnu_figure(inp, datasets, label_fmt, e_default, tag):
     fig, (ax_l, ax_s) = new_figure(2)
     res = FigureResult(fig)
     e_used, g_max = [], 0.0
+    all_nu, all_g, series, no_bars = [], [], [], []
     for (key, ds), c in zip(datasets.items(), colors(len(datasets))):
         nu, nu_se = var(ds, "nu")
         T, _ = var(ds, "T")
@@ -470,9 +491,20 @@ def gnu_figure(inp, datasets, label_fmt, e_default, tag):
         G = paper.measured_g(0.5 * (fxx + fyy), nu, T, e)
         if np.any(ok & np.isfinite(G)):
             g_max = max(g_max, float(np.nanmax(G[ok])))
+        shown = robust_range(nu[ok], lo=0.0, hi=1.0)  # the range the axis will show
+        span = shown[1] - shown[0] if shown is not None else 0.0
+        wide = nu_se is not None and span > 0 and np.nanmedian(nu_se[ok]) > 0.1 * span
+        if wide:
+            no_bars.append(label_fmt.format(key))
         for ax in (ax_l, ax_s):
-            errorbar(ax, nu[ok], G[ok], xerr=nu_se[ok] if nu_se is not None else None, color=c,
+            errorbar(ax, nu[ok], G[ok], xerr=None if wide or nu_se is None else nu_se[ok], color=c, ms=3,
                      label=label_fmt.format(key))
+        all_nu.extend(nu[ok])
+        all_g.extend(G[ok])
+        series.append((nu[ok], G[ok], c))
+    if no_bars:
+        res.notes.append("No nu error bars for " + ", ".join(no_bars) + ": their standard errors exceed "
+                         "a tenth of the range drawn.")
     e = e_used[0] if e_used else e_default
     ngrid = np.linspace(0.02, paper.NU_C - 0.005, 400)
     for ax in (ax_l, ax_s):
@@ -486,8 +518,23 @@ def gnu_figure(inp, datasets, label_fmt, e_default, tag):
     ax_l.set_ylim(0, top)
     if g_max > top:
         res.notes.append(f"Linear panel clipped at G = {top:g} (largest measured G = {g_max:.3g}); "
-                         "the semi-log panel shows every point.")
-    ax_l.legend(fontsize=6)
+                         "the semi-log panel shows the points up to its own limit.")
+    # nu is an area fraction: the axes show [0, 1] at most, whatever the error bars
+    nu_lim = robust_range(all_nu + [paper.NU_C], lo=0.0, hi=1.0)
+    logs = robust_range([g for g in all_g if g > 0] + [1.0], log=True)
+    outside = 0
+    for ax in (ax_l, ax_s):
+        if nu_lim is not None:
+            ax.set_xlim(max(0.0, nu_lim[0] - 0.02), min(1.0, nu_lim[1] + 0.02))
+    if logs is not None:
+        ax_s.set_ylim(max(logs[0], 1e-2), logs[1])
+    for nu_k, g_k, c in series:
+        outside += mark_outside(ax_s, nu_k, np.where(g_k > 0, g_k, np.nan), color=c)
+        mark_outside(ax_l, nu_k, g_k, color=c)
+    if outside:
+        res.notes.append(f"{outside} point(s) of G outside the semi-log panel's range drawn as triangles "
+                         "at its edge.")
+    legend_below(ax_l, ncol=3, fontsize=6.5)
     if not datasets:
         no_data(ax_l, "no reduced data available")
     for k in (f"rms_log_cs_{tag}", f"rms_log_fv_{tag}", f"rms_log_luding_{tag}"):
@@ -522,6 +569,8 @@ def plot_temperature(inp):
         res.notes.append("No temperature fit available: A_T not drawn (the paper gives no value).")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    for axis in (ax.xaxis, ax.yaxis):  # minor labels collide over short log ranges
+        axis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(LABEL["gamma_dot"])
     ax.set_ylabel(LABEL["T"])
     ax.legend(fontsize=7)
