@@ -22,6 +22,7 @@ COMMAND_MODULES = (
     "grainflow.report.cli",
     "grainflow.dem.cli",
     "grainflow.study.cli",
+    "grainflow.io.cli",
 )
 
 

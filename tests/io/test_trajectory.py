@@ -230,3 +230,79 @@ def test_failed_flush_leaves_previous_part_intact(tmp_path, monkeypatch):
         w.flush()
     assert open(path + ".part", "rb").read() == before
     assert not os.path.exists(path + ".part.tmp") and not os.path.exists(path)
+
+
+def _lattice_trajectory(path, fmt="netcdf4", rows=6, per_row=10):
+    """One frame of free grains on a triangular lattice of spacing 1, periodic in x (L_x = per_row):
+    6 neighbours within 1.3 in the bulk, 4 in the bottom and top rows, unless y is taken as periodic."""
+    n = rows * per_row
+    k = np.arange(n)
+    x = (k % per_row) + 0.5 * ((k // per_row) % 2)
+    y = (k // per_row) * np.sqrt(3) / 2
+    radius = np.full(n, 0.5)
+    state = SimpleNamespace(radius=radius, mass=np.ones(n), body=np.zeros(n, np.int8), Lx=float(per_row))
+    s = SimpleNamespace(time=0.0, step=0, x=x, y=y, vx=np.zeros(n), vy=np.zeros(n), omega=np.zeros(n))
+    for name in ("plate_x", "plate_y", "plate_vx", "plate_vy", "plate_fx", "plate_fy"):
+        setattr(s, name, np.zeros(2))
+    w = TrajectoryWriter(path, state, {}, fields=("velocities", "plates"), format=fmt)
+    w.append(s)
+    w.close()
+    return path, y
+
+
+def test_cell_is_periodic_in_x_only(tmp_path):
+    path, y = _lattice_trajectory(str(tmp_path / "lattice.nc"))
+    ds = open_trajectory(path)
+    np.testing.assert_array_equal(ds["cell_lengths"].values[0], [10.0, 0.0, 0.0])
+    assert ds["layer_extent"].values[0] == pytest.approx(y.max() + 1.0)
+    ds.close()
+
+
+def test_conversion_rewrites_an_old_periodic_looking_cell(tmp_path):
+    import netCDF4
+
+    path, y = _lattice_trajectory(str(tmp_path / "old.nc"))
+    with netCDF4.Dataset(path, "a") as nc:  # as files written before layer_extent looked
+        nc["cell_lengths"][0] = [10.0, y.max() + 1.0, 1.0]
+        nc.renameVariable("layer_extent", "old_extent")
+    with netCDF4.Dataset(path, "a") as nc:
+        nc.delncattr("complete")
+        nc.complete = 1
+    header_vars = netCDF4.Dataset(path).variables.keys()
+    assert "layer_extent" not in header_vars
+    dst = convert_trajectory(path, str(tmp_path / "new.nc"), format="amber")
+    ds = open_trajectory(dst)
+    np.testing.assert_array_equal(ds["cell_lengths"].values[0], [10.0, 0.0, 0.0])
+    assert ds["layer_extent"].values[0] == pytest.approx(y.max() + 1.0)
+    ds.close()
+
+
+def test_ovito_reads_x_periodic_and_the_right_coordination(tmp_path):
+    """OVITO's AMBER reader: pbc (True, False, False); with a 1.3 cutoff the bottom row of a
+    triangular packing has 4 neighbours (6 if y were wrongly periodic), the bulk 6."""
+    ovito_io = pytest.importorskip("ovito.io", reason="ovito (pip install ovito) is not installed: "
+                                   "the OVITO recipe of docs/visualisation.md is not checked here")
+    from ovito.modifiers import CoordinationAnalysisModifier
+
+    path, y = _lattice_trajectory(str(tmp_path / "lattice.nc"))
+    from grainflow.io.trajectory import ovito_2d
+
+    pipeline = ovito_io.import_file(path)
+    pipeline.modifiers.append(ovito_2d)  # the recipe: the cell is two-dimensional
+    pipeline.modifiers.append(CoordinationAnalysisModifier(cutoff=1.3))
+    data = pipeline.compute(0)
+    assert tuple(bool(p) for p in data.cell.pbc) == (True, False, False)
+    coord = np.asarray(data.particles["Coordination"])
+    pos = np.asarray(data.particles.positions)
+    bottom, bulk = pos[:, 1] < 0.1, (pos[:, 1] > 0.5) & (pos[:, 1] < y.max() - 0.5)
+    assert set(coord[bottom]) == {4} and set(coord[bulk]) == {6}
+
+
+def test_mdanalysis_opens_the_converted_lattice(tmp_path):
+    mda = pytest.importorskip("MDAnalysis")
+    src, y = _lattice_trajectory(str(tmp_path / "lattice.nc"))
+    dst = convert_trajectory(src, str(tmp_path / "amber.nc"), format="amber")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        u = mda.Universe(mda.Universe.empty(60, trajectory=True)._topology, dst, format="NCDF")
+    np.testing.assert_allclose(u.trajectory[0].positions[:, 1], y, atol=1e-5)

@@ -129,3 +129,28 @@ rule simulate_deep:
     shell:
         "grainflow simulate deep --scene {params.scene:q} --threads {threads} "
         "--prep {input.prep} --out {output} 2> {log}"
+
+
+rule amber_trajectory:
+    """A trajectory rewritten in the netCDF-3 AMBER form that MDAnalysis reads (same data)."""
+    input:
+        f"{RES}/sim/{{layer}}/{{name}}.nc",
+    output:
+        f"{RES}/amber/{{layer}}/{{name}}.nc",
+    log:
+        f"{RES}/logs/amber/{{layer}}/{{name}}.log",
+    message:
+        "netCDF-3 AMBER copy of {input} for MDAnalysis"
+    wildcard_constraints:
+        layer="thin|deep",
+        name=r"[A-Za-z0-9_.]+",
+    params:
+        code=code_hash("io"),
+    threads: 1
+    resources:
+        runtime=30,
+        mem_mb=2000,
+    conda:
+        ENV
+    shell:
+        "grainflow convert --format amber {input} {output} 2> {log}"

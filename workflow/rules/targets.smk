@@ -85,3 +85,9 @@ rule study:
     input:
         STUDY_FILES,
         STUDY_RECOMMENDATION,
+
+
+rule amber:
+    """Every trajectory in the netCDF-3 AMBER form MDAnalysis reads: amber/{thin,deep}/*.nc."""
+    input:
+        [p.replace(f"{RES}/sim/", f"{RES}/amber/", 1) for p in THIN_TRAJ + [RELAX_TRAJ] + DEEP_TRAJ],

@@ -10,6 +10,11 @@ Two on-disk formats share that layout:
 
 - ``"netcdf4"`` (default): HDF5-based netCDF-4, zlib-compressed and shuffled,
   ``contact`` unlimited.  xarray, OVITO, VMD and cpptraj read it.
+
+Periodicity: ``cell_lengths = (Lx, 0, 0)``.  The AMBER convention gives a
+non-periodic direction the length zero, so OVITO reads the cell as periodic in
+x only and spans y and z by the grains' bounding box; the layer's height is the
+per-frame ``layer_extent``.
 - ``"amber"``: netCDF-3 64-bit offset, uncompressed, the exact AMBER
   convention, which MDAnalysis (scipy-based reader) requires; ``contact`` is a
   fixed dimension (netCDF-3 allows one unlimited dimension) and index
@@ -54,8 +59,11 @@ FRAME_VARS = {
              {"units": "1/sqrt(d/g)", "grainflow_units": "1/sqrt(d/g)",
               "long_name": "angular velocity omega (counterclockwise positive)"}),
     "cell_lengths": ("f8", ("frame", "cell_spatial"), None,
-                     {**_U_LEN, "long_name": "Lx (periodic), extent of the layer in y "
-                      "(not periodic), 1 (z)"}),
+                     {**_U_LEN, "long_name": "Lx (x periodic); 0 in y and z: not periodic (the AMBER "
+                      "convention, which OVITO honours; the layer's height is layer_extent)"}),
+    "layer_extent": ("f8", ("frame",), None,
+                     {**_U_LEN, "long_name": "extent of all grains in y, plate grains included "
+                      "(y is not periodic)"}),
     "cell_angles": ("f8", ("frame", "cell_angular"), None, {"units": "degree"}),
     "plate_x": ("f8", ("frame", "plate"), "plates",
                 {**_U_LEN, "long_name": "plate x displacement (rigid body reference point)"}),
@@ -166,7 +174,8 @@ def _frame_from_sample(sample, labels, names, n_atoms, radius, Lx):
         "coordinates": coords,
         "velocities": vel,
         "spin": np.asarray(sample.omega, dtype=np.float32),
-        "cell_lengths": np.array([Lx, extent, 1.0]),
+        "cell_lengths": np.array([Lx, 0.0, 0.0]),  # a zero length: that direction is not periodic
+        "layer_extent": np.float64(extent),
         "cell_angles": np.array([90.0, 90.0, 90.0]),
     }
     for name in ("plate_x", "plate_y", "plate_vx", "plate_vy", "plate_fx", "plate_fy"):
@@ -378,6 +387,19 @@ def _global_attrs(header, complete):
     return attrs
 
 
+def _copied(src, name, a, b):
+    """Frames a:b of per-frame variable ``name`` of an open source file, in the current
+    convention: files written before ``layer_extent`` kept the extent in cell_lengths[:, 1]
+    (and 1 in z), which read as periodic; both become 0 (not periodic)."""
+    if name == "layer_extent" and name not in src.variables:
+        return src["cell_lengths"][a:b, 1]
+    if name == "cell_lengths":
+        cell = np.array(src[name][a:b], dtype=np.float64)
+        cell[:, 1:] = 0.0
+        return cell
+    return src[name][a:b]
+
+
 def _write_file(dst, header, old, n_old, n_old_contacts, frames, fmt, complevel, complete):
     """Write a whole trajectory to ``dst``: the first ``n_old`` frames of file
     ``old`` (and its first ``n_old_contacts`` contacts) followed by ``frames``.
@@ -406,7 +428,7 @@ def _write_file(dst, header, old, n_old, n_old_contacts, frames, fmt, complevel,
                 for a in range(0, n_old, step):
                     b = min(n_old, a + step)
                     for var in per_frame:
-                        var[a:b] = src[var.name][a:b]
+                        var[a:b] = _copied(src, var.name, a, b)
                 step = 2 ** 20
                 for a in range(0, n_old_contacts, step):
                     b = min(n_old_contacts, a + step)
@@ -430,6 +452,14 @@ def _write_file(dst, header, old, n_old, n_old_contacts, frames, fmt, complevel,
 
 
 # ----------------------------------------------------------------------------- reading
+
+
+def ovito_2d(frame, data):
+    """OVITO pipeline function: mark the simulation cell two-dimensional (the grains lie in
+    z = 0; the file's cell is periodic in x only).  Use it as
+    ``pipeline.modifiers.insert(0, ovito_2d)`` (docs/visualisation.md)."""
+    data.cell_.is2D = True
+
 
 REQUIRED = ("time", "coordinates", "radius", "mass", "body", "cell_lengths")
 

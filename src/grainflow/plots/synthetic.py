@@ -229,7 +229,7 @@ def trajectory(path, n_free=60, Lx=20.0, frames=2, seed=0, scene=None):
             coords[f] = np.column_stack([x, y, np.zeros(n)])
             vel[f] = np.column_stack([rng.normal(0, 0.1, n) * (body == 0), rng.normal(0, 0.1, n) * (body == 0),
                                       np.zeros(n)])
-            cell[f] = [Lx, height + 1.0, 0.0]
+            cell[f] = [Lx, 0.0, 0.0]  # y and z not periodic (AMBER: length 0)
             delta[f] = 0.1 * (f + 1)
             pairs = rng.choice(np.arange(2 * nplate, n), size=(20, 2))
             pairs = pairs[pairs[:, 0] != pairs[:, 1]]
