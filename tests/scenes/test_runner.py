@@ -140,3 +140,49 @@ def test_a_damaged_partial_file_makes_the_rerun_start_afresh(tmp_path, thin_prep
     done = run_cli(scene, out, thin_prep)
     assert done.returncode == 0 and "cannot resume" in done.stderr, done.stderr[-2000:]
     assert_same_trajectory(ref, out)
+
+
+class _Clock:
+    """A wall clock the test moves by hand."""
+
+    def __init__(self):
+        self.t = 0.0
+
+    def __call__(self):
+        return self.t
+
+
+def test_progress_in_a_log_file_counts_against_the_run_total():
+    import io
+
+    from grainflow.scenes.runner import Progress
+
+    stream, clock = io.StringIO(), _Clock()
+    where = {"k": 1}
+    prog = Progress(total=1_490_000, initial=0, stage=lambda: f"ramp step {where['k']} of 33",
+                    interval=30.0, stream=stream, clock=clock)
+    clock.t = 10.0
+    prog.update(100_000)
+    assert stream.getvalue() == ""  # not yet 30 s
+    clock.t = 31.0
+    where["k"] = 5
+    prog.update(600_000)
+    line = stream.getvalue().strip()
+    assert line.startswith("progress:  40.3 % (600k of 1.49M steps), ramp step 5 of 33")
+    assert "steps/s" in line and "min left" in line
+    prog.update(1_490_000)
+    prog.close()
+    assert stream.getvalue().strip().splitlines()[-1].startswith("progress: 100.0 % (1.49M of 1.49M steps)")
+
+
+def test_thin_ramp_log_has_one_line_per_ramp_step(tmp_path, thin_prep):
+    scene = make_scene("thin_ramp")
+    out = str(tmp_path / "ramp.nc")
+    res = run_cli(scene, out, thin_prep)
+    assert res.returncode == 0, res.stderr
+    n_steps = open_trajectory(out).attrs["ramp_deltas"].count(",") + 1
+    lines = [ln for ln in res.stderr.splitlines() if "ramp step" in ln and "done" in ln]
+    assert len(lines) == n_steps
+    assert f"ramp step 1/{n_steps} (up)" in lines[0] and f"ramp step {n_steps}/{n_steps} (down)" in lines[-1]
+    assert "progress: 100.0 %" in res.stderr
+    assert len(res.stderr.splitlines()) < n_steps + 20

@@ -328,6 +328,12 @@ class ThinRamp(Protocol):
         per = self.n_settle + self.n_samples * self.n_interval
         return k * per + (0 if s < 0 else self.n_settle + s * self.n_interval)
 
+    def stage(self):
+        """Where the ramp stands, for the progress line: ramp step k of K."""
+        k = min(self.pos["k"], len(self.deltas) - 1)
+        delta, direction = self.deltas[k]
+        return f"ramp step {k + 1} of {len(self.deltas)} ({'up' if direction > 0 else 'down'}, delta = {delta:.4f})"
+
     def force(self, k):
         return self.deltas[k][0] * self.P * self.Lx
 
@@ -352,8 +358,9 @@ class ThinRamp(Protocol):
         F = self.force(k)
         self.writer.append(s, {"applied_fx": [-F, F], "applied_fy": [0.0, -self.P * self.Lx],
                                "ramp_step": k, "ramp_direction": direction, "applied_delta": delta})
-        self.log_sample(s, f"step {k:3d} ({'up' if direction > 0 else 'down'}) delta = {delta:.4f} "
-                           f"sample {self.pos['sample'] + 1}/{self.n_samples}")
+        if self.pos["sample"] + 1 == self.n_samples:  # one log line per ramp step, at its end
+            self.log_sample(s, f"ramp step {k + 1}/{len(self.deltas)} ({'up' if direction > 0 else 'down'}) "
+                               f"delta = {delta:.4f} done ({self.n_samples} samples)")
         self.pos["sample"] += 1
         if self.pos["sample"] >= self.n_samples:
             self.pos["k"] += 1

@@ -23,6 +23,7 @@ import json
 import os
 import signal
 import sys
+import time
 
 from tqdm import tqdm
 
@@ -56,20 +57,69 @@ def log(msg):
     sys.stderr.flush()
 
 
-class _Lines:
-    """A stream for tqdm in log files: each redraw of the bar becomes one line
-    (instead of carriage returns glued to the next log line)."""
+class Progress:
+    """Progress of a run against the steps it will take: a tqdm bar on a terminal; in a log
+    file one line every ``interval`` seconds of wall time, "progress: 41.2 % (612k of 1.49M
+    steps), <stage>, <rate> steps/s, <eta> left".
 
-    def __init__(self, stream):
-        self.stream = stream
+    total, initial: engine steps of the whole run and those already done (a resumed run);
+    stage: optional callable returning where the protocol stands (e.g. "ramp step 5 of 33").
+    """
 
-    def write(self, text):
-        text = text.replace("\r", "").strip()
-        if text:
-            self.stream.write(text + "\n")
+    def __init__(self, total, initial=0, stage=None, interval=30.0, stream=None, clock=time.monotonic):
+        self.total, self.done = int(total), int(initial)
+        self.stage = stage
+        self.interval = float(interval)
+        self.stream = stream or sys.stderr
+        self.clock = clock
+        self.t0, self.n0 = clock(), self.done
+        self.last = self.t0
+        self.bar = None
+        if self.stream.isatty():
+            self.bar = tqdm(total=self.total, initial=self.done, unit="step", file=self.stream,
+                            mininterval=1.0, ncols=100, unit_scale=True)
 
-    def flush(self):
-        self.stream.flush()
+    def update(self, done):
+        """The run has now done ``done`` steps in all."""
+        step = max(0, int(done) - self.done)
+        self.done = int(done)
+        if self.bar is not None:
+            self.bar.update(step)
+            if self.stage:
+                self.bar.set_postfix_str(self.stage(), refresh=False)
+            return
+        now = self.clock()
+        if now - self.last >= self.interval:
+            self.last = now
+            self.stream.write(self.line(now) + "\n")
+            self.stream.flush()
+
+    def line(self, now=None):
+        """The progress line of a log file."""
+        now = self.clock() if now is None else now
+        pct = 100.0 * self.done / self.total if self.total else 100.0
+        rate = (self.done - self.n0) / max(now - self.t0, 1e-9)
+        left = (self.total - self.done) / rate if rate > 0 else float("inf")
+        stage = f", {self.stage()}" if self.stage else ""
+        eta = f"{left / 60:.1f} min left" if left != float("inf") else "time left unknown"
+        return (f"progress: {pct:5.1f} % ({_count(self.done)} of {_count(self.total)} steps){stage}, "
+                f"{rate:.0f} steps/s, {eta}")
+
+    def close(self):
+        """End the bar; in a log file, write the final progress line."""
+        if self.bar is not None:
+            self.bar.close()
+        else:
+            self.stream.write(self.line() + "\n")
+            self.stream.flush()
+
+
+def _count(n):
+    """A step count with a k/M suffix: 612k, 1.49M."""
+    for scale, suffix in ((1e6, "M"), (1e3, "k")):
+        if n >= scale:
+            return f"{n / scale:.3g}{suffix}"
+    return str(int(n))
 
 
 def _write_json(path, obj):
@@ -143,23 +193,18 @@ class Runner:
             self.slot = 1 - SLOTS.index(record["slot"][len(self.out):])
             log(f"resume: from {record['slot']} at t = {p.sim.time:.4f} "
                 f"(step {p.sim.step}, {record['frames']} frames committed)")
-        # in a log file (not a terminal) the bar is one line every 30 s
-        tty = sys.stderr.isatty()
-        bar = tqdm(total=p.total_steps(), initial=p.steps_done(), unit="step",
-                   file=sys.stderr if tty else _Lines(sys.stderr),
-                   mininterval=1.0 if tty else 30.0, ncols=100, unit_scale=True)
+        progress = Progress(p.total_steps(), p.steps_done(), stage=getattr(p, "stage", None))
         try:
             while True:
-                before = p.steps_done()
                 done = p.advance()
-                bar.update(max(0, p.steps_done() - before))
+                progress.update(p.steps_done())
                 if done:
                     break
                 # protocol progress, not sim.time: relaxation branches restart the clock
                 if p.steps_done() * p.dt - self.last_checkpoint >= self.interval - 0.5 * p.dt:
                     self.checkpoint()
         finally:
-            bar.close()
+            progress.close()
         p.finish(self.out)
         cleanup(self.out)
         log(f"done: {self.out}")
