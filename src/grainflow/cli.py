@@ -22,6 +22,7 @@ COMMAND_MODULES = (
     "grainflow.dem.cli",
     "grainflow.bench.cli",
     "grainflow.study.cli",
+    "grainflow.io.cli",
 )
 
 

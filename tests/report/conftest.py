@@ -20,3 +20,7 @@ def tree(tmp_path_factory):
                expected={"pressures": [20, 30, 40], "runs": RUNS})
         paths["figures"].append(out)
     return paths
+
+
+#: the claims table's verdict for each old pass/fail status, for rows built here before the
+#: claims module writes ``verdict`` and ``why`` itself (a real verdict column is kept)
