@@ -104,3 +104,24 @@ def test_every_writer_records_its_stage_hash():
     for path, stage in (("reduce/layout.py", "reduce"), ("fit/driver.py", "fit"),
                         ("fit/continuum_cli.py", "continuum"), ("study/driver.py", "study")):
         assert f'stage_hash("{stage}")' in (root / path).read_text(), path
+
+
+@pytest.mark.parametrize("stage, packages", [("plot", ("plots",)), ("report", ("report", "plots")),
+                                             ("reduce", ("reduce",)), ("fit", ("fit",))])
+def test_a_stage_hashes_what_its_modules_import(stage, packages):
+    """Every grainflow module that the stage's own modules import at their top is in its hash."""
+    import ast
+
+    root = Path(grainflow.__file__).resolve().parent
+    for package in packages:
+        for path in (root / package).glob("*.py"):
+            for node in ast.parse(path.read_text()).body:
+                if isinstance(node, ast.ImportFrom) and (node.module or "").startswith("grainflow."):
+                    names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+                    module = next(n for n in reversed(names)
+                                  if root.joinpath(*n.split(".")[1:]).with_suffix(".py").is_file()
+                                  or root.joinpath(*n.split(".")[1:]).is_dir())
+                    covered = _stages_over(str(Path(*module.split(".")[1:]).with_suffix(".py")))
+                    if root.joinpath(*module.split(".")[1:]).is_dir():
+                        covered = _stages_over(str(Path(*module.split(".")[1:]) / "__init__.py"))
+                    assert stage in covered, f"{path.name} imports {module}, not in CODE_OF[{stage!r}]"

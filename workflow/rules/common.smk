@@ -50,8 +50,8 @@ FITS = {name: f"{RES}/fits/{name}.json" for name in (
     "gnu", "temperature", "deep_stress")}
 FITS["thresholds"] = FITS["thin_thresholds"]
 CONTINUUM = expand(f"{RES}/continuum/{{run}}.nc", run=RUNS)
-# One row per figure rule of figures.smk (plot_NAME): its report category and the inputs
-# it hands to `grainflow plot NAME` (option name -> files), in the order of the options.
+# One row per figure (figures.smk makes plot_NAME from each): its report category and
+# the inputs it hands to `grainflow plot NAME` (option name -> files), in option order.
 FIGURE_TABLE = {
     "geometry_thin": ("Geometry", {"trajectories": THIN_TRAJ}),
     "geometry_deep": ("Geometry", {"trajectories": DEEP_TRAJ}),

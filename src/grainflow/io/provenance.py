@@ -74,10 +74,11 @@ CODE_OF = {
     "warm": ENGINE + ("dem.cli",),  # ``grainflow warm-cache`` lives in dem.cli
     "simulate": ENGINE + ("scenes", "io"),
     "reduce": ("reduce", "io"),
-    "fit": ("fit", "theory", "paper", "io"),
-    "continuum": ("fit", "theory", "paper", "io"),
-    "plot": ("plots", "theory", "paper", "io"),
-    "report": ("report", "plots", "theory", "paper", "io", "study.common", "study.recommend", "study.scales"),
+    "fit": ("fit", "theory", "paper", "io", "reduce.params"),
+    "continuum": ("fit", "theory", "paper", "io", "reduce.params"),
+    "plot": ("plots", "theory", "paper", "io", "fit.ramps", "reduce.params"),
+    "report": ("report", "plots", "theory", "paper", "io", "fit.ramps", "reduce.params", "study.common",
+               "study.recommend", "study.scales"),
     "study": ENGINE + ("scenes", "reduce", "fit", "theory", "paper", "study", "io", "config", "cli"),
     "recommend": ("study",),
 }
