@@ -7,6 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from grainflow.io.trajectory import PLATE_NAMES
 from grainflow.io import (TrajectoryError, TrajectoryWriter, convert_trajectory, frame_contacts,
                           iter_frames, open_trajectory)
 
@@ -27,7 +28,7 @@ def make_sample(k, contacts=True):
     s = SimpleNamespace(time=0.25 * k + 1.0, step=2500 * k, x=rng.uniform(0, LX, N),
                         y=rng.uniform(0, 8, N), vx=rng.normal(size=N), vy=rng.normal(size=N),
                         omega=rng.normal(size=N))
-    for name in ("plate_x", "plate_y", "plate_vx", "plate_vy", "plate_fx", "plate_fy"):
+    for name in PLATE_NAMES:
         setattr(s, name, rng.normal(size=2))
     if contacts:
         m = k % 4  # ragged: 0..3 contacts, including empty frames

@@ -28,17 +28,20 @@ def frame(x, y, vx=None, vy=None, time=0.0, contacts=None, plate=None):
     plate = plate or {}
     for name in ("plate_x", "plate_y", "plate_vx", "plate_vy", "plate_fx", "plate_fy"):
         setattr(s, name, np.asarray(plate.get(name, np.zeros(2)), float))
+    for name in ("plate_fx", "plate_fy"):  # a force constant between frames: its mean is itself
+        setattr(s, name + "_mean", np.asarray(plate.get(name + "_mean", getattr(s, name)), float))
     return s
 
 
-def write_trajectory(path, radius, body, Lx, frames, labels=None, scene=None):
-    """Write ``frames`` (from :func:`frame`) with per-frame ``labels`` (list of dicts)."""
+def write_trajectory(path, radius, body, Lx, frames, labels=None, scene=None, attrs=None):
+    """Write ``frames`` (from :func:`frame`) with per-frame ``labels`` (list of dicts)
+    and extra global ``attrs``."""
     radius = np.asarray(radius, float)
     state = SimpleNamespace(radius=radius, mass=(2 * radius) ** 2,
                             body=np.asarray(body, np.int8), Lx=float(Lx))
     names = tuple(labels[0]) if labels else ()
     attrs = {"title": "synthetic", "scene": json.dumps(scene or {}), "material": "{}",
-             "engine": "{}", "seed": 0, "code_hash": "test", "t_c": 5e-3}
+             "engine": "{}", "seed": 0, "code_hash": "test", "t_c": 5e-3, **(attrs or {})}
     w = TrajectoryWriter(str(path), state, attrs, labels=names)
     for k, f in enumerate(frames):
         w.append(f, labels[k] if labels else None)

@@ -492,15 +492,19 @@ class Simulation:
     _ARRAYS = ("_pa", "_body", "_pid", "_start", "_nbr", "_cdt", "_ct0", "_cfn", "_cst", "_pq",
                "_pinvm", "_pmode", "_pext", "_pf", "_clock", "_stepc")
 
-    def checkpoint(self, path):
+    def checkpoint(self, path, notes=None):
         """Write everything needed for a bitwise resume to ``path`` (npz), whole
-        or not at all (temporary file + os.replace)."""
+        or not at all (temporary file + os.replace).  ``notes``: a JSON-able dict
+        the caller wants kept with the state (stored in the meta record, not read
+        back by :meth:`from_checkpoint`)."""
         path = os.fspath(path)
         meta = {"format": CHECKPOINT_FORMAT, "Lx": self._Lx, "material": self.material.to_dict(),
                 "settings": self.settings.to_dict(),
                 "plates": {str(b): c.to_dict() for b, c in self._controls.items()},
                 "plate_mass_default": {str(b): m for b, m in self._plate_mass_default.items()},
                 "n_rebuilds": self.n_rebuilds, "engine": engine_flags()}
+        if notes is not None:
+            meta["notes"] = notes
         arrays = {name.lstrip("_"): getattr(self, name) for name in self._ARRAYS}
         tmp = f"{path}.tmp{os.getpid()}"
         try:

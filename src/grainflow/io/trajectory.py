@@ -66,7 +66,17 @@ FRAME_VARS = {
                  {**_U_FORCE, "units": "m g", "long_name": "x force on the plate from the grains"}),
     "plate_fy": ("f8", ("frame", "plate"), "plates",
                  {**_U_FORCE, "units": "m g", "long_name": "y force on the plate from the grains"}),
+    "plate_fx_mean": ("f8", ("frame", "plate"), "plates",
+                      {**_U_FORCE, "units": "m g", "long_name": "x force on the plate from the grains, "
+                       "averaged over the steps since the previous frame"}),
+    "plate_fy_mean": ("f8", ("frame", "plate"), "plates",
+                      {**_U_FORCE, "units": "m g", "long_name": "y force on the plate from the grains, "
+                       "averaged over the steps since the previous frame"}),
 }
+
+#: the per-plate variables of a frame, read from the Sample attributes of the same names
+PLATE_NAMES = ("plate_x", "plate_y", "plate_vx", "plate_vy", "plate_fx", "plate_fy", "plate_fx_mean",
+               "plate_fy_mean")
 
 #: labels a scene may attach to every frame: name -> (dtype, dims, attributes)
 LABELS = {
@@ -169,7 +179,7 @@ def _frame_from_sample(sample, labels, names, n_atoms, radius, Lx):
         "cell_lengths": np.array([Lx, extent, 1.0]),
         "cell_angles": np.array([90.0, 90.0, 90.0]),
     }
-    for name in ("plate_x", "plate_y", "plate_vx", "plate_vy", "plate_fx", "plate_fy"):
+    for name in PLATE_NAMES:
         frame[name] = np.asarray(getattr(sample, name), dtype=np.float64).reshape(2)
     missing = [n for n in names if n not in labels]
     extra = [n for n in labels if n not in names]

@@ -5,8 +5,15 @@ window (ratios of averages, kinetic part against each bin's mean velocity),
 with standard errors and block values.  gamma_dot(y) = du/dy of the mean
 profile by central differences (np.gradient), NaN outside the bulk (bins closer
 than bulk_margin to a plate surface).  The plate shear stress is
-sigma_yx_plate = <plate_fx(top)> / Lx, the x force on the top plate from the
-grains per length: negative when the top plate is dragged in +x, like sigma_yx.
+sigma_yx_plate = <plate_fx_mean(top)> / Lx, the x force on the top plate from
+the grains per length averaged over every step of the window: negative when
+the top plate is dragged in +x, like sigma_yx.  Force balance makes sigma_yx
+uniform in y in a steady state, so the bed average over the bulk bins
+(sigma_yx_bed) must agree with it: both are reported with their difference and
+its error, and ``sigma_yx_best`` is the one with the smaller error.  The
+trajectory's run attributes (run, P_e, drive, V or F_t) and its steady-state
+verdict (steady, steady_reached, window_steady, steady_test) are copied; a file
+without them is refused.
 """
 
 import numpy as np
@@ -23,27 +30,33 @@ from grainflow.reduce.params import parse_params
 PROFILE_NAMES = FIELD_NAMES + ("gamma_dot",)
 TAU_KEYS = ("nu", "u", "rho", "Z", "sigma_yx", "sigma_yy")
 
-#: scene-config keys searched (in order) for the run's attributes
-SCENE_KEYS = {"run": ("run", "run_id", "id", "name"), "P_e": ("P_e", "Pe", "P", "pressure"),
-              "V": ("V", "velocity", "plate_velocity"), "F": ("F_t", "F", "force")}
+#: global attributes every deep trajectory carries (written by scenes.protocols.DeepRun)
+RUN_ATTRS = ("run", "P_e", "drive")
+#: the steadiness attributes a deep trajectory carries
+STEADY_ATTRS = ("steady", "steady_reached", "window_steady", "steady_test")
 
 
-def _scene_lookup(scene, keys, attrs=None):
-    """First value found under any of ``keys`` in the trajectory's global ``attrs``,
-    then in the nested scene dict (None if none)."""
-    for k in keys:
-        if attrs and k in attrs and str(attrs[k]) != "":
-            return attrs[k]
-    stack = [scene]
-    while stack:
-        d = stack.pop(0)
-        if not isinstance(d, dict):
-            continue
-        for k in keys:
-            if k in d and not isinstance(d[k], (dict, list)):
-                return d[k]
-        stack.extend(v for v in d.values() if isinstance(v, dict))
-    return None
+def run_attr(hdr, name):
+    """The global attribute ``name`` of a deep trajectory; a missing one is an error naming the file."""
+    if name not in hdr.attrs:
+        raise ValueError(f"deep trajectory {hdr.path} lacks the global attribute {name!r} "
+                         f"(every deep run writes {RUN_ATTRS + STEADY_ATTRS})")
+    return hdr.attrs[name]
+
+
+def bed_stress(est, bulk):
+    """Bed average of sigma_yx over the bulk bins, with its standard error from the
+    blocks' bed averages (force balance makes sigma_yx uniform in y in a steady
+    state, so this must equal the top plate's reading)."""
+    blocks = np.asarray(est.blocks["sigma_yx"], dtype=float)[:, bulk]
+    mean = np.asarray(est.mean["sigma_yx"], dtype=float)[bulk]
+    ok = np.isfinite(mean) & np.all(np.isfinite(blocks), axis=0)
+    if not ok.any() or blocks.shape[0] < 2:
+        return float("nan"), float("nan")
+    per_block = blocks[:, ok].mean(axis=1)
+    se_blocks = float(np.std(per_block, ddof=1) / np.sqrt(per_block.size))
+    se_bins = float(np.sqrt(np.sum(np.asarray(est.se["sigma_yx"])[bulk][ok] ** 2)) / ok.sum())
+    return float(mean[ok].mean()), max(se_blocks, se_bins)
 
 
 def profile_fields(layout, bulk, u_fixed):
@@ -104,10 +117,14 @@ def _assemble(hdr, layout, p, est, frames, bulk):
                                               "(at least bulk_margin from both plate surfaces)"})
     dt = frame_interval(hdr.time)
     ds.attrs.update(common_attrs(hdr, p, layout))
-    run = _scene_lookup(hdr.scene, SCENE_KEYS["run"], hdr.attrs)
+    drive = str(run_attr(hdr, "drive"))
     attrs = {
         "title": "deep layer: vertical profiles over the steady window (phase = 1)",
-        "run": "" if run is None else str(run),
+        "run": str(run_attr(hdr, "run")),
+        "P_e": float(run_attr(hdr, "P_e")),
+        "drive": drive,
+        "V": float(run_attr(hdr, "V")) if drive == "velocity" else float("nan"),
+        "F": float(run_attr(hdr, "F_t")) if drive == "force" else float("nan"),
         "steady_start": float(hdr.time[frames[0]]),
         "window": float(hdr.time[frames[-1]] - hdr.time[frames[0]]),
         "n_frames": int(est.n_frames),
@@ -118,12 +135,9 @@ def _assemble(hdr, layout, p, est, frames, bulk):
         "y_bottom_surface": y_bottom,
         "y_top_surface": y_top,
     }
-    for key in ("P_e", "V", "F"):
-        v = _scene_lookup(hdr.scene, SCENE_KEYS[key], hdr.attrs)
-        try:
-            attrs[key] = float(v)
-        except (TypeError, ValueError):
-            attrs[key] = float("nan")
+    for name in STEADY_ATTRS:
+        value = run_attr(hdr, name)
+        attrs[name] = str(value) if name == "steady_test" else int(value)
     pl = hdr.plates
     attrs["P_e_applied"] = (float(abs(np.mean(pl["applied_fy"][frames, 1])) / hdr.Lx)
                             if "applied_fy" in pl else float("nan"))
@@ -131,6 +145,18 @@ def _assemble(hdr, layout, p, est, frames, bulk):
     for name in EXTRA_NAMES:
         attrs[name] = float(est.mean[name])
         attrs[f"{name}_se"] = float(est.se[name])
+    bed, bed_se = bed_stress(est, bulk)
+    plate, plate_se = attrs["sigma_yx_plate"], attrs["sigma_yx_plate_se"]
+    diff_se = float(np.hypot(plate_se, bed_se))
+    attrs.update({
+        "sigma_yx_bed": bed, "sigma_yx_bed_se": bed_se,
+        "sigma_yx_plate_minus_bed": plate - bed, "sigma_yx_plate_minus_bed_se": diff_se,
+        "sigma_yx_balance_z": abs(plate - bed) / diff_se if diff_se > 0 else float("nan"),
+        # the better-determined of the two readings of the same stress (force balance)
+        "sigma_yx_best_source": "plate" if plate_se <= bed_se or not np.isfinite(bed_se) else "bed",
+    })
+    attrs["sigma_yx_best"] = plate if attrs["sigma_yx_best_source"] == "plate" else bed
+    attrs["sigma_yx_best_se"] = plate_se if attrs["sigma_yx_best_source"] == "plate" else bed_se
     ds.attrs.update(attrs)
     for name in EXTRA_NAMES:
         units, long_name = EXTRA_META[name]

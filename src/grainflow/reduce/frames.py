@@ -20,7 +20,7 @@ from grainflow.io import open_trajectory
 LABELS = ("ramp_step", "ramp_direction", "applied_delta", "branch", "time_since_kick", "phase")
 #: per-frame plate variables, shape (frame, plate)
 PLATE_VARS = ("plate_x", "plate_y", "plate_vx", "plate_vy", "plate_fx", "plate_fy",
-              "applied_fx", "applied_fy")
+              "plate_fx_mean", "plate_fy_mean", "applied_fx", "applied_fy")
 #: contact variables of the ragged array
 CONTACT_VARS = ("contact_i", "contact_j", "contact_fn", "contact_ft", "contact_solid")
 

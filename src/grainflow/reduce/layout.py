@@ -86,16 +86,21 @@ def make_layout(header, bin_height, frames=None):
 
 
 def plate_extras(header):
-    """Per-frame plate series (F, 4): top plate sigma_yx = plate_fx/Lx,
-    sigma_yy = plate_fy/Lx (force on the top plate from the grains), top and
-    bottom plate x velocity.  NaN where the file lacks the variable."""
+    """Per-frame plate series (F, 4): top plate sigma_yx = plate_fx_mean/Lx,
+    sigma_yy = plate_fy_mean/Lx (force on the top plate from the grains,
+    averaged over the steps since the previous frame, so that the frames of a
+    window together cover every step of it), top and bottom plate x velocity.
+    A file with plates but without the averaged forces is refused (it predates
+    them: rerun its simulation)."""
     nf = header.n_frames
     out = np.full((nf, 4), np.nan)
     p = header.plates
-    if "plate_fx" in p:
-        out[:, 0] = p["plate_fx"][:, 1] / header.Lx
-    if "plate_fy" in p:
-        out[:, 1] = p["plate_fy"][:, 1] / header.Lx
+    if "plate_y" in p and "plate_fx_mean" not in p:
+        raise ValueError(f"trajectory {header.path} has plates but no plate_fx_mean (the plate force "
+                         "averaged between frames): it was written by an older grainflow; rerun its simulation")
+    if "plate_fx_mean" in p:
+        out[:, 0] = p["plate_fx_mean"][:, 1] / header.Lx
+        out[:, 1] = p["plate_fy_mean"][:, 1] / header.Lx
     if "plate_vx" in p:
         out[:, 2] = p["plate_vx"][:, 1]
         out[:, 3] = p["plate_vx"][:, 0]
@@ -105,9 +110,9 @@ def plate_extras(header):
 EXTRA_NAMES = ("sigma_yx_plate", "sigma_yy_plate", "u_top", "u_bottom")
 EXTRA_META = {
     "sigma_yx_plate": ("m g (force per length; m = mass of a grain of diameter d)",
-                       "shear stress from the top plate: x force on it from the grains / Lx"),
+                       "shear stress from the top plate: x force on it from the grains (time-averaged) / Lx"),
     "sigma_yy_plate": ("m g (force per length; m = mass of a grain of diameter d)",
-                       "normal stress from the top plate: y force on it from the grains / Lx"),
+                       "normal stress from the top plate: y force on it from the grains (time-averaged) / Lx"),
     "u_top": ("sqrt(g d)", "top plate x velocity"),
     "u_bottom": ("sqrt(g d)", "bottom plate x velocity"),
 }

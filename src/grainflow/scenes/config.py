@@ -79,12 +79,17 @@ ENGINE = {
 }
 _CKPT = Key("float", 0.0, 1e7, open_lo=True, default=50.0)
 _FORMAT = Key("str", choices=TRAJECTORY_FORMATS, default="netcdf4")
+#: a preparation's settle criterion (grainflow.scenes.protocols.Preparation)
+_SETTLE = {"settle_ke": Key("float", 0.0, 1.0, open_lo=True, default=1e-7),
+           "settle_plate_speed": Key("float", 0.0, 10.0, open_lo=True, default=1e-3),
+           "settle_nu_change": Key("float", 0.0, 1.0, open_lo=True, default=1e-3),
+           "settle_min_time": Key("float", 0.0, 1e6, default=5.0)}
 PROTOCOL = {
     "thin_prep": {"time": _pos(1e7), "checkpoint_interval": _CKPT,
-                  "place_fraction": Key("float", 0.05, 0.5, default=0.45)},
+                  "place_fraction": Key("float", 0.05, 0.5, default=0.45), **_SETTLE},
     "deep_prep": {"time": _pos(1e7), "checkpoint_interval": _CKPT,
                   "place_fraction": Key("float", 0.05, 0.5, default=0.45),
-                  "settle_fraction": Key("float", 0.0, 1.0, open_hi=True, default=0.0)},
+                  "settle_fraction": Key("float", 0.0, 1.0, open_hi=True, default=0.0), **_SETTLE},
     "thin_ramp": {"delta_start": Key("float", 0.0, 100.0), "delta_max": Key("float", 0.0, 100.0),
                   "delta_step": _pos(100.0), "delta_min": Key("float", 0.0, 100.0),
                   "settle_time": Key("float", 0.0, 1e6), "sample_time": _pos(1e6),
@@ -97,7 +102,7 @@ PROTOCOL = {
               "checkpoint_interval": _CKPT, "format": _FORMAT},
     "deep": {"block_time": _pos(1e6), "max_time": _pos(1e7), "window": _pos(1e7),
              "sample_interval": _pos(1e6), "steady_tolerance": _pos(1e3),
-             "steady_blocks": Key("int", 2, 1000, default=6),
+             "steady_window": _pos(1e7),
              "bin_height": Key("float", 0.1, 100.0, default=1.0),
              "checkpoint_interval": _CKPT, "format": _FORMAT},
 }
@@ -290,9 +295,9 @@ def _check_combinations(s):
             raise ValueError(f"scene protocol.sample_interval = {p['sample_interval']} exceeds "
                              f"{span} = {p[span]}: allowed sample_interval <= {span}")
     if s["kind"] == "deep":
-        if p["steady_blocks"] % 2:
-            raise ValueError(f"scene protocol.steady_blocks = {p['steady_blocks']}: allowed an even "
-                             "number >= 2 (the last blocks are compared half against half)")
+        if p["steady_window"] > p["max_time"]:
+            raise ValueError(f"scene protocol.steady_window = {p['steady_window']} exceeds max_time = "
+                             f"{p['max_time']}: allowed steady_window <= max_time")
         if p["sample_interval"] > p["block_time"]:
             raise ValueError(f"scene protocol.sample_interval = {p['sample_interval']} exceeds "
                              f"block_time = {p['block_time']}: allowed sample_interval <= block_time")

@@ -8,10 +8,11 @@ converted to whole numbers of steps once, so a resumed run takes the same steps.
 
 Plates (SPEC.md section 5): body 1 is the bottom plate, body 2 the top plate.
 Sign conventions: the top plate's shear stress reading is
-sigma_yx = plate_fx[top] / Lx (negative when the top plate is dragged in +x)
+sigma_yx = plate_fx_mean[top] / Lx (negative when the top plate is dragged in +x)
 and sigma_yy = plate_fy[top] / Lx (compression positive).
 """
 
+import json
 import math
 import os
 import time
@@ -54,7 +55,7 @@ def make_settings(scene, threads, gravity):
 
 def plate_stress(sample, Lx):
     """(sigma_yx, sigma_yy) read from the force of the grains on the top plate."""
-    return float(sample.plate_fx[1]) / Lx, float(sample.plate_fy[1]) / Lx
+    return float(sample.plate_fx_mean[1]) / Lx, float(sample.plate_fy_mean[1]) / Lx
 
 
 class Protocol:
@@ -187,16 +188,25 @@ def _same_setup(sim, material, settings):
 # ============================================================================ preparation
 
 class Preparation(Protocol):
-    """Compaction to a dense random packing, output an engine checkpoint.
+    """Compaction to a dense random packing at rest, output an engine checkpoint.
 
     thin_prep: loose random layer (:func:`prepare.loose_layer`) between the
-    plates, no gravity; bottom plate fixed, top plate fixed in x and loaded
-    with P Lx, for ``time``.
-    deep_prep: the same loose layer under gravity 1; the top plate is loaded
-    with P_e Lx (the engine's plates feel no gravity, so the pressure on the
-    bed's surface is P_e).  With ``settle_fraction`` > 0 the plate is first held
-    in place for ``settle_fraction * time`` while gravity settles the grains,
-    then put on the bed and loaded (a gentler start for fragile settings).
+    plates, no gravity; bottom plate fixed in y, top plate loaded with P Lx;
+    both plates free in x, so that no shear stress is frozen into the packing.
+    deep_prep: the same loose layer under gravity 1, bottom plate fixed; the
+    top plate (free in x) is loaded with P_e Lx (the engine's plates feel no
+    gravity, so the pressure on the bed's surface is P_e).  With
+    ``settle_fraction`` > 0 the plate is first held in place for
+    ``settle_fraction * time`` while gravity settles the grains, then put on
+    the bed and loaded (a gentler start for fragile settings).
+
+    The preparation stops when it is settled (:func:`settle_state`), checked
+    once per time unit after ``settle_min_time``, at two checks in a row: the
+    kinetic energy per free grain below ``settle_ke`` P d^2, the top plate's
+    speed below ``settle_plate_speed`` and the bulk packing fraction changed by
+    less than ``settle_nu_change`` since the previous check.  ``time`` is the
+    cap: a preparation that has not settled by then says so in its checkpoint
+    notes (``settled`` false) and in the log.
     """
 
     writes_trajectory = False
@@ -207,27 +217,31 @@ class Preparation(Protocol):
         p = scene["protocol"]
         self.n_total = steps(p["time"], self.dt)
         self.n_settle = steps(p["time"] * p["settle_fraction"], self.dt) if self.deep else 0
-        # one log line per unit time, at least one unit per checkpoint interval
+        self.n_min = steps(p["settle_min_time"], self.dt)
+        # one check (and log line) per unit time, at least one per checkpoint interval
         self.chunk = max(1, min(steps(1.0, self.dt), steps(p["checkpoint_interval"], self.dt)))
         self.gravity = 1.0 if self.deep else 0.0
         self.pressure = scene["geometry"]["P_e" if self.deep else "P"]
 
     def initial_position(self):
-        return {"done": 0, "stage": "settle" if self.n_settle > 0 else "compact"}
+        return {"done": 0, "stage": "settle" if self.n_settle > 0 else "compact", "nu": None,
+                "calm": 0, "settled_time": None, "last": None}
+
+    def _plates(self, top_y_mode):
+        dem = _engine()
+        top = (dem.PlateControl("free", y_mode="fixed") if top_y_mode == "fixed" else
+               dem.PlateControl("free", y_mode="load", y_value=self.pressure * self.Lx))
+        bottom = dem.PlateControl("fixed" if self.deep else "free", y_mode="fixed")
+        return {BOTTOM: bottom, TOP: top}
 
     def build(self):
         g, p = self.scene["geometry"], self.scene["protocol"]
         rng = np.random.default_rng(self.scene["seed"])
         state = prepare.loose_layer(g["n_grains"], self.Lx, g["polydispersity"], p["place_fraction"], rng,
                                     min_height=g["Ly"])
-        dem = _engine()
         settings = make_settings(self.scene, self.threads, self.gravity)
-        if self.n_settle > 0:
-            top = dem.PlateControl("fixed", y_mode="fixed")
-        else:
-            top = dem.PlateControl("fixed", y_mode="load", y_value=self.pressure * self.Lx)
-        return dem.Simulation(state, self.material, settings,
-                              plates={BOTTOM: dem.PlateControl("fixed", y_mode="fixed"), TOP: top})
+        return _engine().Simulation(state, self.material, settings,
+                                    plates=self._plates("fixed" if self.n_settle > 0 else "load"))
 
     def total_steps(self):
         return self.n_total
@@ -236,35 +250,79 @@ class Preparation(Protocol):
         return self.pos["done"]
 
     def advance(self):
-        if self.pos["stage"] == "settle" and self.pos["done"] >= self.n_settle:
+        pos, p = self.pos, self.scene["protocol"]
+        if pos["stage"] == "settle" and pos["done"] >= self.n_settle:
             self.sim = self._lower_top_plate()
-            self.pos["stage"] = "compact"
+            pos["stage"] = "compact"
             log(f"t = {self.sim.time:.4f}: top plate put on the settled bed and loaded with "
                 f"P_e Lx = {self.pressure * self.Lx:g}")
-        limit = self.n_settle if self.pos["stage"] == "settle" else self.n_total
-        n = min(self.chunk, limit - self.pos["done"])
+        limit = self.n_settle if pos["stage"] == "settle" else self.n_total
+        n = min(self.chunk, limit - pos["done"])
         self.run_steps(n)
-        self.pos["done"] += n
+        pos["done"] += n
         s = self.sim.sample(contacts=False)
-        nu = _safe_packing(s, self.sim.state)
-        self.log_sample(s, f"{self.pos['stage']:8s} nu(bulk) = {nu:.4f}")
-        return self.pos["done"] >= self.n_total
+        st = self.sim.state
+        now = settle_state(s, st, self.pressure, _safe_packing(s, st))
+        calm = (pos["stage"] == "compact" and pos["done"] >= self.n_min and pos["nu"] is not None
+                and now["ke_per_grain"] < p["settle_ke"] and now["plate_speed"] < p["settle_plate_speed"]
+                and abs(now["nu"] - pos["nu"]) < p["settle_nu_change"])
+        pos["calm"] = pos["calm"] + 1 if calm else 0
+        pos["nu"], pos["last"] = now["nu"], now
+        self.log_sample(s, f"{pos['stage']:8s} nu(bulk) = {now['nu']:.4f}  "
+                           f"KE/grain/(P d^2) = {now['ke_per_grain']:.2e}  |v_top| = {now['plate_speed']:.2e}")
+        if pos["calm"] >= 2:
+            pos["settled_time"] = self.sim.time
+            log(f"settled at t = {self.sim.time:.4f}: KE per grain {now['ke_per_grain']:.2e} P d^2 "
+                f"< {p['settle_ke']:g}, |v_top| {now['plate_speed']:.2e} < {p['settle_plate_speed']:g}, "
+                f"nu changed < {p['settle_nu_change']:g} per unit time")
+            return True
+        return pos["done"] >= self.n_total
 
     def _lower_top_plate(self):
-        dem = _engine()
         state = prepare.with_top_plate_lowered(self.sim.state)
-        plates = {BOTTOM: dem.PlateControl("fixed", y_mode="fixed"),
-                  TOP: dem.PlateControl("fixed", y_mode="load", y_value=self.pressure * self.Lx)}
-        return dem.Simulation(state, self.material, make_settings(self.scene, self.threads, self.gravity),
-                              plates=plates)
+        return _engine().Simulation(state, self.material, make_settings(self.scene, self.threads, self.gravity),
+                                    plates=self._plates("load"))
+
+    def notes(self):
+        """What the checkpoint records of the preparation: settled or not, when, the criterion."""
+        p, pos = self.scene["protocol"], self.pos
+        last = pos["last"] or {}
+        return {"settled": pos["settled_time"] is not None, "settled_time": pos["settled_time"],
+                "prep_time": self.sim.time,
+                "criterion": {k: p[k] for k in ("settle_ke", "settle_plate_speed", "settle_nu_change",
+                                                "settle_min_time")},
+                "final": last}
 
     def finish(self, out):
         st = self.sim.state
         nu = prepare.packing_fraction(st.y, st.radius, st.body, st.Lx)
         psi_g, psi_l = prepare.bond_order(st.x, st.y, st.radius, st.body, st.Lx)
-        self.sim.checkpoint(out)
+        notes = self.notes()
+        self.sim.checkpoint(out, notes=notes)
+        if not notes["settled"]:
+            log(f"warning: the preparation did not settle within its cap time = {self.scene['protocol']['time']:g} "
+                f"(last: {notes['final']}); its checkpoint says settled = false")
         log(f"prepared: packing fraction (bulk) = {nu:.4f}, bond order |<psi6>| = {psi_g:.3f}, "
             f"<|psi6|> = {psi_l:.3f}, layer top at y = {st.y[st.body == TOP].mean():.3f}")
+
+
+def settle_state(sample, state, pressure, nu):
+    """Kinetic energy per free grain over P d^2 (translation and rotation), the
+    top plate's speed [sqrt(g d) or the scene's velocity unit] and the bulk
+    packing fraction ``nu``, as a dict of floats."""
+    free = state.body == 0
+    ke = 0.5 * state.mass[free] * (np.asarray(sample.vx)[free] ** 2 + np.asarray(sample.vy)[free] ** 2)
+    ke += 0.5 * state.inertia[free] * np.asarray(sample.omega)[free] ** 2
+    speed = float(np.hypot(sample.plate_vx[1], sample.plate_vy[1]))
+    return {"ke_per_grain": float(ke.mean() / pressure), "plate_speed": speed if np.isfinite(speed) else 0.0,
+            "nu": float(nu)}
+
+
+def prep_notes(path):
+    """The notes a preparation wrote into its checkpoint (dict; empty for older files)."""
+    with np.load(path, allow_pickle=False) as data:
+        meta = json.loads(str(data["meta"]))
+    return meta.get("notes") or {}
 
 
 def _safe_packing(sample, state):
@@ -483,49 +541,75 @@ class Relaxation(Protocol):
 
 # ============================================================================ deep layer
 
-def stationary(sigma_blocks, u_blocks, tolerance, m, u_floor):
-    """Steady-state test on the last ``m`` blocks (m even), half against half.
+def bed_profile(sample, body, bottom, bin_height, nbins):
+    """Per-bin coordination counts of one sample, binned by grain centre.
 
-    z-score of the shear stress: (mean of the second half - mean of the first
-    half) / its standard error, the error from the scatter of the m block means
-    about their half means (m - 2 degrees of freedom); for the velocity
-    profile z_u^2 = sum over bins of the squared half differences / sum of
-    their squared standard errors (each floored at ``u_floor``).
-    Stationary when both are <= tolerance.
-    Returns (stationary, z_sigma, z_u_rms).
+    Bins of ``bin_height`` start at ``bottom`` (the bottom plate's surface).
+    Every contact end on a free grain (body 0) counts in that grain's bin:
+    Z (all contacts) and Z_s (solid contacts).  Returns (y centres above
+    ``bottom``, Z, Z_s), arrays of ``nbins``.
     """
-    if len(sigma_blocks) < m:
-        return False, float("inf"), float("inf")
-    h = m // 2
-    s = np.asarray(sigma_blocks[-m:], float)
-    u = np.asarray(u_blocks[-m:], float)
+    y = np.asarray(sample.y)
+    k = np.clip(((y - bottom) / bin_height).astype(np.int64), 0, nbins - 1)
+    ends = np.concatenate([sample.ci, sample.cj])
+    solid = np.concatenate([sample.solid, sample.solid]).astype(float)
+    free_end = body[ends] == 0
+    kb = k[ends[free_end]]
+    Z = np.bincount(kb, minlength=nbins).astype(float)
+    Zs = np.bincount(kb, weights=solid[free_end], minlength=nbins)
+    return (np.arange(nbins) + 0.5) * bin_height, Z, Zs
 
-    def z(a):
-        first, second = a[:h], a[h:]
-        resid = np.concatenate([first - first.mean(0), second - second.mean(0)])
-        dof = max(m - 2, 1)
-        sd = np.sqrt(np.sum(resid ** 2, axis=0) / dof)
-        return (second.mean(0) - first.mean(0)), sd * math.sqrt(2.0 / h)
 
-    ds, se = z(s)
-    z_s = abs(ds) / se if se > 0 else (0.0 if ds == 0 else float("inf"))
-    du, seu = z(u)
-    # pooled over bins (a ratio of sums): per-bin errors from m - 2 degrees of
-    # freedom are too noisy to divide by one at a time
-    z_u = float(np.sqrt(np.sum(du ** 2) / np.sum(seu ** 2 + u_floor ** 2)))
-    return bool(z_s <= tolerance and z_u <= tolerance), float(z_s), z_u
+def deep_observables(sample, body, Lx, bin_height, drive):
+    """The scalars the steady-state test follows, from one sample with contacts.
+
+    sigma_yx_plate: the top plate's shear stress, its x force from the grains
+    averaged over the interval since the previous sample, / Lx [m g/d];
+    plate_height: top plate above the bottom plate [d]; bed_velocity: mean x
+    velocity of the free grains [sqrt(g d)]; fluid_thickness: integral of
+    (1 - rho) over the bins with contacts [d], rho = Z_s/Z per bin of this
+    sample; interface_height: where that rho profile last falls below 0.5
+    coming down from the top, above the bottom plate [d]; for a force-driven
+    run also plate_vx, the top plate's x velocity [sqrt(g d)].
+    """
+    from grainflow.reduce.steady import interface_heights
+
+    bottom, top = float(sample.plate_y[0]), float(sample.plate_y[1])
+    nbins = max(1, int(math.ceil((top - bottom) / bin_height)))
+    yb, Z, Zs = bed_profile(sample, body, bottom, bin_height, nbins)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rho = np.where(Z > 0, Zs / np.maximum(Z, 1), np.nan)
+    has = Z > 0
+    free = body == 0
+    out = {"sigma_yx_plate": float(sample.plate_fx_mean[1]) / Lx,
+           "plate_height": top - bottom,
+           "bed_velocity": float(np.mean(np.asarray(sample.vx)[free])),
+           "fluid_thickness": float(np.sum(1.0 - rho[has]) * bin_height),
+           "interface_height": interface_heights(yb, rho)}
+    if drive == "force":
+        out["plate_vx"] = float(sample.plate_vx[1])
+    return out
+
+
+#: absolute resolution of each observable in the steady-state test
+STEADY_FLOORS = {"sigma_yx_plate": 1e-3, "plate_height": 1e-3, "bed_velocity": 1e-4,
+                 "fluid_thickness": 0.05, "interface_height": 0.05, "plate_vx": 1e-4}
 
 
 class DeepRun(Protocol):
     """Deep layer under gravity (Sec. VI): transient to a steady state, then a window.
 
     Bottom plate fixed; top plate loaded with P_e Lx (plates feel no gravity) and
-    driven in x at velocity V (y free) or by the force F_t.  The transient runs
-    in blocks of block_time, sampling the plate stress and the velocity profile
-    (bins of bin_height, by centre) every sample_interval in memory, and
-    writes one frame (phase 0) per block.  It ends when :func:`stationary`
-    holds for the last steady_blocks blocks or after max_time; then frames
-    (phase 1) are written every sample_interval for ``window``.
+    driven in x at velocity V (y free) or by the force F_t.  Every
+    ``sample_interval`` the protocol records the observables of
+    :func:`deep_observables` (the plate stress averaged over the interval, not
+    one instant).  The transient writes one frame (phase 0) per block of
+    ``block_time``; at the end of each block, once ``steady_window`` of driving
+    has passed, the halves test of :mod:`grainflow.reduce.steady` runs on the
+    last ``steady_window`` of every observable.  The transient ends when it
+    holds or after ``max_time``; then frames (phase 1) are written every
+    sample_interval for ``window``, and the same test runs on the window's own
+    halves.  The file's ``steady`` attribute is 1 only when both passed.
     """
 
     labels = ("applied_fx", "applied_fy", "phase")
@@ -538,14 +622,18 @@ class DeepRun(Protocol):
         self.max_blocks = max(1, int(math.ceil(steps(p["max_time"], self.dt) /
                                                (self.per_block * self.n_interval) - 1e-9)))
         self.n_window = max(1, steps(p["window"], self.dt) // self.n_interval)
+        self.n_test = max(8, steps(p["steady_window"], self.dt) // self.n_interval)
         self.drive = g["drive"]
         self.F = g.get("F_t", 0.0) if self.drive == "force" else 0.0
 
     def extra_attrs(self):
         g = self.scene["geometry"]
         drive = {"V": g["V"]} if self.drive == "velocity" else {"F_t": g["F_t"]}
+        notes = prep_notes(self.prep) if self.prep else {}
         return {"run": g["run"], "P_e": g["P_e"], "drive": self.drive, **drive,
-                "transient_sampling": "one frame (phase 0) at the end of every block"}
+                "transient_sampling": "one frame (phase 0) at the end of every block",
+                "prep_settled": int(bool(notes.get("settled", False))),
+                "prep_notes": json.dumps(notes)}
 
     def build(self):
         sim = self.from_prep(gravity=1.0)
@@ -566,12 +654,10 @@ class DeepRun(Protocol):
         self.apply_controls(self.sim)
 
     def initial_position(self):
-        st = self.sim.state
-        top = float(np.max(st.y[st.body == TOP]))
-        nbins = int(math.ceil(top / self.scene["protocol"]["bin_height"])) + 2
-        return {"stage": "transient", "t0": self.sim.time, "block": 0, "sample": 0, "sigma": [], "u": [],
-                "acc_sigma": 0.0, "acc_u": [0.0] * nbins, "acc_n": [0] * nbins, "steady_time": None,
-                "steady_reached": 0, "z": [], "load": self.load}
+        self.sim.plate_reading()  # the first interval starts with the drive
+        return {"stage": "transient", "t0": self.sim.time, "block": 0, "sample": 0, "series": {},
+                "window_series": {}, "steady_time": None, "steady_reached": 0, "tests": [],
+                "window_test": None, "load": self.load}
 
     def total_steps(self):
         return (self.max_blocks * self.per_block + self.n_window) * self.n_interval
@@ -580,63 +666,83 @@ class DeepRun(Protocol):
         pos = self.pos
         if pos["stage"] == "transient":
             return (pos["block"] * self.per_block + pos["sample"]) * self.n_interval
-        return (len(pos["sigma"]) * self.per_block + pos["sample"]) * self.n_interval
+        return (self.max_blocks * self.per_block + pos["sample"]) * self.n_interval
 
     def labels_now(self, phase):
         return {"applied_fx": [0.0, self.F], "applied_fy": [0.0, -self.load], "phase": phase}
 
+    def _record(self, key):
+        p = self.scene["protocol"]
+        s = self.sim.sample(contacts=True)
+        obs = deep_observables(s, self._body(), self.Lx, p["bin_height"], self.drive)
+        series = self.pos[key]
+        for name, value in obs.items():
+            series.setdefault(name, []).append(value)
+        return s
+
+    def _body(self):
+        if getattr(self, "_body_orig", None) is None:
+            self._body_orig = self.sim.state.body
+        return self._body_orig
+
+    def _test(self, key, n):
+        from grainflow.reduce.steady import steady_test
+
+        series = {name: np.asarray(v[-n:]) for name, v in self.pos[key].items()}
+        return steady_test(series, self.scene["protocol"]["steady_tolerance"], STEADY_FLOORS)
+
     def advance(self):
         pos = self.pos
-        p = self.scene["protocol"]
         self.run_steps(self.n_interval)
         if pos["stage"] == "production":
-            s = self.sim.sample(contacts=True)
+            s = self._record("window_series")
             self.writer.append(s, self.labels_now(1))
             pos["sample"] += 1
-            if pos["sample"] % max(1, self.per_block) == 0 or pos["sample"] >= self.n_window:
+            done = pos["sample"] >= self.n_window
+            if pos["sample"] % max(1, self.per_block) == 0 or done:
                 self.log_sample(s, f"production {pos['sample']}/{self.n_window}")
-            return pos["sample"] >= self.n_window
-        last = pos["sample"] + 1 == self.per_block
-        s = self.sim.sample(contacts=last)
-        syx, _ = plate_stress(s, self.Lx)
-        pos["acc_sigma"] += syx
-        free = self.sim.state.body == 0
-        bins = np.clip((np.asarray(s.y)[free] / p["bin_height"]).astype(int), 0, len(pos["acc_u"]) - 1)
-        acc_u = np.asarray(pos["acc_u"]) + np.bincount(bins, weights=np.asarray(s.vx)[free],
-                                                       minlength=len(pos["acc_u"]))
-        acc_n = np.asarray(pos["acc_n"]) + np.bincount(bins, minlength=len(pos["acc_n"]))
-        pos["acc_u"], pos["acc_n"] = acc_u.tolist(), acc_n.astype(int).tolist()
+            if done:
+                result = self._test("window_series", self.n_window)
+                pos["window_test"] = result.to_dict()
+                log(f"production window: {result.summary()}")
+            return done
+        s = self._record("series")
         pos["sample"] += 1
-        if not last:
+        if pos["sample"] < self.per_block:
             return False
         self.writer.append(s, self.labels_now(0))
-        pos["sigma"].append(pos["acc_sigma"] / self.per_block)
-        n = np.maximum(acc_n, 1)
-        pos["u"].append((acc_u / n).tolist())
-        pos["acc_sigma"], pos["acc_u"], pos["acc_n"] = 0.0, [0.0] * len(acc_u), [0] * len(acc_n)
         pos["block"] += 1
         pos["sample"] = 0
-        umax = float(np.max(np.abs(pos["u"][-1]))) if pos["u"] else 0.0
-        ok, z_s, z_u = stationary(pos["sigma"], pos["u"], p["steady_tolerance"], p["steady_blocks"],
-                                  1e-3 * umax + 1e-9)
-        pos["z"].append([z_s, z_u])
-        self.log_sample(s, f"block {pos['block']:3d} <sigma_yx> = {pos['sigma'][-1]:9.3f} "
-                           f"z_sigma = {z_s:6.2f} z_u = {z_u:6.2f}")
+        n_done = pos["block"] * self.per_block
+        if n_done >= self.n_test:
+            result = self._test("series", self.n_test)
+            pos["tests"].append({"t": self.sim.time, **result.to_dict()})
+            ok, what = result.steady, result.summary()
+        else:
+            ok, what = False, f"waiting for steady_window ({n_done}/{self.n_test} samples)"
+        syx = np.mean(pos["series"]["sigma_yx_plate"][-self.per_block:])
+        self.log_sample(s, f"block {pos['block']}/{self.max_blocks} <sigma_yx(plate)> = {syx:8.3f}  {what}")
         if ok or pos["block"] >= self.max_blocks:
             pos["stage"] = "production"
             pos["steady_time"] = self.sim.time
             pos["steady_reached"] = int(ok)
             log(f"{'steady state' if ok else 'max_time reached without a steady state'} at "
                 f"t = {self.sim.time:.4f} ({pos['block']} blocks); production window of "
-                f"{p['window']} starts")
+                f"{self.scene['protocol']['window']} starts")
         return False
 
     def final_attrs(self):
         pos = self.pos
-        return {"steady_time": pos["steady_time"], "steady_start": pos["steady_time"],
-                "steady_reached": pos["steady_reached"], "drive_start_time": pos["t0"],
-                "transient_blocks": len(pos["sigma"]), "transient_sigma_yx": pos["sigma"],
-                "transient_z": pos["z"], "top_plate_load": self.load}
+        window_ok = bool(pos["window_test"] and pos["window_test"]["steady"])
+        return {"steady": int(bool(pos["steady_reached"]) and window_ok),
+                "steady_time": pos["steady_time"], "steady_start": pos["steady_time"],
+                "steady_reached": pos["steady_reached"], "window_steady": int(window_ok),
+                "steady_test": json.dumps({"transient": pos["tests"][-1] if pos["tests"] else None,
+                                           "window": pos["window_test"]}),
+                "drive_start_time": pos["t0"], "transient_blocks": pos["block"],
+                "transient_series": json.dumps(pos["series"]),
+                "window_series": json.dumps(pos["window_series"]),
+                "top_plate_load": self.load}
 
 
 PROTOCOLS = {"thin_prep": Preparation, "deep_prep": Preparation, "thin_ramp": ThinRamp,
