@@ -48,8 +48,8 @@ deep:
   runs: [P10V5, P10V50, P50V5, P50V50, P50V5L, P50V50L, P20F10, P20F20XL]
   size_scale: 1.0
   prep: {time: 200.0}
-  run: {block_time: 20.0, max_time: 2000.0, window: 300.0, sample_interval: 0.5,
-        steady_tolerance: 2.0, checkpoint_interval: 100.0}
+  run: {block_time: 10.0, max_time: 600.0, window: 200.0, sample_interval: 0.5,
+        steady_window: 100.0, steady_tolerance: 2.5, checkpoint_interval: 100.0}
 reduce: {bin_height: 1.0, bulk_margin: 1.5, min_blocks: 16, chunk_frames: 64}
 continuum: {modes: 128, dt: 0.5, tol: 1.0e-10, max_time: 20000.0}
 runtime: {prep: 240, thin_ramp: 720, relax: 240, deep: 2880, reduce: 120, fit: 30, plot: 15}

@@ -48,7 +48,7 @@ deep:
   size_scale: 0.04
   prep: {time: 6.0}
   run: {block_time: 1.0, max_time: 4.0, window: 1.0, sample_interval: 0.1,
-        steady_tolerance: 2.0, checkpoint_interval: 5.0}
+        steady_window: 2.0, steady_tolerance: 2.5, checkpoint_interval: 5.0}
 reduce: {bin_height: 1.0, bulk_margin: 1.5, min_blocks: 4, chunk_frames: 64}
 continuum: {modes: 32, dt: 0.5, tol: 1.0e-6, max_time: 1000.0}
 # minutes per job, for cluster schedulers (measured on 2 cores, with margin)

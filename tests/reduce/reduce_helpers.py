@@ -33,6 +33,11 @@ def frame(x, y, vx=None, vy=None, time=0.0, contacts=None, plate=None):
     return s
 
 
+#: the global attributes of a steady deep run (grainflow.scenes.protocols.DeepRun)
+DEEP_ATTRS = {"run": "P10V5", "P_e": 10.0, "drive": "velocity", "V": 5.0, "steady": 1, "steady_reached": 1,
+              "window_steady": 1, "steady_test": "{}"}
+
+
 def write_trajectory(path, radius, body, Lx, frames, labels=None, scene=None, attrs=None):
     """Write ``frames`` (from :func:`frame`) with per-frame ``labels`` (list of dicts)
     and extra global ``attrs``."""

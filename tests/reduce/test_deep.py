@@ -20,7 +20,7 @@ def lattice_file(synth, path, nframes=4, fx=2.0, ft_h=0.3, fy=5.0, ft_v=-0.4, nx
     frames = [synth.frame(x, y, vx, vy, time=0.01 * k, contacts=(ci, cj, fn, ft, solid))
               for k in range(nframes)]
     labels = [{"phase": 1} for _ in range(nframes)]
-    return synth.write(path, np.full(len(x), 0.5), np.zeros(len(x)), nx, frames, labels)
+    return synth.write(path, np.full(len(x), 0.5), np.zeros(len(x)), nx, frames, labels, attrs=synth.deep_attrs)
 
 
 @pytest.mark.parametrize("h", [1.0, 0.5])
@@ -54,7 +54,7 @@ def test_rho_is_a_ratio_of_time_averages(synth, tmp_path):
         frames.append(synth.frame(x, y, time=0.01 * k, contacts=(
             p[:, 0], p[:, 1], np.ones(len(p)), np.zeros(len(p)), np.full(len(p), solid))))
     path = synth.write(tmp_path / "rho.nc", np.full(16, 0.5), np.zeros(16), 4, frames,
-                       [{"phase": 1}, {"phase": 1}])
+                       [{"phase": 1}, {"phase": 1}], attrs=synth.deep_attrs)
     ds = reduce_deep(path, {**P0, "min_blocks": 2})
     inner = ds.sel(y=[1.5, 2.5])
     # per grain inside: frame 0 Z = 4 (all solid), frame 1 Z = 2 (none): rho = 4 / (4 + 2)
@@ -75,7 +75,7 @@ def test_resting_pile_carries_the_weight_above(synth, tmp_path):
         frames.append(synth.frame(x, y, time=0.01 * k, contacts=(
             vert[:, 0], vert[:, 1], fn, np.zeros(len(fn)), np.ones(len(fn), bool))))
     path = synth.write(tmp_path / "pile.nc", np.full(nx * ny, 0.5), np.zeros(nx * ny), nx, frames,
-                       [{"phase": 1}] * nf)
+                       [{"phase": 1}] * nf, attrs=synth.deep_attrs)
     ds = reduce_deep(path, P0)
     d = ds.isel(y=slice(1, None))  # the bottom row stands on a floor that is not in the file
     above = ny - d["y"].values  # rows (grains per column, weight m g each) above the bin centre
@@ -113,8 +113,8 @@ def sheared_plate_file(synth, path, gd=0.3, sigma=-12.0, nf=120, Lx=10, H=10.0, 
                  "plate_vx": [0.0, gd * (H - 2.0)]}
         frames.append(synth.frame(x, y, vx, None, time=0.05 * k, plate=plate))
         labels.append({"phase": int(k >= 20)})
-    scene = {"run": "P10V5", "deep": {"P_e": 10.0, "V": 5.0}}
-    return synth.write(path, r, body, Lx, frames, labels, scene=scene)
+    attrs = synth.deep_attrs
+    return synth.write(path, r, body, Lx, frames, labels, attrs=attrs)
 
 
 def test_plate_shear_stress_and_linear_profile(synth, tmp_path):
@@ -139,7 +139,29 @@ def test_bins_cover_the_top_plate_of_the_steady_window_only(synth, tmp_path):
         x, y, r, body, _ = synth.plate_layer(10, H, rows)
         frames.append(synth.frame(x, y, time=0.1 * k, plate={"plate_y": [1.0, H]}))
         labels.append({"phase": int(H == 10.0)})
-    ds = reduce_deep(synth.write(tmp_path / "d.nc", r, body, 10, frames, labels), {"min_blocks": 2})
+    path = synth.write(tmp_path / "d.nc", r, body, 10, frames, labels, attrs=synth.deep_attrs)
+    ds = reduce_deep(path, {"min_blocks": 2})
     assert ds["y"].values[-1] == pytest.approx(10.5) and ds["y"].values[0] == pytest.approx(0.5)
     assert np.all(ds["nu"] > 0.3)  # every bin holds grains of the window's frames
     assert ds.attrs["y_top_surface"] == pytest.approx(9.0)
+
+
+def test_plate_and_bed_readings_and_their_difference_are_reported(synth, tmp_path):
+    ds = reduce_deep(sheared_plate_file(synth, tmp_path / "deep.nc"), {"bulk_margin": 1.5})
+    a = ds.attrs
+    assert np.isfinite(a["sigma_yx_bed"]) and a["sigma_yx_bed_se"] > 0
+    assert a["sigma_yx_plate_minus_bed"] == pytest.approx(a["sigma_yx_plate"] - a["sigma_yx_bed"])
+    assert a["sigma_yx_plate_minus_bed_se"] == pytest.approx(np.hypot(a["sigma_yx_plate_se"], a["sigma_yx_bed_se"]))
+    best = a["sigma_yx_best_source"]
+    assert best in ("plate", "bed") and a["sigma_yx_best"] == a[f"sigma_yx_{best}"]
+    assert a["sigma_yx_best_se"] == min(a["sigma_yx_plate_se"], a["sigma_yx_bed_se"])
+    assert a["steady"] == 1 and a["window_steady"] == 1
+
+
+def test_a_deep_file_without_its_run_attributes_is_refused(synth, tmp_path):
+    x, y, r, body, _ = synth.plate_layer(10, 10.0, np.arange(2.5, 9.0, 1.0))
+    frames = [synth.frame(x, y, None, None, time=0.1 * k, plate={"plate_y": [1.0, 10.0]}) for k in range(8)]
+    attrs = {k: v for k, v in synth.deep_attrs.items() if k != "steady"}
+    path = synth.write(tmp_path / "old.nc", r, body, 10, frames, [{"phase": 1}] * 8, attrs=attrs)
+    with pytest.raises(ValueError, match=r"old\.nc lacks the global attribute 'steady'"):
+        reduce_deep(path, {"min_blocks": 2})

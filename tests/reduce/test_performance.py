@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 
-from reduce_helpers import frame, plate_layer, write_trajectory
+from reduce_helpers import DEEP_ATTRS, frame, plate_layer, write_trajectory
 
 
 def realistic_file(path, n_free=5000, nframes=200, contacts_per_grain=2.5, Lx=100, seed=0):
@@ -38,7 +38,7 @@ def realistic_file(path, n_free=5000, nframes=200, contacts_per_grain=2.5, Lx=10
                                                     rng.random(nc) < 0.5),
                             plate={"plate_y": [1.0, H], "plate_fx": [0.0, -5.0 * Lx]}))
         labels.append({"phase": 1})
-    return write_trajectory(path, r, body, Lx, frames, labels)
+    return write_trajectory(path, r, body, Lx, frames, labels, attrs=DEEP_ATTRS)
 
 
 @pytest.mark.slow

@@ -16,7 +16,7 @@ PROTOCOLS = {
               "pre_kick_time": 0.1, "checkpoint_interval": 0.3},
     "deep_prep": {"time": 4.0},
     "deep": {"block_time": 0.2, "max_time": 1.0, "window": 0.4, "sample_interval": 0.05,
-             "steady_tolerance": 2.0, "checkpoint_interval": 0.3},
+             "steady_window": 0.8, "steady_tolerance": 2.0, "checkpoint_interval": 0.3},
 }
 
 

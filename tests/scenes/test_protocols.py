@@ -7,7 +7,7 @@ import pytest
 from scenes_tiny import make_scene
 
 from grainflow.io import open_trajectory
-from grainflow.scenes.protocols import ramp_deltas, stationary
+from grainflow.scenes.protocols import prep_notes, ramp_deltas
 from grainflow.scenes.run import simulate
 
 
@@ -73,24 +73,6 @@ def test_relaxation_branches_restart_from_one_jammed_state(tmp_path, thin_prep):
     ds.close()
 
 
-def test_stationarity_test_accepts_noise_and_rejects_a_drift():
-    rng = np.random.default_rng(2)
-    profile = np.linspace(0, 5, 20)
-    accepted = {"noise": 0, "sigma drift": 0, "u drift": 0}
-    trials = 200
-    for _ in range(trials):
-        sigma = -10 + rng.normal(0, 0.5, 6)
-        u = profile + rng.normal(0, 0.1, (6, 20)) * (0.1 + profile / 5)
-        accepted["noise"] += stationary(list(sigma), u.tolist(), 2.0, 6, 1e-6)[0]
-        drift = sigma - 1.0 * np.arange(6)  # 2 standard deviations per block
-        accepted["sigma drift"] += stationary(list(drift), u.tolist(), 2.0, 6, 1e-6)[0]
-        growing = u * (1 + 0.2 * np.arange(6))[:, None]
-        accepted["u drift"] += stationary(list(sigma), growing.tolist(), 2.0, 6, 1e-6)[0]
-    assert accepted["noise"] > 0.7 * trials, accepted
-    assert accepted["sigma drift"] < 0.05 * trials and accepted["u drift"] < 0.05 * trials, accepted
-    assert stationary([1.0, 2.0, 3.0], [[0.0]] * 3, 2.0, 4, 1e-6)[0] is False  # too few blocks
-
-
 def test_deep_run_has_a_transient_then_a_production_window(tmp_path, deep_prep):
     scene = make_scene("deep")
     out = simulate(scene, str(tmp_path / "P10V5.nc"), prep=deep_prep)
@@ -99,12 +81,23 @@ def test_deep_run_has_a_transient_then_a_production_window(tmp_path, deep_prep):
     assert phase[0] == 0 and phase[-1] == 1 and np.all(np.diff(phase) >= 0)
     assert np.sum(phase == 1) == 8  # window / sample_interval
     n0 = int(np.sum(phase == 0))
-    assert n0 == 5  # one frame per block; max_time / block_time = 5 < steady_blocks = 6 blocks
+    assert n0 == 5  # one frame per block; 0.8 of steady_window cannot hold 4 tau per half of 1.0
     t = ds["time"].values
     t0 = ds.attrs["drive_start_time"]
     np.testing.assert_allclose(t[:n0] - t0, 0.2 * np.arange(1, n0 + 1), atol=1e-9)
     assert ds.attrs["steady_time"] == pytest.approx(t[n0 - 1])
     assert ds.attrs["transient_blocks"] == n0 and ds.attrs["steady_reached"] == 0  # max_time ended it
+    assert ds.attrs["steady"] == 0  # a run not steady by its cap says so
+    test = json.loads(ds.attrs["steady_test"])
+    assert set(test) == {"transient", "window"} and test["window"]["steady"] is False
+    assert set(test["transient"]) >= {"sigma_yx_plate", "plate_height", "bed_velocity", "fluid_thickness",
+                                      "interface_height"}
+    series = json.loads(ds.attrs["window_series"])
+    assert len(series["sigma_yx_plate"]) == 8
+    # the window's plate stress is the time average of the frames' averaged plate forces
+    np.testing.assert_allclose(series["sigma_yx_plate"], ds["plate_fx_mean"].values[phase == 1, 1] / 10)
+    notes = json.loads(ds.attrs["prep_notes"])
+    assert set(notes) >= {"settled", "settled_time", "criterion", "final"}
     np.testing.assert_allclose(ds["plate_vx"].values[:, 1], 2.0)  # velocity drive
     np.testing.assert_allclose(ds["applied_fy"].values[:, 1], -10.0 * 10)
     assert np.all(ds["plate_y"].values[:, 0] == ds["plate_y"].values[0, 0])

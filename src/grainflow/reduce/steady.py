@@ -3,9 +3,11 @@
 For each observable x_t (a time series sampled at a fixed interval, already
 time-averaged over each interval where the engine allows it, such as the plate
 force), the candidate window of n samples is cut into its first and second
-halves a and b.  The integrated autocorrelation time tau (samples,
-:func:`grainflow.reduce.blocking.autocorr_time`, estimated on the whole window)
-gives each half mean a standard error
+halves a and b.  The fluctuations are the residuals about each half's own
+mean (so that a step between the halves does not inflate the error it is
+judged against); their integrated autocorrelation time tau (samples,
+:func:`grainflow.reduce.blocking.autocorr_time`, on both halves' residuals)
+and each half's standard deviation sd(a) give the half mean the error
 
     se(a) = sd(a) sqrt(tau / n_a),
 
@@ -98,14 +100,12 @@ def halves(name, x, tolerance, floor=0.0, min_tau=MIN_TAU):
     if n < 8 or not np.all(np.isfinite(x)):
         return HalvesResult(name, math.inf, math.nan, math.nan, math.nan, math.nan, math.nan, n,
                             "not finite" if n >= 8 else "too short")
-    tau = float(autocorr_time(x))
     h = n // 2
     a, b = x[:h], x[n - h:]
-
-    def se(part):
-        return float(np.std(part, ddof=1) * math.sqrt(tau / part.size))
-
-    se_a, se_b = se(a), se(b)
+    da, db = a - a.mean(), b - b.mean()
+    tau = float(autocorr_time(np.concatenate([da, db])))
+    se_a = float(np.std(da, ddof=1) * math.sqrt(tau / h))
+    se_b = float(np.std(db, ddof=1) * math.sqrt(tau / h))
     diff = abs(float(b.mean() - a.mean()))
     err = math.sqrt(se_a ** 2 + se_b ** 2 + float(floor) ** 2)
     z = diff / err if err > 0 else (0.0 if diff == 0 else math.inf)

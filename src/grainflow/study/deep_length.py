@@ -60,8 +60,9 @@ def deep_scenes(params, scale):
     run = {"kind": "deep", "seed": params["seed"], "geometry": geometry, "material": material,
            "engine": engine,
            "protocol": {"block_time": block, "max_time": scale["transient"], "window": scale["window"],
-                        "sample_interval": scale["sample_interval"], "steady_tolerance": 2.0,
-                        "steady_blocks": 4, "checkpoint_interval": pipeline.CHECKPOINT_INTERVAL}}
+                        "sample_interval": scale["sample_interval"], "steady_tolerance": 2.5,
+                        "steady_window": scale["transient"] / 2.0,
+                        "checkpoint_interval": pipeline.CHECKPOINT_INTERVAL}}
     return prep, run
 
 
