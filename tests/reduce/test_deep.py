@@ -149,12 +149,12 @@ def test_bins_cover_the_top_plate_of_the_steady_window_only(synth, tmp_path):
 def test_plate_and_bed_readings_and_their_difference_are_reported(synth, tmp_path):
     ds = reduce_deep(sheared_plate_file(synth, tmp_path / "deep.nc"), {"bulk_margin": 1.5})
     a = ds.attrs
-    assert np.isfinite(a["sigma_yx_bed"]) and a["sigma_yx_bed_se"] > 0
+    assert np.isfinite(a["sigma_yx_bed"]) and a["sigma_yx_bed_se"] >= 0
     assert a["sigma_yx_plate_minus_bed"] == pytest.approx(a["sigma_yx_plate"] - a["sigma_yx_bed"])
     assert a["sigma_yx_plate_minus_bed_se"] == pytest.approx(np.hypot(a["sigma_yx_plate_se"], a["sigma_yx_bed_se"]))
     best = a["sigma_yx_best_source"]
     assert best in ("plate", "bed") and a["sigma_yx_best"] == a[f"sigma_yx_{best}"]
-    assert a["sigma_yx_best_se"] == min(a["sigma_yx_plate_se"], a["sigma_yx_bed_se"])
+    assert best == "plate"  # no contacts in this file: the bed reading (0 +- 0) is no measurement
     assert a["steady"] == 1 and a["window_steady"] == 1
 
 

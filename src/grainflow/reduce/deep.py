@@ -153,7 +153,8 @@ def _assemble(hdr, layout, p, est, frames, bulk):
         "sigma_yx_plate_minus_bed": plate - bed, "sigma_yx_plate_minus_bed_se": diff_se,
         "sigma_yx_balance_z": abs(plate - bed) / diff_se if diff_se > 0 else float("nan"),
         # the better-determined of the two readings of the same stress (force balance)
-        "sigma_yx_best_source": "plate" if plate_se <= bed_se or not np.isfinite(bed_se) else "bed",
+        # (a bed error of 0 means no contact or velocity fluctuation was seen: not a measurement)
+        "sigma_yx_best_source": "bed" if 0 < bed_se < plate_se else "plate",
     })
     attrs["sigma_yx_best"] = plate if attrs["sigma_yx_best_source"] == "plate" else bed
     attrs["sigma_yx_best_se"] = plate_se if attrs["sigma_yx_best_source"] == "plate" else bed_se
