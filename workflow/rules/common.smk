@@ -120,9 +120,9 @@ def continuum_params(wildcards):
     """Model constants, the paper's D and the solver settings of one continuum solve."""
     theory = config["theory"]
     return gfconfig.to_json({
-        # the stress state of our own MD run (its plate stress), so the model is
+        # the stress state of our own MD run (plate or bed, the better determined), so the model is
         # tested against the system it describes; Table 1's value is shown beside it
-        "run": wildcards.run, "sigma_yx": "plate",
+        "run": wildcards.run, "sigma_yx": "measured",
         "D_paper": theory["D_paper"].get(wildcards.run),
         "rho_star": theory["rho_star"], "A": theory["A"], "delta_star": theory["delta_star"],
         "q_exponent": theory["q_exponent"], "mu_f": theory["mu_f"], **PRESET["continuum"]})

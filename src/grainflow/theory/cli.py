@@ -22,7 +22,8 @@ def register(subparsers):
 
 def _solve(args):
     from grainflow.fit.io import code_hash, open_reduced, parse_params, write_netcdf_atomic
-    from grainflow.theory.continuum import ConvergenceError, solve_deep_run
+    from grainflow.fit.continuum import solve_deep_run
+    from grainflow.theory.continuum import ConvergenceError
 
     params = parse_params(args.params)
     ds = open_reduced(args.reduced)
