@@ -28,3 +28,15 @@ def test_missing_table_and_no_deep():
         deep_stress.core([], [make_deep()], {"table": "/nonexistent/table1.tsv"})
     with pytest.raises(ValueError, match="--deep"):
         deep_stress.core([], [], {})
+
+
+def test_table1_entry_carries_both_readings_and_steadiness():
+    from grainflow.fit.deep_stress import core
+
+    ds = make_deep("P10V5")
+    ds.attrs["steady"] = 0
+    out = core([], [ds], {"table": None})
+    entry = out.extra["table1"]["P10V5"]
+    assert entry["source"] == "plate" and entry["steady"] is False and out.extra["steady"] == {"P10V5": False}
+    assert entry["plate"] == pytest.approx(5.1) and entry["bed"] == pytest.approx(5.0)
+    assert out.values["sigma_yx_P10V5"].value == pytest.approx(5.1)

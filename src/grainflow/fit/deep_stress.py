@@ -1,9 +1,13 @@
 """Deep-layer shear stress per run vs Table 1, and the Bagnold exponent: ``deep_stress.json``.
 
-- sigma_yx_{run} = -sigma_yx_plate (positive; the x force on the top plate from
-  the grains per length) with sigma_yx_plate_se, beside Table 1's last column
-  (the ``table1`` entry: paper value, difference, z = difference / se); its
-  bootstrap needs the file's sigma_yx_plate_blocks (else null).
+- sigma_yx_{run} = -sigma_yx_best (positive): the better determined of the top
+  plate's time-averaged x force per length and the bed average of sigma_yx
+  (force balance makes them the same stress; the reduced file says which it
+  is), beside Table 1's last column (the ``table1`` entry: paper value,
+  difference, z = difference / se, the source, the plate and bed values and
+  their difference in combined standard errors, and whether the run is
+  steady).  ``steady`` lists each run's steadiness: a value of a run that is
+  not steady is kept, but the claims do not call it established.
 - sigma_yx_profile_{run}: weighted mean of -sigma_yx(y) over the bed bins (the
   momentum balance makes it constant in y); profile_rel_spread_{run}: rms
   deviation of the profile from that mean relative to it.
@@ -62,19 +66,22 @@ def core(thin, deep, params):
         raise ValueError("fit deep-stress needs at least one --deep file")
     table = read_table1(params["table"]) if params.get("table") else {}
     values, residuals, ranges, n_points = {}, {}, {}, {}
-    comparison, skipped = {}, {}
+    comparison, skipped, steady = {}, {}, {}
     pool = []
     for ds in deep:
         run = deep_run(ds)
-        if "sigma_yx_plate" in ds.attrs:
-            v = -float(ds.attrs["sigma_yx_plate"])
-            e = float(ds.attrs.get("sigma_yx_plate_se", float("nan")))
-            values[f"sigma_yx_{run}"] = Value(v, e, STRESS_UNITS, f"-sigma_yx from the top plate force, {run}",
-                                              boot="sigma_yx_plate_blocks" in ds)
-            paper = table.get(run)
-            comparison[run] = {"paper": paper, "ours": v, "se": e,
-                               "difference": None if paper is None else v - paper,
-                               "z": None if paper is None or not e > 0 else (v - paper) / e}
+        a = ds.attrs
+        v, e, source = -float(a["sigma_yx_best"]), float(a["sigma_yx_best_se"]), str(a["sigma_yx_best_source"])
+        values[f"sigma_yx_{run}"] = Value(v, e, STRESS_UNITS, f"-sigma_yx ({source} reading, the better "
+                                          f"determined), {run}", boot=source == "plate" and "sigma_yx_plate_blocks" in ds)
+        steady[run] = bool(int(a["steady"]))
+        paper = table.get(run)
+        comparison[run] = {"paper": paper, "ours": v, "se": e, "source": source, "steady": steady[run],
+                           "plate": -float(a["sigma_yx_plate"]), "plate_se": float(a["sigma_yx_plate_se"]),
+                           "bed": -float(a["sigma_yx_bed"]), "bed_se": float(a["sigma_yx_bed_se"]),
+                           "plate_minus_bed_z": float(a["sigma_yx_balance_z"]),
+                           "difference": None if paper is None else v - paper,
+                           "z": None if paper is None or not e > 0 else (v - paper) / e}
         bed = deep_bins(ds)
         s, s_se = -arr(ds, "sigma_yx")[bed], se(ds, "sigma_yx")[bed]
         ok = np.isfinite(s)
@@ -104,4 +111,5 @@ def core(thin, deep, params):
                                             STRESS_UNITS, "c of sigma^R_yx = c gamma_dot^b")
         n_points["bagnold_exponent"] = fit.n
         ranges["bagnold"] = {"gamma_dot": finite_range(np.exp(x)), "sigma_R": finite_range(np.exp(y))}
-    return Core(values, ranges, residuals, n_points, extra={"table1": comparison, "skipped": skipped})
+    return Core(values, ranges, residuals, n_points, extra={"table1": comparison, "skipped": skipped,
+                                                            "steady": steady})
