@@ -145,8 +145,8 @@ def test_scenes_come_out_validated_with_overrides(study):
     assert base["protocol"]["format"] == "netcdf4"        # the gate's defaults are filled in
     assert {k: v for k, v in changed.items() if v != base[k]} == {
         "engine": {**base["engine"], "dt": 1e-4}}
-    deep = gc.deep_scene(config, preset, table[0], "deep", {"protocol": {"steady_blocks": 4}})
-    assert deep["protocol"]["steady_blocks"] == 4 and deep["geometry"]["polydispersity"] == 0.2
+    deep = gc.deep_scene(config, preset, table[0], "deep", {"protocol": {"steady_window": 20.0}})
+    assert deep["protocol"]["steady_window"] == 20.0 and deep["geometry"]["polydispersity"] == 0.2
     with pytest.raises(ValueError, match="unknown section 'colour'"):
         gc.thin_scene(config, preset, 40, "thin_ramp", {"colour": {}})
 

@@ -15,7 +15,7 @@ def test_valid_scenes_resolve_with_defaults(kind):
     assert "gamma_n" not in s["material"] and s["material"]["e"] == 0.92
     assert isinstance(s["geometry"]["Lx"], float)
     if kind == "deep":
-        assert s["protocol"]["steady_blocks"] == 6 and "F_t" not in s["geometry"]
+        assert s["protocol"]["steady_window"] == 0.8 and "F_t" not in s["geometry"]
     if kind == "relax":
         assert s["protocol"]["pre_kick_time"] == 0.1 and s["protocol"]["format"] == "netcdf4"
     if kind == "thin_prep":
@@ -77,7 +77,7 @@ def edit(base, section, **changes):
     (edit("relax", "protocol", kick_amplitudes=[1.0, -2.0]), r"kick_amplitudes = .* out of range"),
     (edit("deep", "geometry", drive="oscillating"), r"drive = 'oscillating' is not known"),
     (edit("deep", "geometry", F_t=100.0), r"drive = 'velocity' needs V and no F_t"),
-    (edit("deep", "protocol", steady_blocks=3), r"steady_blocks = 3: allowed an even number"),
+    (edit("deep", "protocol", steady_window=3.0), r"steady_window = 3.0 exceeds max_time = 1.0"),
     (edit("deep", "protocol", window=None), r"protocol.window is missing"),
 ])
 def test_bad_scenes_raise_value_error_naming_the_field(scene, pattern):

@@ -136,9 +136,9 @@ CALIBRATION = paper.calibration(config.get("theory"))
 def continuum_params(wildcards):
     """Model constants, the paper's D and the solver settings of one continuum solve."""
     return gfconfig.to_json({
-        # the stress state of our own MD run (its plate stress), so the model is
+        # the stress state of our own MD run (plate or bed, the better determined), so the model is
         # tested against the system it describes; Table 1's value is shown beside it
-        "run": wildcards.run, "sigma_yx": "plate", "D_paper": paper.D_FIT.get(wildcards.run),
+        "run": wildcards.run, "sigma_yx": "measured", "D_paper": paper.D_FIT.get(wildcards.run),
         **CALIBRATION, **PRESET["continuum"]})
 
 

@@ -26,9 +26,10 @@ def register(subparsers):
 
 
 def _solve(args):
+    from grainflow.fit.continuum import solve_deep_run
     from grainflow.fit.io import open_reduced, parse_params, write_netcdf_atomic
     from grainflow.io.provenance import stage_hash
-    from grainflow.theory.continuum import ConvergenceError, solve_deep_run
+    from grainflow.theory.continuum import ConvergenceError
 
     params = parse_params(args.params)
     ds = open_reduced(args.reduced)

@@ -72,7 +72,7 @@ ENGINE = ("_numba", "dem")
 #: simulation, reduction or fit.
 CODE_OF = {
     "warm": ENGINE + ("dem.cli",),  # ``grainflow warm-cache`` lives in dem.cli
-    "simulate": ENGINE + ("scenes", "io"),
+    "simulate": ENGINE + ("scenes", "io", "reduce.blocking", "reduce.steady"),  # the steady-state test
     "reduce": ("reduce", "io"),
     "fit": ("fit", "theory", "paper", "io", "reduce.params"),
     "continuum": ("fit", "theory", "paper", "io", "reduce.params"),
