@@ -10,7 +10,7 @@ import xarray as xr
 from grainflow.fit import continuum as fc
 from grainflow.theory import continuum as ct
 from grainflow.theory import spectral as sp
-from grainflow.theory.cli import register
+from grainflow.fit.continuum_cli import register
 
 
 def main(argv):
