@@ -13,9 +13,13 @@
   are the relative spread (std/mean) over pressures of the per-pressure slopes
   with and without the kinetic scaling.
 - mu_f_deep: as mu_f over the bed bins of all deep runs with a significant
-  strain rate (gamma_dot > 3 se); full_over_fluid_dense / _dilute: mean of
-  mu/mu_f = sigma_yx/sigma^f_yx over the densest / most dilute quarter of those
-  bins (the full viscosity diverges as nu -> nu_c, mu_f stays finite).
+  strain rate (gamma_dot > 3 se); full_over_fluid_dense: mean of
+  mu/mu_f = sigma_yx/sigma^f_yx (the ratio of the full to the fluid viscosity
+  at the same strain rate) over the dense flowing bins: bed bins with
+  nu >= DENSE_NU, a measurable strain rate (gamma_dot > 2 se) and a measurable
+  fluid stress (sigma^f_yx > 2 se) (the full viscosity diverges as
+  nu -> nu_c, mu_f stays finite); full_over_fluid_dilute: the same over the
+  most dilute quarter of the significant-gamma_dot bins.
 """
 
 import numpy as np
@@ -33,6 +37,8 @@ METHOD = ("-sigma^f_yx = mu_f gamma_dot through the origin over the smallest-gam
 #: the groups of reduced files this fit reads
 GROUPS = ("thin", "deep")
 PARAMS = {"e_thin": 0.92, "small_fraction": 0.5}
+#: area fraction from which a bed bin counts as dense (random close packing is 0.82)
+DENSE_NU = 0.78
 VISC_UNITS = "m / (d sqrt(g d)) (stress per strain rate)"
 
 
@@ -138,6 +144,24 @@ def _deep(deep, params, values, residuals, ranges, n_points, skipped):
             "mu_full": (-arr(ds, "sigma_yx")[ok] / gd[ok]).tolist(),
             "mu_fluid": (-arr(ds, "sigma_f_yx")[ok] / gd[ok]).tolist()}
     c = {k: np.concatenate(v) for k, v in cols.items()}
+    dense = []
+    for ds in deep:
+        gd, gd_se = arr(ds, "gamma_dot"), se(ds, "gamma_dot")
+        sf, sf_se = -arr(ds, "sigma_f_yx"), se(ds, "sigma_f_yx")
+        with np.errstate(invalid="ignore"):
+            sel = (deep_bins(ds) & (arr(ds, "nu") >= DENSE_NU) & (gd > 2 * gd_se) & (sf > 2 * sf_se))
+            dense.append((-arr(ds, "sigma_yx") / sf)[sel])
+        residuals[f"dense_flowing_{deep_run(ds)}"] = {"y": np.asarray(ds["y"].values)[sel].tolist()}
+    dense = np.concatenate(dense) if dense else np.zeros(0)
+    dense = dense[np.isfinite(dense)]
+    if dense.size >= 3:
+        values["full_over_fluid_dense"] = Value(float(np.mean(dense)), float(np.std(dense, ddof=1) / np.sqrt(dense.size)),
+                                                "1", f"mean sigma_yx/sigma^f_yx (= mu/mu_f) over the dense flowing "
+                                                f"bed bins (nu >= {DENSE_NU}, gamma_dot and sigma^f_yx > 2 se)")
+        n_points["full_over_fluid_dense"] = int(dense.size)
+    else:
+        skipped["full_over_fluid_dense"] = (f"{dense.size} dense flowing bed bins (nu >= {DENSE_NU}, gamma_dot and "
+                                            "sigma^f_yx > 2 se): need at least 3")
     small = small_points(c["gd"], np.ones(c["gd"].size, bool), float(params["small_fraction"]))
     with skipping(skipped, "mu_f_deep"):
         fit = fit_through_origin(c["gd"][small], c["sf"][small], c["sf_se"][small], c["gd_se"][small])
@@ -152,8 +176,7 @@ def _deep(deep, params, values, residuals, ranges, n_points, skipped):
         order = np.argsort(c["nu"][ok])
         r = ratio[ok][order]
         q = max(2, r.size // 4)
-        for key, part, what in (("full_over_fluid_dense", r[-q:], "densest"),
-                                ("full_over_fluid_dilute", r[:q], "most dilute")):
+        for key, part, what in (("full_over_fluid_dilute", r[:q], "most dilute"),):
             values[key] = Value(float(np.mean(part)), float(np.std(part, ddof=1) / np.sqrt(part.size)), "1",
                                 f"mean sigma_yx/sigma^f_yx (= mu/mu_f) over the {what} quarter of bed bins")
 

@@ -166,8 +166,9 @@ def _deep_claims(table1, runs):
               absent=absent("P10V50")),
         Claim("deep.velocity_exponential", "deep", "median r^2 of ln u linear in y (roughly exponential decay)",
               0.9, 0.0, ("derived", "deep_velocity_exponential"), kind="at_least", figure="deep_profiles"),
-        Claim("deep.rho_saturates", "deep", "rho fluid at the top, solid below, saturating slightly below 1",
-              None, 0.0, None, kind="qualitative", figure="deep_profiles"),
+        Claim("deep.rho_saturates", "deep", "rho_inf, the MD order parameter's plateau at depth, mean over runs "
+              "(saturates slightly below 1: we ask < 1 by 2 se)", 1.0, 0.0, ("derived", "deep_rho_plateau"),
+              kind="at_most", figure="continuum_profiles"),
         Claim("deep.interface_widens", "deep", "interface width (rho 0.75 -> 0.25), P_e = 50 runs over P_e = 10 "
               "runs (>= 1: widens with P)", 1.0, 0.0, ("derived", "deep_interface_width_ratio"), kind="at_least",
               figure="deep_profiles"),
@@ -177,12 +178,14 @@ def _deep_claims(table1, runs):
               ("fit", "q_exponents", "alpha_y_deep"), figure="q_deep"),
         Claim("deep.q_y_beta", "deep", "beta of q_y for sigma_xx and sigma_yy profiles", paper.QY_BETA, 0.3,
               ("fit", "q_exponents", "beta_y_deep"), figure="q_deep"),
-        Claim("deep.normal_isotropic", "deep", "median |sigma_xx/sigma_yy - 1| in the bed", 0.0, 0.1,
+        Claim("deep.normal_isotropic", "deep", "median |sigma_xx/sigma_yy - 1| in the sheared zone (bulk bins "
+              "with rho < 0.75)", 0.0, 0.1,
               ("derived", "deep_normal_anisotropy"), figure="deep_stress"),
         Claim("deep.mu_f", "deep", "mu_f at small local gamma_dot (deep profiles)", paper.MU_F, 3.0,
               ("fit", "viscosity", "mu_f_deep"), figure="deep_rates"),
-        Claim("deep.full_viscosity_diverges", "deep", "mu/mu_f = sigma_yx/sigma^f_yx over the densest quarter of "
-              "the bed (full viscosity diverges, mu_f finite: we ask >= 10)", 10.0, 0.0,
+        Claim("deep.full_viscosity_diverges", "deep", "mu/mu_f = sigma_yx/sigma^f_yx over the dense flowing bed bins "
+              "(nu >= 0.78, gamma_dot and sigma^f_yx > 2 se; full viscosity diverges, mu_f finite: we ask >= 10)",
+              10.0, 0.0,
               ("fit", "viscosity", "full_over_fluid_dense"), kind="at_least", figure="deep_viscosity"),
         Claim("deep.bagnold", "deep", f"exponent of the Reynolds stress vs gamma_dot (Bagnold: "
               f"{paper.BAGNOLD_EXPONENT:g})", paper.BAGNOLD_EXPONENT, 0.3,
@@ -273,6 +276,16 @@ class Found:
     unsteady: str = ""
 
 
+def undetermined_text(ds, name):
+    """Why a continuum fit gave no value (its ``{name}_status``), or "" when it says nothing."""
+    status = str(ds.attrs.get(f"{name}_status", ""))
+    if not status or status == "determined":
+        return ""
+    cliff = _finite(ds.attrs.get("D_cliff"))
+    where = f"; the fluid layer vanishes above D = {cliff:.3g}" if cliff is not None else ""
+    return f"undetermined: the best D of the scan is {status}{where}, so D is no value"
+
+
 def lookup(claim, fits, continuum, derived):
     """Our number (a :class:`Found`) for a claim from the loaded files, or None if absent.
 
@@ -298,6 +311,9 @@ def lookup(claim, fits, continuum, derived):
         if ds is None or _finite(ds.attrs.get(src[2])) is None:
             return None
         unc = _finite(ds.attrs.get(src[2] + "_se"))
+        sys_ = _finite(ds.attrs.get(src[2] + "_sys"))
+        if unc is not None and sys_ is not None:
+            unc = math.hypot(unc, sys_)  # the spread over the fit's objectives counts too
         if int(ds.attrs.get(src[2] + "_at_bound", 0) or 0):
             unc = math.inf  # a fit that ran into its bound has not determined the value
         unsteady = f"continuum {src[1]}" if is_not_steady(ds.attrs.get("steady")) else ""
@@ -411,6 +427,8 @@ def evaluate(fits, continuum, derived, claims=None, context=None):
             why = claim.absent
         elif ours is None and verdict_ == "not-run" and note is not None and len(note) > 2 and note[2]:
             why = note[2]  # the data are there but give no value, and the metric says why
+        elif ours is None and claim.source and claim.source[0] == "continuum" and claim.source[1] in continuum:
+            why = undetermined_text(continuum[claim.source[1]], claim.source[2]) or why
         elif got is not None and got.unsteady:
             verdict_, why = "not-run", f"not steady: {got.unsteady} is marked steady = false; its number is not judged"
         seed_text = _seed_mean_text(ctx, claim.paper) if ctx and ours is not None else ""

@@ -127,9 +127,36 @@ def deep_nu_bulk(deep):
     return float(np.mean(vals)), (float(np.std(vals) / np.sqrt(len(vals))) if len(vals) > 1 else None)
 
 
+#: bins of a deep run in its sheared zone: the bed where the order parameter is below this
+SHEARED_RHO = 0.75
+
+
+def sheared_zone(ds):
+    """Bulk bins of a deep run in its sheared zone: rho < SHEARED_RHO (the fluidised top and
+    the interface) with grains present (nu > 0.05).  The static part below, whose normal
+    stresses the preparation set, is left out."""
+    nu, _ = var(ds, "nu")
+    rho, _ = var(ds, "rho")
+    bulk = np.asarray(ds["bulk"].values, dtype=bool) if "bulk" in ds else np.ones(nu.shape, bool)
+    with np.errstate(invalid="ignore"):
+        return bulk & (nu > 0.05) & (rho < SHEARED_RHO)
+
+
 def deep_normal_anisotropy(deep):
-    """Median over the lower half of every run of |sigma_xx/sigma_yy - 1|."""
-    return _normal_anisotropy(deep, "sigma_xx", "sigma_yy", _lower_half)
+    """Median over the sheared zone (:func:`sheared_zone`) of every run of |sigma_xx/sigma_yy - 1|."""
+    return _normal_anisotropy(deep, "sigma_xx", "sigma_yy", sheared_zone)
+
+
+def deep_rho_plateau(continuum):
+    """Mean over the continuum files of the MD order parameter's deep plateau rho_inf (se:
+    the largest flatness spread of a plateau, rho_inf_sd, or the spread over runs)."""
+    vals = [(float(ds.attrs["rho_inf"]), float(ds.attrs["rho_inf_sd"])) for ds in continuum.values()
+            if "rho_inf" in ds.attrs]
+    if not vals:
+        return None
+    v = np.array(vals)
+    spread = float(np.std(v[:, 0], ddof=1)) if len(v) > 1 else 0.0
+    return float(np.mean(v[:, 0])), max(float(np.max(v[:, 1])), spread)
 
 
 def interface_width(ds, lo=0.25, hi=0.75):
@@ -227,6 +254,7 @@ def derived_metrics(inp):
         "relaxation_ratio": (relaxation_ratio, inp.relax),
         "deep_nu_bulk": (deep_nu_bulk, inp.deep),
         "deep_normal_anisotropy": (deep_normal_anisotropy, inp.deep),
+        "deep_rho_plateau": (deep_rho_plateau, inp.continuum),
         "deep_interface_width_ratio": (deep_interface_width_ratio, inp.deep),
         "deep_velocity_exponential": (deep_velocity_exponential, inp.deep),
         "deep_top_layer_P10V50": (deep_top_layer_P10V50, inp.deep),
