@@ -598,9 +598,14 @@ def deep_observables(sample, body, Lx, bin_height, drive):
     return out
 
 
-#: absolute resolution of each observable in the steady-state test
-STEADY_FLOORS = {"sigma_yx_plate": 1e-3, "plate_height": 1e-3, "bed_velocity": 1e-4,
-                 "fluid_thickness": 0.05, "interface_height": 0.05, "plate_vx": 1e-4}
+#: resolution of each observable in the steady-state test, (absolute, relative to |mean|): a
+#: change of the halves below it does not matter to what the run measures.  Positions of the
+#: profile resolve one bin (1 d) and the plate a quarter grain; stresses and velocities 1-2 %.
+#: Slow compaction under shear goes on for hundreds of time units (the plate sinks by a fraction
+#: of a grain); with no floor the test would call every affordable run unsteady for it.
+STEADY_RESOLUTION = {"sigma_yx_plate": (0.0, 0.01), "plate_height": (0.25, 0.0),
+                     "bed_velocity": (1e-3, 0.02), "fluid_thickness": (1.0, 0.0),
+                     "interface_height": (1.0, 0.0), "plate_vx": (1e-3, 0.01)}
 
 
 class DeepRun(Protocol):
@@ -696,7 +701,9 @@ class DeepRun(Protocol):
         from grainflow.reduce.steady import steady_test
 
         series = {name: np.asarray(v[-n:]) for name, v in self.pos[key].items()}
-        return steady_test(series, self.scene["protocol"]["steady_tolerance"], STEADY_FLOORS)
+        floors = {name: STEADY_RESOLUTION[name][0] + STEADY_RESOLUTION[name][1] * abs(float(np.nanmean(x)))
+                  for name, x in series.items()}
+        return steady_test(series, self.scene["protocol"]["steady_tolerance"], floors)
 
     def advance(self):
         pos = self.pos
