@@ -18,6 +18,7 @@ from grainflow.plots.thin import q_fit_curve, gnu_figure, ratio
 
 DEEP_E = 0.82  #: restitution of the deep-layer material (SPEC.md section 3), if a file does not say
 PROFILE_RUNS = ("P10V5", "P10V50", "P50V5", "P50V50")
+STRESS_COLOURS = {"total": "k", "fluid": "tab:blue", "solid": "tab:orange"}
 
 
 def _select(inp, wanted, res, have=None):
@@ -91,8 +92,7 @@ def plot_deep_stress(inp):
             v, se = var(ds, prefix + comp)
             if v is None:
                 continue
-            kw = {"mfc": mfc} if mfc else {}
-            errorbar(ax, sign * v, y, xerr=se, fmt="o", ms=2.5, label=name, **kw)
+            band(ax, sign * v, y, se, color=STRESS_COLOURS[name], lw=1.0, label=name)
         ax.set_xlabel((r"$-\sigma_{yx}$" if comp == "yx" else rf"$\sigma_{{{comp}}}$") + r" [$mg/d$]")
         ax.set_ylabel(LABEL["y"])
     if "sigma_yx_plate" in ds.attrs:
@@ -123,7 +123,8 @@ def plot_q_deep(inp):
                     continue
                 q, q_se = ratio(f, f_se, tot, tot_se)
                 ok = m & (np.abs(tot) > 1e-12)
-                errorbar(ax, r[ok], q[ok], q_se[ok], ms=3, color=c, mfc=mfc, label=f"{run} $\\sigma_{{{comp}}}$")
+                errorbar(ax, r[ok], q[ok], q_se[ok], ms=3, color=c, mfc=mfc, label=f"{run} $\\sigma_{{{comp}}}$",
+                         faint_above=0.1)
     if not inp.deep:
         for ax in (ax_s, ax_n):
             no_data(ax, "no deep profile")
@@ -196,8 +197,6 @@ def plot_deep_rates(inp):
     ax_r.set_ylabel(r"Reynolds $-\sigma^R_{yx}$ [$mg/d$]")
     ax_f.legend(fontsize=6.5)
     ax_r.legend(fontsize=6.5)
-    if inp.deep:
-        res.notes.append("Open faint points: a standard error of at least half the value (no bar drawn).")
     return res
 
 
@@ -242,8 +241,6 @@ def plot_deep_viscosity(inp):
     handles, labels = ax_n.get_legend_handles_labels()
     fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.02), ncol=4, fontsize=7,
                frameon=False)
-    if inp.deep:
-        res.notes.append("Open faint points: a standard error of at least half the value (no bar drawn).")
     return res
 
 

@@ -63,13 +63,14 @@ def colors(n):
 ERRORBAR_STYLE = {"capsize": 0, "elinewidth": 0.6}
 
 
-def errorbar(ax, x, y, yerr=None, xerr=None, log=None, **kw):
+def errorbar(ax, x, y, yerr=None, xerr=None, log=None, faint_above=None, **kw):
     """ax.errorbar on finite points only, thin bars without caps; standard errors may be
     None or contain NaN.
 
-    log: "x" or "y" for a log axis: a point whose error bar on that axis would reach zero
-    (se >= value / 2) has no bar there and is drawn faint, so bars that carry no
-    information do not run to the axis floor (its label says so).
+    A point whose bar would say nothing is drawn faint and open, without bars (its label
+    starts with "_faint", see :data:`COMPANION_LABELS`; the figure's notes say so):
+    log: "x", "y" or "xy", the log axes, where a bar of se >= value / 2 would reach the
+    axis floor; faint_above: a y error larger than this (in data units) spans the panel.
     """
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
@@ -85,17 +86,29 @@ def errorbar(ax, x, y, yerr=None, xerr=None, log=None, **kw):
     kw.setdefault("ms", 4)
     for k, v in ERRORBAR_STYLE.items():
         kw.setdefault(k, v)
-    if log in ("x", "y"):
-        v, e = (x, xerr) if log == "x" else (y, yerr)
-        if e is not None:
-            e = np.abs(np.asarray(e, dtype=float))
-            faint = ok & np.isfinite(e) & (e >= 0.5 * np.abs(v))
-            if np.any(faint):
-                fkw = {k: kw[k] for k in ("color", "ms") if k in kw}
-                ax.plot(x[faint], y[faint], "o", alpha=0.3, mfc="none", mew=0.6, **fkw,
-                        label="_faint: se >= value/2, no bar")
-                ok = ok & ~faint
+    faint = np.zeros_like(ok)
+    for axis, v, e in (("x", x, xerr), ("y", y, yerr)):
+        if e is None:
+            continue
+        e = np.abs(np.asarray(e, dtype=float))
+        if log and axis in log:
+            faint |= ok & np.isfinite(e) & (e >= 0.5 * np.abs(v))
+        if faint_above is not None and axis == "y":
+            faint |= ok & np.isfinite(e) & (e > faint_above)
+    if np.any(faint):
+        fkw = {k: kw[k] for k in ("color", "ms") if k in kw}
+        ax.plot(x[faint], y[faint], "o", alpha=0.3, mfc="none", mew=0.6, **fkw,
+                label="_faint: no bar (it would span the panel)")
+        ok = ok & ~faint
     return ax.errorbar(x[ok], y[ok], yerr=_err(yerr, ok), xerr=_err(xerr, ok), **kw)
+
+
+FAINT_NOTE = "Open faint points: a standard error that would span the panel (no bar drawn)."
+
+
+def has_faint(fig):
+    """True if some panel of ``fig`` draws faint points (then its notes should say so)."""
+    return any(line.get_label().startswith("_faint") for ax in fig.axes for line in ax.lines)
 
 
 def band(ax, value, y, se, color, label=None, log=False, **kw):
@@ -281,6 +294,8 @@ def save_figure(result, png_path, metadata=None):
     text = json.dumps(info, sort_keys=True, default=float)
     fig = result.fig
     drop_empty_panels(fig)
+    if has_faint(fig) and FAINT_NOTE not in result.notes:
+        result.notes.append(FAINT_NOTE)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # tight_layout may not fit insets; bbox_inches="tight" still applies
         fig.tight_layout()

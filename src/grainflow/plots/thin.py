@@ -363,7 +363,8 @@ def plot_q_thin(inp):
                     continue
                 q, q_se = ratio(f, f_se, tot, tot_se)
                 ok = np.abs(tot) > 1e-12
-                errorbar(ax, r[ok], q[ok], q_se[ok], color=c, mfc=mfc, label=f"P = {P}, $\\sigma_{{{comp}}}$")
+                errorbar(ax, r[ok], q[ok], q_se[ok], color=c, mfc=mfc, label=f"P = {P}, $\\sigma_{{{comp}}}$",
+                         faint_above=0.25)
     ax_s.plot(rgrid, paper.q_shear(rgrid), **PAPER_STYLE, label=r"paper $(1-\rho)^{2.5}$")
     ax_n.plot(rgrid, paper.q_x(rgrid), **PAPER_STYLE, label=r"paper $q_x=(1-\rho)^{1.9}$")
     ax_n.plot(rgrid, paper.q_y(rgrid), color="k", ls="-.", lw=1.2, label=r"paper $q_y=(1-\rho^{1.2})^{1.9}$")
@@ -425,7 +426,7 @@ def plot_viscosity_thin(inp):
     res = FigureResult(fig)
     _missing_note(inp, res)
     gmax = 0.0
-    scaled_all = []
+    scaled_all, series = [], []
     for (P, ds), c in zip(inp.thin.items(), colors(len(inp.thin))):
         m = flowing_steps(ds)
         g, g_se = var(ds, "gamma_dot")
@@ -441,6 +442,7 @@ def plot_viscosity_thin(inp):
             scaled_se = f_se[m] / np.abs(mu_k[m]) if f_se is not None else None
         errorbar(ax_k, g[m], scaled, scaled_se, color=c, label=f"P = {P}")
         scaled_all.extend(scaled[np.isfinite(scaled)])
+        series.append((g[m], scaled, c))
         if np.any(m):
             gmax = max(gmax, float(np.nanmax(g[m])))
     if not inp.thin:
@@ -456,6 +458,8 @@ def plot_viscosity_thin(inp):
         lim = robust_range(scaled_all + list(gg), lo=0.0)
         if lim is not None:
             ax_k.set_ylim(min(lim[0], 0.0), lim[1])
+            for gx, sy, c in series:
+                mark_outside(ax_k, gx, sy, color=c)
     for ax, lab in ((ax_f, r"$-\sigma^f_{yx}$ [$mg/d$]"),
                     (ax_k, r"$-\sigma^f_{yx}/\mu_{kin}$ [$\sqrt{g/d}$]"), (ax_t, LABEL["sigma_yx"])):
         ax.set_xlabel(LABEL["gamma_dot"])
@@ -556,7 +560,7 @@ def plot_temperature(inp):
         T, T_se = var(ds, "T")
         ok = m & (g > 0) & (T > 0)
         errorbar(ax, g[ok], T[ok], T_se[ok] if T_se is not None else None,
-                 xerr=g_se[ok] if g_se is not None else None, color=c, label=f"P = {P}")
+                 xerr=g_se[ok] if g_se is not None else None, color=c, label=f"P = {P}", log="xy")
         gs.extend(g[ok])
     if not inp.thin:
         no_data(ax, "no reduced thin ramp available")
