@@ -61,7 +61,7 @@ def test_every_table_scrolls_inside_the_page(tree, tmp_path, verdict_rows):
     _, text, _ = _build(tree, tmp_path, study=[rec])
     assert text.count("<table") == text.count('<div class="tablewrap"><table') + \
         text.count("<div class='tablewrap'><table")
-    assert ".tablewrap{max-width:100%;overflow-x:auto" in text and "word-break" in text
+    assert ".tablewrap{max-width:100%;overflow-x:auto" in text and "overflow-wrap" in text
     assert "body{font-family:sans-serif;max-width:" in text
 
 
@@ -119,7 +119,7 @@ def test_study_section_summarises_and_attaches_the_csv(tree, tmp_path):
     text = study_section([table, rec, png])
     assert "<td>skin = 0.3</td>" in text
     summary, full = text.split("<details><summary>full table")[0], text.split("<details><summary>full table")[1]
-    head = re.findall(r"<th>(.*?)</th>", summary.split("<h3 id='study-timestep'>")[1])
+    head = re.findall(r"<th>(.*?)</th>", summary.split("<h3 id='study-timestep'>")[1].replace("<wbr>", ""))
     assert head == ["setting", "thin_rho", "collision_e", "CPU s", "outcome"]
     assert ">0.0933<" in summary and ">0.00066<" in summary  # 3 significant digits
     assert ">refused<" in summary and "0.0932582410" not in summary

@@ -33,7 +33,7 @@ DIGITS = 4  #: significant digits of the numbers the report prints (the CSVs kee
 
 CSS = """
 body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222;line-height:1.4;
- overflow-wrap:anywhere}
+ overflow-wrap:break-word}
 h1{font-size:1.6em}
 nav.toc{background:#f6f6f6;border:1px solid #ddd;padding:0.5em 1em;margin:1em 0}
 nav.toc ul{margin:0.2em 0;padding-left:1.4em}
@@ -41,7 +41,8 @@ nav.toc li{margin:0.1em 0}
 .tablewrap{max-width:100%;overflow-x:auto;margin:0.5em 0}
 table{border-collapse:collapse;font-size:1em;margin:0}
 table.fixed{table-layout:fixed;width:100%}
-td,th{border:1px solid #bbb;padding:3px 6px;vertical-align:top;word-break:break-word}
+td,th{border:1px solid #bbb;padding:3px 6px;vertical-align:top;overflow-wrap:break-word}
+table.fixed td{overflow-wrap:anywhere}
 th{background:#eee;text-align:left}
 td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
 td.id{font-size:0.9em;color:#444}
@@ -78,6 +79,11 @@ def _fmt(x, digits=DIGITS):
             return x
         return f"{v:.{digits}g}" if any(c in x for c in ".eE") else x
     return str(x)
+
+
+def _head(name):
+    """A column name that may break after its underscores (long study observables)."""
+    return _esc(name).replace("_", "_<wbr>")
 
 
 def _wrap(table_html):
@@ -420,7 +426,7 @@ def _pivot_summary(header, rows, cell):
         short = _outcome_short(r[ix["outcome"]]) if "outcome" in ix else ""
         if short:
             outcome.setdefault(s, (short, r[ix["outcome"]]))
-    head = "<th>setting</th>" + "".join(f"<th>{_esc(o)}</th>" for o in observables) + "<th>CPU s</th><th>outcome</th>"
+    head = "<th>setting</th>" + "".join(f"<th>{_head(o)}</th>" for o in observables) + "<th>CPU s</th><th>outcome</th>"
     body = []
     for s in settings:
         cells = "".join(f'<td class="num">{_esc(grid.get((s, o), ""))}</td>' for o in observables)
@@ -441,7 +447,7 @@ def _cases_summary(header, rows, columns):
 
 def _full_table(header, rows):
     """Every column and row of a study CSV, numbers to DIGITS significant digits."""
-    head = "".join(f"<th>{_esc(c)}</th>" for c in header)
+    head = "".join(f"<th>{_head(c)}</th>" for c in header)
     body = "".join("<tr>" + "".join(f"<td>{_esc(_fmt(v))}</td>" for v in r) + "</tr>" for r in rows)
     return _wrap(f"<table class='small'><tr>{head}</tr>{body}</table>")
 
