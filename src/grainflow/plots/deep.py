@@ -288,9 +288,10 @@ def plot_continuum_profiles(inp):
         band(row[0], rho_md, y, rho_se, color="k", lw=0, marker="o", ms=2.5, mfc="none", mew=0.6, label="MD")
         u = np.asarray(cs["u"].values, float)
         u_md, u_se = var(cs, "u_md")
-        for ax in row[1:]:
+        for ax, log in zip(row[1:], (False, True)):
             ax.plot(u, y, **OURS_STYLE, label="continuum, fitted D")
-            band(ax, u_md, y, u_se, color="k", lw=0, marker="o", ms=2.5, mfc="none", mew=0.6, label="MD")
+            band(ax, u_md, y, u_se, color="k", lw=0, marker="o", ms=2.5, mfc="none", mew=0.6, label="MD",
+                 log=log)
         if "rho_paper" in cs and D_p is not None:
             row[0].plot(cs["rho_paper"].values, y, **PAPER_STYLE, label="continuum, paper's D")
             if "u_paper" in cs:

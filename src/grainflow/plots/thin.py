@@ -500,6 +500,10 @@ def gnu_figure(inp, datasets, label_fmt, e_default, tag):
         wide = nu_se is not None and span > 0 and np.nanmedian(nu_se[ok]) > 0.1 * span
         if wide:
             no_bars.append(label_fmt.format(key))
+        elif nu_se is not None and span > 0:
+            nu_se = np.where(nu_se > 0.1 * span, np.nan, nu_se)  # a bar across the panel says nothing
+            if np.any(np.isnan(nu_se[ok]) & np.isfinite(nu[ok])):
+                no_bars.append(f"some points of {label_fmt.format(key)}")
         for ax in (ax_l, ax_s):
             errorbar(ax, nu[ok], G[ok], xerr=None if wide or nu_se is None else nu_se[ok], color=c, ms=3,
                      label=label_fmt.format(key))
@@ -507,7 +511,7 @@ def gnu_figure(inp, datasets, label_fmt, e_default, tag):
         all_g.extend(G[ok])
         series.append((nu[ok], G[ok], c))
     if no_bars:
-        res.notes.append("No nu error bars for " + ", ".join(no_bars) + ": their standard errors exceed "
+        res.notes.append("No nu error bars for " + ", ".join(no_bars) + ": standard errors above "
                          "a tenth of the range drawn.")
     e = e_used[0] if e_used else e_default
     ngrid = np.linspace(0.02, paper.NU_C - 0.005, 400)
