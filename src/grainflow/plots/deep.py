@@ -19,6 +19,7 @@ from grainflow.plots.thin import q_fit_curve, gnu_figure, ratio
 
 DEEP_E = published.E_DEEP  #: restitution of the deep-layer material, if a file does not say
 PROFILE_RUNS = ("P10V5", "P10V50", "P50V5", "P50V50")
+STRESS_COLOURS = {"total": "k", "fluid": "tab:blue", "solid": "tab:orange"}
 
 
 def _select(inp, wanted, res, have=None):
@@ -92,8 +93,7 @@ def plot_deep_stress(inp):
             v, se = var(ds, prefix + comp)
             if v is None:
                 continue
-            kw = {"mfc": mfc} if mfc else {}
-            errorbar(ax, sign * v, y, xerr=se, fmt="o", ms=2.5, label=name, **kw)
+            band(ax, sign * v, y, se, color=STRESS_COLOURS[name], lw=1.0, label=name)
         ax.set_xlabel((r"$-\sigma_{yx}$" if comp == "yx" else rf"$\sigma_{{{comp}}}$") + r" [$mg/d$]")
         ax.set_ylabel(LABEL["y"])
     if "sigma_yx_plate" in ds.attrs:
@@ -126,7 +126,8 @@ def plot_q_deep(inp):
                     continue
                 q, q_se = ratio(f, f_se, tot, tot_se)
                 ok = m & (np.abs(tot) > 1e-12)
-                errorbar(ax, r[ok], q[ok], q_se[ok], ms=3, color=c, mfc=mfc, label=f"{run} $\\sigma_{{{comp}}}$")
+                errorbar(ax, r[ok], q[ok], q_se[ok], ms=3, color=c, mfc=mfc, label=f"{run} $\\sigma_{{{comp}}}$",
+                         faint_above=0.1)
     if not inp.deep:
         for ax in (ax_s, ax_n):
             no_data(ax, "no deep profile")
@@ -199,8 +200,6 @@ def plot_deep_rates(inp):
     ax_r.set_ylabel(r"Reynolds $-\sigma^R_{yx}$ [$mg/d$]")
     ax_f.legend(fontsize=6.5)
     ax_r.legend(fontsize=6.5)
-    if inp.deep:
-        res.notes.append("Open faint points: a standard error of at least half the value (no bar drawn).")
     return res
 
 
@@ -245,8 +244,6 @@ def plot_deep_viscosity(inp):
     handles, labels = ax_n.get_legend_handles_labels()
     fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.02), ncol=4, fontsize=7,
                frameon=False)
-    if inp.deep:
-        res.notes.append("Open faint points: a standard error of at least half the value (no bar drawn).")
     return res
 
 
@@ -294,9 +291,10 @@ def plot_continuum_profiles(inp):
         band(row[0], rho_md, y, rho_se, color="k", lw=0, marker="o", ms=2.5, mfc="none", mew=0.6, label="MD")
         u = np.asarray(cs["u"].values, float)
         u_md, u_se = var(cs, "u_md")
-        for ax in row[1:]:
+        for ax, log in zip(row[1:], (False, True)):
             ax.plot(u, y, **OURS_STYLE, label="continuum, fitted D")
-            band(ax, u_md, y, u_se, color="k", lw=0, marker="o", ms=2.5, mfc="none", mew=0.6, label="MD")
+            band(ax, u_md, y, u_se, color="k", lw=0, marker="o", ms=2.5, mfc="none", mew=0.6, label="MD",
+                 log=log)
         if "rho_paper" in cs and D_p is not None:
             row[0].plot(cs["rho_paper"].values, y, **PAPER_STYLE, label="continuum, paper's D")
             if "u_paper" in cs:

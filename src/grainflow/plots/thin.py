@@ -285,7 +285,8 @@ def plot_q_thin(inp):
                     continue
                 q, q_se = ratio(f, f_se, tot, tot_se)
                 ok = np.abs(tot) > 1e-12
-                errorbar(ax, r[ok], q[ok], q_se[ok], color=c, mfc=mfc, label=f"P = {P}, $\\sigma_{{{comp}}}$")
+                errorbar(ax, r[ok], q[ok], q_se[ok], color=c, mfc=mfc, label=f"P = {P}, $\\sigma_{{{comp}}}$",
+                         faint_above=0.25)
     ax_s.plot(rgrid, paper.q_shear(rgrid), **PAPER_STYLE, label=r"paper $(1-\rho)^{2.5}$")
     ax_n.plot(rgrid, paper.q_x(rgrid), **PAPER_STYLE, label=r"paper $q_x=(1-\rho)^{1.9}$")
     ax_n.plot(rgrid, paper.q_y(rgrid), color="k", ls="-.", lw=1.2, label=r"paper $q_y=(1-\rho^{1.2})^{1.9}$")
@@ -347,7 +348,7 @@ def plot_viscosity_thin(inp):
     res = FigureResult(fig)
     _missing_note(inp, res)
     gmax = 0.0
-    scaled_all = []
+    scaled_all, series = [], []
     for (P, ds), c in zip(inp.thin.items(), colors(len(inp.thin))):
         m = flowing_steps(ds)
         g, g_se = var(ds, "gamma_dot")
@@ -363,6 +364,7 @@ def plot_viscosity_thin(inp):
             scaled_se = f_se[m] / np.abs(mu_k[m]) if f_se is not None else None
         errorbar(ax_k, g[m], scaled, scaled_se, color=c, label=f"P = {P}")
         scaled_all.extend(scaled[np.isfinite(scaled)])
+        series.append((g[m], scaled, c))
         if np.any(m):
             gmax = max(gmax, float(np.nanmax(g[m])))
     if not inp.thin:
@@ -378,6 +380,8 @@ def plot_viscosity_thin(inp):
         lim = robust_range(scaled_all + list(gg), lo=0.0)
         if lim is not None:
             ax_k.set_ylim(min(lim[0], 0.0), lim[1])
+            for gx, sy, c in series:
+                mark_outside(ax_k, gx, sy, color=c)
     for ax, lab in ((ax_f, r"$-\sigma^f_{yx}$ [$mg/d$]"),
                     (ax_k, r"$-\sigma^f_{yx}/\mu_{kin}$ [$\sqrt{g/d}$]"), (ax_t, LABEL["sigma_yx"])):
         ax.set_xlabel(LABEL["gamma_dot"])
@@ -418,6 +422,10 @@ def gnu_figure(inp, datasets, label_fmt, e_default, tag):
         wide = nu_se is not None and span > 0 and np.nanmedian(nu_se[ok]) > 0.1 * span
         if wide:
             no_bars.append(label_fmt.format(key))
+        elif nu_se is not None and span > 0:
+            nu_se = np.where(nu_se > 0.1 * span, np.nan, nu_se)  # a bar across the panel says nothing
+            if np.any(np.isnan(nu_se[ok]) & np.isfinite(nu[ok])):
+                no_bars.append(f"some points of {label_fmt.format(key)}")
         for ax in (ax_l, ax_s):
             errorbar(ax, nu[ok], G[ok], xerr=None if wide or nu_se is None else nu_se[ok], color=c, ms=3,
                      label=label_fmt.format(key))
@@ -425,7 +433,7 @@ def gnu_figure(inp, datasets, label_fmt, e_default, tag):
         all_g.extend(G[ok])
         series.append((nu[ok], G[ok], c))
     if no_bars:
-        res.notes.append("No nu error bars for " + ", ".join(no_bars) + ": their standard errors exceed "
+        res.notes.append("No nu error bars for " + ", ".join(no_bars) + ": standard errors above "
                          "a tenth of the range drawn.")
     e = e_used[0] if e_used else e_default
     ngrid = np.linspace(0.02, published.NU_C - 0.005, 400)
@@ -478,7 +486,7 @@ def plot_temperature(inp):
         T, T_se = var(ds, "T")
         ok = m & (g > 0) & (T > 0)
         errorbar(ax, g[ok], T[ok], T_se[ok] if T_se is not None else None,
-                 xerr=g_se[ok] if g_se is not None else None, color=c, label=f"P = {P}")
+                 xerr=g_se[ok] if g_se is not None else None, color=c, label=f"P = {P}", log="xy")
         gs.extend(g[ok])
     if not inp.thin:
         no_data(ax, "no reduced thin ramp available")
