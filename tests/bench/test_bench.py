@@ -124,6 +124,8 @@ def test_lammps_input_uses_disc_integrator(omp):
                for line in lines)
     assert "neigh_modify delay 0 every 1 check yes exclude type 2 2 exclude type 3 3" in lines
     assert "fix grav mobile gravity 1 vector 0 -1 0" in lines  # plates feel no gravity
+    # the frozen row damps as an infinite mass, like grainflow's fixed plate
+    assert "fix hold frozen freeze" in lines
 
 
 def test_lammps_env_makes_mpi_shim(tmp_path, monkeypatch):

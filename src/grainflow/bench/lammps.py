@@ -184,13 +184,14 @@ def lammps_commands(data_file, scene, omp=False):
     ignores ``disc`` and integrates spheres (I = 0.4 m R^2).
 
     Equivalences and differences with grainflow:
-    - frozen row: type 2 is simply not integrated (no ``fix freeze``, so the
-      contact damping uses the grain's own mass, as grainflow does);
+    - frozen row: type 2 is not integrated and held by ``fix freeze``, so
+      ``pair gran`` damps its contacts with m_eff = the mobile grain's mass, as
+      grainflow does for a plate that responds to no force (infinite mass);
     - plate: ``fix rigid single`` with x force and all torques off (x velocity
       stays at V, no rotation, y free); load via ``fix addforce`` of -P Lx / N_p
       on each plate grain.  ``pair gran`` then uses the plate's total mass in
-      m_eff for plate-grain contacts (grainflow: the grain's own mass), which
-      changes the damping of those contacts, not the cost;
+      m_eff for plate-grain contacts, as grainflow does by default
+      (``EngineSettings.plate_contact_mass = "body"``);
     - LAMMPS lets F_n go attractive at the end of a collision (no clamp);
     - LAMMPS rotates the stored tangential displacement into the current
       tangent plane each step.
@@ -223,6 +224,7 @@ def lammps_commands(data_file, scene, omp=False):
     lines.append("fix integ mobile nve/sphere disc")
     if omp:
         lines.append("suffix on")
+    lines.append("fix hold frozen freeze")
     lines += [
         f"variable fload equal -{float(scene['P']):.10g}*{Lx_expr}/count(plate)",
         "fix load plate addforce 0.0 v_fload 0.0",
