@@ -1,5 +1,6 @@
 # paper: the paper's sizes and protocols (all eight Table 1 runs, fine ramps,
-# long averages). Hours on 2 cores; meant for a cluster (workflow/profiles/slurm).
+# averages long enough for the claims). Sized for at most 4 core-hours (2 hours on
+# 2 cores); a cluster runs it faster (workflow/profiles/slurm).
 name: paper
 description: the paper's sizes, all Table 1 runs, long averages
 engine: {integrator: verlet, dt: 9.938e-5, skin: 0.5, max_overlap: 0.3}
@@ -35,8 +36,14 @@ basis:
     shifts of the thresholds with L_x (one seed per size) are within the seed spread (sd 1.7 for
     sigma_1 at L_x = 50).
   deep.run.window: >-
-    300, the paper's long averages; the quick-scale deep_length knob supports 10 at the paper
-    budget for the profiles' bias alone (run of 2026-12-13 22:43).
+    150 after a steady state (halves test on the last 100 of the transient, cap 250): the
+    quick run's time-averaged plate stress of P10V5 has a standard error of about 0.15 over 40
+    units of window (docs/deep-layer.md), so 150 units bring every Table 1 stress to 2 se well
+    below its 15 % tolerance; the cap is set by the budget of 4 core-hours for the whole preset
+    (about 0.55 core-hours of it for P20F20XL), not by the paper's unstated run lengths.
+  deep.prep.time: >-
+    a cap: the preparation stops when settled (kinetic energy, plate speed and packing
+    fraction at rest); 60 units, since a heavy plate bouncing on a 100 d bed still rings at 40.
 thin:
   geometry: {n_grains: 500, Lx: 50, Ly: 10}
   prep: {time: 100.0}
@@ -47,9 +54,9 @@ thin:
 deep:
   runs: [P10V5, P10V50, P50V5, P50V50, P50V5L, P50V50L, P20F10, P20F20XL]
   size_scale: 1.0
-  prep: {time: 200.0}
-  run: {block_time: 10.0, max_time: 600.0, window: 200.0, sample_interval: 0.5,
-        steady_window: 100.0, steady_tolerance: 2.5, checkpoint_interval: 100.0}
+  prep: {time: 60.0}
+  run: {block_time: 10.0, max_time: 250.0, window: 150.0, sample_interval: 0.5,
+        steady_window: 100.0, steady_tolerance: 2.5, checkpoint_interval: 50.0}
 reduce: {bin_height: 1.0, bulk_margin: 1.5, min_blocks: 16, chunk_frames: 64}
 continuum: {modes: 128, dt: 0.5, tol: 1.0e-10, max_time: 20000.0}
 runtime: {prep: 240, thin_ramp: 720, relax: 240, deep: 2880, reduce: 120, fit: 30, plot: 15}
