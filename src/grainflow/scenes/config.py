@@ -78,8 +78,10 @@ GEOMETRY_COMMON = {
 }
 GEOMETRY = {
     "thin": {**GEOMETRY_COMMON, "P": _pos(1e6)},
-    "deep_prep": {**GEOMETRY_COMMON, "P_e": _pos(1e6), "run": Key("str", default="")},
+    "deep_prep": {**GEOMETRY_COMMON, "P_e": _pos(1e6), "run": Key("str", default=""),
+                  "top_plate_mass": Key("float", 0.0, 1e9, open_lo=True, default=None)},
     "deep": {**GEOMETRY_COMMON, "P_e": _pos(1e6), "run": Key("str", default=""),
+             "top_plate_mass": Key("float", 0.0, 1e9, open_lo=True, default=None),
              "drive": Key("str", choices=DRIVES),
              "V": Key("float", -1e4, 1e4, default=None),
              "F_t": Key("float", -1e9, 1e9, default=None)},

@@ -198,7 +198,11 @@ class Preparation(Protocol):
     gravity, so the pressure on the bed's surface is P_e).  With
     ``settle_fraction`` > 0 the plate is first held in place for
     ``settle_fraction * time`` while gravity settles the grains, then put on
-    the bed and loaded (a gentler start for fragile settings).
+    the bed and loaded (a gentler start for fragile settings).  A deep scene's
+    ``top_plate_mass`` (default: the sum of the plate's grains) is the plate
+    body's mass; the load stays the external force P_e Lx whatever the mass,
+    since plates feel no gravity (m = P_e Lx / g is the reading in which the
+    load is the plate's own weight).
 
     The preparation stops when it is settled (:func:`settle_state`), checked
     once per time unit after ``settle_min_time``, at two checks in a row: the
@@ -229,8 +233,9 @@ class Preparation(Protocol):
 
     def _plates(self, top_y_mode):
         dem = _engine()
-        top = (dem.PlateControl("free", y_mode="fixed") if top_y_mode == "fixed" else
-               dem.PlateControl("free", y_mode="load", y_value=self.pressure * self.Lx))
+        mass = self.scene["geometry"].get("top_plate_mass") if self.deep else None
+        top = (dem.PlateControl("free", y_mode="fixed", mass=mass) if top_y_mode == "fixed" else
+               dem.PlateControl("free", y_mode="load", y_value=self.pressure * self.Lx, mass=mass))
         bottom = dem.PlateControl("fixed" if self.deep else "free", y_mode="fixed")
         return {BOTTOM: bottom, TOP: top}
 
@@ -645,7 +650,7 @@ class DeepRun(Protocol):
         return {"run": g["run"], "P_e": g["P_e"], "drive": self.drive, **drive,
                 "transient_sampling": "one frame (phase 0) at the end of every block",
                 "prep_settled": int(bool(notes.get("settled", False))),
-                "prep_notes": json.dumps(notes)}
+                "prep_notes": json.dumps(notes, sort_keys=True)}
 
     def build(self):
         sim = self.from_prep(gravity=1.0)
@@ -655,8 +660,11 @@ class DeepRun(Protocol):
 
     def apply_controls(self, sim):
         dem = _engine()
-        top = dem.PlateControl("velocity", self.scene["geometry"]["V"], y_mode="load", y_value=self.load) \
-            if self.drive == "velocity" else dem.PlateControl("force", self.F, y_mode="load", y_value=self.load)
+        g = self.scene["geometry"]
+        mass = g["top_plate_mass"]  # None: the sum of its grains
+        top = dem.PlateControl("velocity", g["V"], y_mode="load", y_value=self.load, mass=mass) \
+            if self.drive == "velocity" else dem.PlateControl("force", self.F, y_mode="load", y_value=self.load,
+                                                               mass=mass)
         sim.set_plate(BOTTOM, dem.PlateControl("fixed", y_mode="fixed"))
         sim.set_plate(TOP, top)
 
@@ -682,6 +690,18 @@ class DeepRun(Protocol):
 
     def labels_now(self, phase):
         return {"applied_fx": [0.0, self.F], "applied_fy": [0.0, -self.load], "phase": phase}
+
+    def stage(self):
+        """Where the run stands, for the progress line: the transient's block and its last
+        steady-state test, or the production window's sample."""
+        pos = self.pos
+        if pos["stage"] == "production":
+            return f"production window, sample {pos['sample']} of {self.n_window}"
+        last = pos["tests"][-1] if pos["tests"] else None
+        test = ("steady-state test waits for steady_window" if last is None else
+                "last test: " + ", ".join(k for k, v in last.items() if isinstance(v, dict) and
+                                          v.get("result") != "agree") + " not steady")
+        return f"transient block {pos['block']} of at most {self.max_blocks} ({test})"
 
     def _record(self, key):
         p = self.scene["protocol"]
@@ -751,11 +771,12 @@ class DeepRun(Protocol):
         return {"steady": int(bool(pos["steady_reached"]) and window_ok),
                 "steady_time": pos["steady_time"], "steady_start": pos["steady_time"],
                 "steady_reached": pos["steady_reached"], "window_steady": int(window_ok),
+                # sorted keys: a resumed run's position comes back from JSON with sorted keys
                 "steady_test": json.dumps({"transient": pos["tests"][-1] if pos["tests"] else None,
-                                           "window": pos["window_test"]}),
+                                           "window": pos["window_test"]}, sort_keys=True),
                 "drive_start_time": pos["t0"], "transient_blocks": pos["block"],
-                "transient_series": json.dumps(pos["series"]),
-                "window_series": json.dumps(pos["window_series"]),
+                "transient_series": json.dumps(pos["series"], sort_keys=True),
+                "window_series": json.dumps(pos["window_series"], sort_keys=True),
                 "top_plate_load": self.load}
 
 
