@@ -243,7 +243,7 @@ def _lattice_trajectory(path, fmt="netcdf4", rows=6, per_row=10):
     radius = np.full(n, 0.5)
     state = SimpleNamespace(radius=radius, mass=np.ones(n), body=np.zeros(n, np.int8), Lx=float(per_row))
     s = SimpleNamespace(time=0.0, step=0, x=x, y=y, vx=np.zeros(n), vy=np.zeros(n), omega=np.zeros(n))
-    for name in ("plate_x", "plate_y", "plate_vx", "plate_vy", "plate_fx", "plate_fy"):
+    for name in PLATE_NAMES:
         setattr(s, name, np.zeros(2))
     w = TrajectoryWriter(path, state, {}, fields=("velocities", "plates"), format=fmt)
     w.append(s)

@@ -236,9 +236,10 @@ def test_report_shows_the_table_with_its_caption(written, table):
     html = study_section([str(csv), str(png)])
     assert "What was tried at the extremes and what happened" in html
     assert "<th>tried</th>" in html and "<th>cpu_s</th>" not in html
-    # each case's description is printed once, on its first row
-    assert html.count("blow-up: step") == 1
-    assert html.count("<tr>") == len(table) + 1
+    # each case's description is printed once per table, on its first row: in the summary
+    # and in the folded full table
+    assert html.count("blow-up: step") == 2
+    assert "<details" in html and html.count("<tr>") >= len(table) + 1
     assert "overlap per diameter against P" in html and "cost against error" not in html
 
 
