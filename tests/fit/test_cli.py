@@ -1,22 +1,15 @@
 """The `grainflow fit ...` subcommands as the workflow calls them, on synthetic reduced files."""
 
-import argparse
 import json
 
 import pytest
 
 from grainflow.fit.cli import FITS, register
 
+from .cli_helpers import dispatcher
 
-def main(argv):
-    """The grainflow dispatcher's behaviour for this subpackage's commands alone."""
-    parser = argparse.ArgumentParser(prog="grainflow")
-    register(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except (ValueError, FileNotFoundError):
-        return 1
+
+main = dispatcher(register)
 
 
 TOP_KEYS = {"name", "inputs", "code_hash", "method", "constants", "data_range", "residuals", "n_points"}

@@ -12,18 +12,10 @@ from grainflow.theory import continuum as ct
 from grainflow.theory import spectral as sp
 from grainflow.fit.continuum_cli import register
 
+from .cli_helpers import dispatcher
 
-def main(argv):
-    """The grainflow dispatcher's behaviour for the continuum command alone."""
-    import argparse
 
-    parser = argparse.ArgumentParser(prog="grainflow")
-    register(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except (ValueError, FileNotFoundError):
-        return 1
+main = dispatcher(register)
 
 
 def synthetic_deep(D_true=3.0, rho_se=0.02, seed=1, P_e=10.0, sigma_yx=-5.0, nbed=60, plateau=1.0, steady=1):
@@ -123,7 +115,6 @@ def test_a_plateau_below_one_does_not_bias_D():
 
 def test_a_minimum_at_the_cliff_is_undetermined():
     """A bed whose data want more diffusion than the fluid layer survives: no D is a value."""
-    P_e, sigma = 10.0, -5.0
     ds = synthetic_deep(3.0)
     # all solid: the best model is the one with the least fluid, right below the cliff
     ds["rho"].values[np.isfinite(ds["rho"].values)] = 1.0

@@ -1,30 +1,14 @@
 """Continuum solver of [GL1]: the time stepper against analytic solutions, convergence, extremes."""
 
-import json
 
 import numpy as np
 import pytest
-import xarray as xr
 
-from grainflow.fit.continuum_cli import register
 from grainflow.theory import continuum as ct
 from grainflow.theory import spectral as sp
 from grainflow.theory.order_parameter import fluid_branch, free_energy_slope
 
 H = 40.0
-
-
-def main(argv):
-    """The grainflow dispatcher's behaviour for this subpackage's commands alone."""
-    import argparse
-
-    parser = argparse.ArgumentParser(prog="grainflow")
-    register(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except (ValueError, FileNotFoundError):
-        return 1
 
 
 def smooth_delta(N, top=0.45, bottom=0.05):

@@ -12,7 +12,7 @@ from grainflow import paper as published
 from grainflow.plots import paper
 from grainflow.plots.data import fit_constant, var
 from grainflow.plots.style import (
-    LABEL, OURS_STYLE, PAPER_STYLE, FigureResult, band, colors, errorbar, legend_below, mark_outside,
+    LABEL, OURS_STYLE, PAPER_STYLE, FigureResult, band, colors, errorbar, mark_outside,
     new_figure, no_data, robust_range,
 )
 from grainflow.plots.thin import q_fit_curve, gnu_figure, ratio

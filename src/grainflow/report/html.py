@@ -19,7 +19,7 @@ from grainflow.io.atomic import write_text
 from grainflow.plots.data import load_inputs
 from grainflow.plots.style import read_png_info
 from grainflow.report.captions import DECISIONS, PAPER_FINDINGS, VERDICT_RULE
-from grainflow.report.claims import COLUMNS, evaluate, threshold_context, write_claims_csv
+from grainflow.report.claims import evaluate, threshold_context, write_claims_csv
 from grainflow.report.derived import derived_metrics
 
 #: the verdicts of the claims table's ``verdict`` column: row colour, badge colour
@@ -340,7 +340,7 @@ def recommendation_table(data):
             cells.append(", ".join(f"{a} = {_fmt(b)}" for a, b in rec.items()) if isinstance(rec, dict) else "")
         rows.append(f"<tr><td>{_esc(preset)}</td>" + "".join(f"<td>{_esc(c)}</td>" for c in cells) + "</tr>")
     head = "<th>preset</th>" + "".join(f"<th>{_esc(k)}</th>" for k in knobs)
-    return (f"<p>Recommended settings per preset (the cheapest setting within each preset's error budget):</p>"
+    return ("<p>Recommended settings per preset (the cheapest setting within each preset's error budget):</p>"
             + _wrap(f"<table class='small'><tr>{head}</tr>{''.join(rows)}</table>"))
 
 

@@ -4,7 +4,7 @@ import os
 
 from grainflow.scenes.config import validate_scene
 from grainflow.scenes.protocols import PROTOCOLS
-from grainflow.scenes.runner import Runner, log
+from grainflow.scenes.runner import Runner
 
 
 def simulate(scene, out, threads=1, prep=None):
