@@ -165,3 +165,15 @@ def test_a_deep_file_without_its_run_attributes_is_refused(synth, tmp_path):
     path = synth.write(tmp_path / "old.nc", r, body, 10, frames, [{"phase": 1}] * 8, attrs=attrs)
     with pytest.raises(ValueError, match=r"old\.nc lacks the global attribute 'steady'"):
         reduce_deep(path, {"min_blocks": 2})
+
+
+def test_plate_error_uses_the_plate_series_own_correlation_time():
+    from grainflow.reduce.deep import plate_stress_error
+
+    rng = np.random.default_rng(3)
+    x = -5.0 + rng.normal(0, 1.0, 4000)
+    se, tau, reliable = plate_stress_error(x, 5.0, 8)
+    assert reliable and tau == pytest.approx(1.0, abs=0.3)
+    assert se == pytest.approx(1.0 / np.sqrt(4000), rel=0.3)
+    se_short, _, reliable_short = plate_stress_error(x[:20], 5.0, 8)
+    assert not reliable_short and se_short > se

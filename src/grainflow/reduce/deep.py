@@ -10,7 +10,10 @@ the grains per length averaged over every step of the window: negative when
 the top plate is dragged in +x, like sigma_yx.  Force balance makes sigma_yx
 uniform in y in a steady state, so the bed average over the bulk bins
 (sigma_yx_bed) must agree with it: both are reported with their difference and
-its error, and ``sigma_yx_best`` is the one with the smaller error.  The
+its error, and ``sigma_yx_best`` is the one with the smaller error.  The plate
+reading's error comes from blocks of its own correlation time
+(``sigma_yx_plate_tau``, ``sigma_yx_plate_se_reliable``); the profiles' from
+blocks of the slowest bin's.  The
 trajectory's run attributes (run, P_e, drive, V or F_t) and its steady-state
 verdict (steady, steady_reached, window_steady, steady_test) are copied; a file
 without them is refused.
@@ -19,10 +22,11 @@ without them is refused.
 import numpy as np
 import xarray as xr
 
+from grainflow.reduce.blocking import autocorr_time, block_means, block_se, plan_blocks
 from grainflow.reduce.estimate import estimate
 from grainflow.reduce.fields import FIELD_NAMES, META, fields, fluctuate, mean_velocity
 from grainflow.reduce.frames import read_header
-from grainflow.reduce.layout import (EXTRA_META, EXTRA_NAMES, accumulate, common_attrs,
+from grainflow.reduce.layout import (EXTRA_META, EXTRA_NAMES, accumulate, common_attrs, plate_extras,
                                      frame_interval, make_layout, split)
 from grainflow.reduce.output import put_estimate
 from grainflow.reduce.params import parse_params
@@ -57,6 +61,19 @@ def bed_stress(est, bulk):
     se_blocks = float(np.std(per_block, ddof=1) / np.sqrt(per_block.size))
     se_bins = float(np.sqrt(np.sum(np.asarray(est.se["sigma_yx"])[bulk][ok] ** 2)) / ok.sum())
     return float(mean[ok].mean()), max(se_blocks, se_bins)
+
+
+def plate_stress_error(series, block_factor, min_blocks):
+    """Standard error of the mean of the plate's shear-stress series (one value per frame,
+    each averaged over the steps since the previous frame), from blocks of its own
+    correlation time: the plate force decorrelates far faster than the slowest bin of
+    the profiles, whose time sets the blocks of every profile.  Returns (se, tau in
+    frames, reliable)."""
+    x = np.asarray(series, dtype=float)
+    tau = float(autocorr_time(x))
+    plan = plan_blocks(x.size, tau, block_factor, min_blocks)
+    se = float(block_se(block_means(x, plan), plan, frame_values=x))
+    return se, tau, bool(plan.reliable)
 
 
 def profile_fields(layout, bulk, u_fixed):
@@ -99,10 +116,11 @@ def reduce_deep(path, params=None):
     tau_cols = {name: bulk for name in TAU_KEYS}
     tau_cols["sigma_yx_plate"] = None
     est = estimate(store, g, tau_cols, p.block_factor, p.min_blocks)
-    return _assemble(hdr, layout, p, est, frames, bulk)
+    plate = plate_stress_error(plate_extras(hdr)[frames, 0], p.block_factor, p.min_blocks)
+    return _assemble(hdr, layout, p, est, frames, bulk, plate)
 
 
-def _assemble(hdr, layout, p, est, frames, bulk):
+def _assemble(hdr, layout, p, est, frames, bulk, plate):
     yc = layout.bins.centres
     y_bottom = float(np.mean(layout.bottom[frames]))
     y_top = float(np.mean(layout.top[frames]))
@@ -145,6 +163,9 @@ def _assemble(hdr, layout, p, est, frames, bulk):
     for name in EXTRA_NAMES:
         attrs[name] = float(est.mean[name])
         attrs[f"{name}_se"] = float(est.se[name])
+    attrs["sigma_yx_plate_se"], tau_plate, reliable = plate
+    attrs["sigma_yx_plate_tau"] = tau_plate * dt
+    attrs["sigma_yx_plate_se_reliable"] = int(reliable)
     bed, bed_se = bed_stress(est, bulk)
     plate, plate_se = attrs["sigma_yx_plate"], attrs["sigma_yx_plate_se"]
     diff_se = float(np.hypot(plate_se, bed_se))
