@@ -279,3 +279,16 @@ def test_profile_and_kernel_breakdown():
         assert k[key] > 0, key
     assert k["pairs_per_grain"] >= k["contacts_per_grain"] >= 0
     assert r["cpu_seconds"] > 0 and r["particle_steps_per_cpu_s"] == pytest.approx(500 * 50 / r["cpu_seconds"])
+
+
+def test_study_scenes_on_the_bench_geometry():
+    from grainflow.dem import Material
+
+    thin, deep = bench.scene_named("thin"), bench.scene_named("deep")
+    assert (thin["P"], thin["V"], thin["material"]["mu"]) == (40.0, 1.0, 0.5)
+    assert Material(**thin["material"]).restitution() == pytest.approx(0.92, rel=1e-9)
+    assert (deep["P"], deep["V"], deep["material"]["mu"]) == (10.0, 5.0, 0.3)
+    assert Material(**deep["material"]).restitution() == pytest.approx(0.82, rel=1e-9)
+    assert bench.scene_named("bed") == bench.SCENE
+    with pytest.raises(ValueError, match="scene = 'wide' not known"):
+        bench.scene_named("wide")

@@ -24,6 +24,9 @@ def register(subparsers):
     p.add_argument("--no-lammps", action="store_true", help="time grainflow only")
     p.add_argument("--profile", type=int, default=0, metavar="STEPS",
                    help="also profile STEPS further grainflow steps (first repeat) and print where time goes")
+    p.add_argument("--scene", default="bed", help="bench scene: bed (default; N = 500, 5000, 20000), "
+                   "or the study's own on the bench geometry: thin (thin layer, 500 grains, P = 40, "
+                   "V = 1, mu = 0.5, e = 0.92), deep (deep run P10V5, 5000 grains, mu = 0.3, e = 0.82)")
     p.add_argument("--seed", type=int, default=0, help="seed of the engine-built bed (default 0)")
     p.add_argument("--json", action="store_true", help="one JSON object per line instead of the table")
     p.add_argument("--out", help="also write all results as JSON lines to this file")
@@ -34,7 +37,8 @@ def cmd_bench(args):
     """``grainflow bench``: run the cases, print a table (or JSON lines)."""
     from grainflow.bench import harness as bench
 
-    ns = args.n or ([] if args.init else [500, 5000, 20000])
+    default_n = [500, 5000, 20000] if args.scene == "bed" else [bench.SCENES.get(args.scene, (None, 0))[1]]
+    ns = args.n or ([] if args.init else default_n)
     if args.init and not ns:
         from grainflow.bench.lammps_data import read_lammps_data
 
@@ -57,7 +61,7 @@ def cmd_bench(args):
         results, note = bench.run_bench(ns, threads, steps=args.steps, warmup=args.warmup,
                                         init=args.init, repeats=args.repeats,
                                         lammps=not args.no_lammps, profile=args.profile,
-                                        seed=args.seed, log=log)
+                                        seed=args.seed, log=log, scene=args.scene)
     except RuntimeError as err:
         if "not settled" in str(err):
             # the dispatcher reports ValueError cleanly; say what to do instead

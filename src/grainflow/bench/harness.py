@@ -45,6 +45,31 @@ SCENE = {
     "plate_gravity": False,  # the engine applies gravity to free grains only
 }
 
+def _scene_like(P, V, mu, e, **extra):
+    """The bench scene with another load, drive and material (gamma_n from e for the mean pair)."""
+    from grainflow.dem import Material
+
+    gamma_n = Material.from_restitution(e, mu, k_n=SCENE["material"]["k_n"]).gamma_n
+    material = dict(SCENE["material"], mu=mu, gamma_n=gamma_n)
+    return dict(SCENE, P=P, V=V, material=material, **extra)
+
+
+#: the study's own scenes on the bench geometry (L_x = 50, frozen bottom row, rigid top
+#: plate, dt = 1e-4, skin 0.3): ``thin`` the thin layer (500 grains, P = 40, the thin
+#: material mu = 0.5, e = 0.92, dragged slowly at V = 1: dense), ``deep`` the deep run
+#: P10V5 (5000 grains, mu = 0.3, e = 0.82); name -> (scene builder, default N)
+SCENES = {"bed": (lambda: SCENE, 5000),
+          "thin": (lambda: _scene_like(40.0, 1.0, 0.5, 0.92), 500),
+          "deep": (lambda: _scene_like(10.0, 5.0, 0.3, 0.82), 5000)}
+
+
+def scene_named(name):
+    """The scene dict of a bench scene name (see :data:`SCENES`)."""
+    if name not in SCENES:
+        raise ValueError(f"scene = {name!r} not known: allowed {sorted(SCENES)}")
+    return SCENES[name][0]()
+
+
 #: LAMMPS atom type -> grainflow body (1 mobile -> 0 free, 2 frozen row -> 1, 3 plate -> 2)
 TYPE_TO_BODY = {1: 0, 2: 1, 3: 2}
 
@@ -310,11 +335,12 @@ def data_from_state_like(data):
                          for k, v in data.__dict__.items()})
 
 
-def bed_file(n, init=None, seed=0, scene=SCENE):
+def bed_file(n, init=None, seed=0, scene=SCENE, name="bed"):
     """Path of the bed to start from: ``init`` if given, else the cached engine-built bed.
 
-    The built bed is cached as ``<cache>/bench/bed{n}_seed{seed}_v{BED_VERSION}.data``
-    (see :func:`grainflow.bench.lammps.cache_dir`) and built on first use.
+    The built bed is cached as ``<cache>/bench/{name}{n}_seed{seed}_v{BED_VERSION}.data``
+    (see :func:`grainflow.bench.lammps.cache_dir`; ``name``: the scene's name, whose
+    load the bed settled under) and built on first use.
     """
     if init is not None:
         path = os.fspath(init)
@@ -322,7 +348,7 @@ def bed_file(n, init=None, seed=0, scene=SCENE):
             raise FileNotFoundError(f"--init bed not found: {path}")
         return path
     folder = os.path.join(cache_dir(), "bench")
-    path = os.path.join(folder, f"bed{int(n)}_seed{int(seed)}_v{BED_VERSION}.data")
+    path = os.path.join(folder, f"{name}{int(n)}_seed{int(seed)}_v{BED_VERSION}.data")
     if not os.path.isfile(path):
         print(f"bench: building a settled bed of {n} grains -> {path}", file=sys.stderr)
         start = time.perf_counter()
@@ -377,7 +403,8 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
     pay, see EngineSettings.grains_per_thread),
     ``array_bytes`` and ``bytes_per_grain`` (NumPy arrays held by the
     Simulation), ``setup_seconds`` (reading, building, first step: compile or
-    cache load), ``plate_vx`` (check that the drive held).
+    cache load), ``plate_vx`` (check that the drive held), ``contacts_per_grain``
+    (mean contacts of a grain at the end: dense or gas-like).
     """
     t0 = time.perf_counter()
     data = read_lammps_data(data_file)
@@ -398,7 +425,8 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
            "cpu_seconds": cpu, "particle_steps_per_cpu_s": n * steps / cpu,
            "peak_rss_bytes": peak_rss_bytes(),
            "array_bytes": nbytes, "bytes_per_grain": nbytes / n, "setup_seconds": setup,
-           "plate_vx": float(np.asarray(sample.plate_vx)[1])}
+           "plate_vx": float(np.asarray(sample.plate_vx)[1]),
+           "contacts_per_grain": float(np.mean(sim.contact_counts()))}
     if profile:
         out["profile"] = profile_run(sim, int(profile))
         if threads == 1:
@@ -507,7 +535,7 @@ def run_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profil
 
 
 def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, init=None,
-              repeats=1, lammps=True, profile=0, seed=0, log=None):
+              repeats=1, lammps=True, profile=0, seed=0, log=None, scene="bed"):
     """Every case: for each N, repeats x (grainflow and LAMMPS, each thread count), alternating.
 
     ns: bed sizes; threads: thread counts (LAMMPS: MPI ranks when an MPICH
@@ -516,8 +544,10 @@ def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, in
     alternating repetitions; lammps: also run LAMMPS when it is available
     (its results carry ``ratio``: grainflow / LAMMPS of the run just before);
     profile: steps of the profiled grainflow run (0: none).  ``log``: callable
-    receiving each result as it arrives.  Returns (results, lammps_note).
+    receiving each result as it arrives; scene: a name of :data:`SCENES`.
+    Returns (results, lammps_note); each result carries ``scene``.
     """
+    name, scene = scene, scene_named(scene)
     from grainflow.bench import lammps as lmp
 
     if repeats < 1:
@@ -529,25 +559,25 @@ def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, in
     mpirun = lmp.mpirun_path() if use_lammps else None
     results = []
     for n in ns:
-        path = bed_file(n, init, seed=seed)
+        path = bed_file(n, init, seed=seed, scene=scene, name=name)
         n_file = read_lammps_data(path).n
         if init is not None and n_file != n:
             raise ValueError(f"--n {n} but the --init bed {path} has {n_file} grains")
         w, s = protocol(n_file, steps, warmup)
         for rep in range(repeats):
             for t in threads:
-                r = run_grainflow(path, SCENE, w, s, t, profile=profile if rep == 0 else 0)
-                r.update(repeat=rep, bed=path)
+                r = run_grainflow(path, scene, w, s, t, profile=profile if rep == 0 else 0)
+                r.update(repeat=rep, bed=path, scene=name)
                 results.append(r)
                 if log:
                     log(r)
                 if use_lammps:
                     gf = r["particle_steps_per_s"]
                     if t == 1 or mpirun is not None:
-                        r = lmp.run_lammps(path, SCENE, w, s, ranks=t, omp_threads=1)
+                        r = lmp.run_lammps(path, scene, w, s, ranks=t, omp_threads=1)
                     else:
-                        r = lmp.run_lammps(path, SCENE, w, s, ranks=1, omp_threads=t)
-                    r.update(repeat=rep, bed=path, ratio=gf / r["particle_steps_per_s"])
+                        r = lmp.run_lammps(path, scene, w, s, ranks=1, omp_threads=t)
+                    r.update(repeat=rep, bed=path, scene=name, ratio=gf / r["particle_steps_per_s"])
                     results.append(r)
                     if log:
                         log(r)
