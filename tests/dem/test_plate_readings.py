@@ -1,6 +1,7 @@
 """Plate readings: the time-averaged plate force (exact for constant and linear
 forces, the plate's momentum balance), its reset, and the cheap readings."""
 
+import numba
 import numpy as np
 import pytest
 
@@ -58,7 +59,7 @@ def test_linear_force_gives_its_exact_mean_per_interval():
         assert r.fy[0] - r.fy_mean[0] == pytest.approx(-0.5 * mat.k_n * v * n * dt, rel=1e-6)
 
 
-@pytest.mark.parametrize("threads", [1, 2])
+@pytest.mark.parametrize("threads", [1] + ([2] if numba.config.NUMBA_NUM_THREADS >= 2 else []))
 def test_mean_force_is_the_plates_momentum_balance(threads):
     """With Verlet the mean is the impulse the plate received over the span:
     M (v_y(t1) - v_y(t0)) / span = <F_y> + external load, to round-off, for a
