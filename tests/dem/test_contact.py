@@ -132,8 +132,9 @@ def test_grain_plate_collision_uses_the_plate_body_mass(integrator, case):
     rate = mat.gamma_n * me / mu_r
     t_c = math.pi / math.sqrt(mat.k_n / mu_r - rate ** 2)
     e_expected = math.exp(-rate * t_c)
-    if me == mu_r:
-        assert t_c == pytest.approx(mat.collision_time(me)) and e_expected == pytest.approx(mat.restitution(me))
+    if me == mu_r:   # the pair law of the Material
+        assert t_c == pytest.approx(mat.collision_time(me))
+        assert e_expected == pytest.approx(mat.restitution(me))
     sim = grain_onto_plate(plate, convention, mat, t_c / 50, integrator)
     t_start = t_end = None
     prev = 1.0 - (sim.sample(contacts=False).y[1] - 5.0)

@@ -179,10 +179,10 @@ class PlateReading:
 
     Per plate (2,) for bodies (1 bottom, 2 top), NaN where absent: x (x of
     the plate's first grain, unwrapped, d), y (height of the plate's centre of
-    mass, d), vx, vy
-    (sqrt(g d)), fx, fy (force of the grains on the plate now; external load
-    excluded; units m g), fx_mean, fy_mean (that force averaged over the last
-    ``span`` time units, trapezoidal rule over the steps).  time, step: when.
+    mass, d), vx, vy (sqrt(g d)), fx, fy (force of the grains on the plate at
+    the last step, external load excluded, units m g), fx_mean, fy_mean (that
+    force averaged over the ``span`` time units before this reading, see
+    :meth:`Simulation.plate_reading`).  time, step: when.
     """
 
     time: float
@@ -420,8 +420,8 @@ class Simulation:
         while remaining > 0:
             args = (self._pa, self._body, self._start, self._nbr, self._cdt, self._ct0, self._cfn,
                     self._cst, self._pq, self._pinvm, self._pmode, self._pext, self._pf,
-                    self._pimp, self._pnimp, self._pidx, self._pptr, self._prm, self._iprm, self._clock, self._stepc,
-                    remaining, mid)
+                    self._pimp, self._pnimp, self._pidx, self._pptr, self._prm, self._iprm,
+                    self._clock, self._stepc, remaining, mid)
             if threads > 1:
                 status, done, info = K.advance_threads(*args, self._bounds, self._buf)
             else:
