@@ -43,7 +43,11 @@ basis:
     (about 0.55 core-hours of it for P20F20XL), not by the paper's unstated run lengths.
   deep.prep.time: >-
     a cap: the preparation stops when settled (kinetic energy, plate speed and packing
-    fraction at rest); 60 units, since a heavy plate bouncing on a 100 d bed still rings at 40.
+    fraction at rest). Loaded from the start, the plate bounces on the 100 d bed and still rings
+    at t = 40 (P50V50 quick trial: KE 4.7e-2 P_e d^2 per grain, plate at 2.8 d per unit time);
+    with the grains settling under gravity for the first 40 % of the time and the plate put on
+    them after (settle_fraction 0.4), the same bed is at 2.5e-6 and 0.026 at t = 40
+    (docs/deep-layer.md).
 thin:
   geometry: {n_grains: 500, Lx: 50, Ly: 10}
   prep: {time: 100.0}
@@ -54,7 +58,7 @@ thin:
 deep:
   runs: [P10V5, P10V50, P50V5, P50V50, P50V5L, P50V50L, P20F10, P20F20XL]
   size_scale: 1.0
-  prep: {time: 60.0}
+  prep: {time: 60.0, settle_fraction: 0.4}
   run: {block_time: 10.0, max_time: 250.0, window: 150.0, sample_interval: 0.5,
         steady_window: 100.0, steady_tolerance: 2.5, checkpoint_interval: 50.0}
 reduce: {bin_height: 1.0, bulk_margin: 1.5, min_blocks: 16, chunk_frames: 64}

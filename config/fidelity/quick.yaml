@@ -59,7 +59,7 @@ thin:
 deep:
   runs: [P10V5, P10V50, P50V5, P50V50, P20F10]
   size_scale: 1.0
-  prep: {time: 40.0}
+  prep: {time: 40.0, settle_fraction: 0.4}
   run: {block_time: 5.0, max_time: 150.0, window: 40.0, sample_interval: 0.25,
         steady_window: 30.0, steady_tolerance: 2.5, checkpoint_interval: 20.0}
 reduce: {bin_height: 1.0, bulk_margin: 1.5, min_blocks: 8, chunk_frames: 64}

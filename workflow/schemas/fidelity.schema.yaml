@@ -129,4 +129,9 @@ definitions:
     additionalProperties: false
     properties:
       time: {type: number}
+      settle_fraction: {type: number}
+      settle_ke: {type: number}
+      settle_plate_speed: {type: number}
+      settle_nu_change: {type: number}
+      settle_min_time: {type: number}
     required: [time]

@@ -104,7 +104,7 @@ _CKPT = Key("float", 0.0, 1e7, open_lo=True, default=50.0)
 _FORMAT = Key("str", choices=TRAJECTORY_FORMATS, default="netcdf4")
 #: a preparation's settle criterion (grainflow.scenes.protocols.Preparation)
 _SETTLE = {"settle_ke": Key("float", 0.0, 1.0, open_lo=True, default=1e-5),
-           "settle_plate_speed": Key("float", 0.0, 10.0, open_lo=True, default=1e-2),
+           "settle_plate_speed": Key("float", 0.0, 10.0, open_lo=True, default=5e-2),
            "settle_nu_change": Key("float", 0.0, 1.0, open_lo=True, default=1e-3),
            "settle_min_time": Key("float", 0.0, 1e6, default=5.0)}
 PROTOCOL = {
