@@ -76,6 +76,22 @@ DECISIONS = (
      "so its effect can be measured."),
     ("Shear stress axis", "The hysteresis and the thin-layer figures use the applied F/L_x (as the paper does) "
      "for sigma; fits may use the measured layer stress."),
+    ("Deep-layer stress", "Table 1's -sigma_yx is the better determined of two readings of the same stress: the "
+     "top plate's x force averaged over every step of the window, and the bed average of sigma_yx(y) (force "
+     "balance makes sigma_yx uniform in y in a steady state). Both are in the reduced file with their "
+     "difference in combined standard errors; the continuum solve uses the same value (docs/deep-layer.md)."),
+    ("Steady deep runs", "A deep run is steady only when the two halves of its last transient window and of its "
+     "averaging window agree, within errors from each observable's own correlation time, in plate stress, "
+     "plate height, mean bed velocity, fluid-layer thickness and interface height (and plate velocity for a "
+     "force drive), each at the resolution that matters to the claims (a bin for positions, a quarter grain "
+     "for the plate, 1-2 % for stresses and velocities). A claim that rests on a run that is not steady is "
+     "not judged."),
+    ("The diffusion constant D", "D is fitted to rho_MD / rho_inf (the MD order parameter saturates near 0.95 at "
+     "depth, the model's solid at 1), scanned on a log grid first; a best D next to the value where the model's "
+     "fluid layer vanishes, or at a bound, is reported as undetermined. The rho-only fit gives D_fit; the spread "
+     "of the u-only and rho+u fits about it is its systematic error. D sets the width of the model's "
+     "interface: our MD interfaces (and an independent LAMMPS run of P10V5, 10.7 d) are about 2.5 times "
+     "wider than D = 1 makes them, so our D exceeds the paper's (docs/deep-layer.md)."),
 )
 
 #: how the verdict is defined (shown above the claims table)
