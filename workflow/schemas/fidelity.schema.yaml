@@ -85,9 +85,11 @@ properties:
           max_time: {type: number}
           window: {type: number}
           sample_interval: {type: number}
+          steady_window: {type: number}
           steady_tolerance: {type: number}
           checkpoint_interval: {type: number}
-        required: [block_time, max_time, window, sample_interval, steady_tolerance, checkpoint_interval]
+        required: [block_time, max_time, window, sample_interval, steady_window, steady_tolerance,
+                   checkpoint_interval]
     required: [runs, size_scale, prep, run]
   reduce:
     type: object
