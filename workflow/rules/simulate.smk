@@ -145,7 +145,7 @@ rule amber_trajectory:
         layer="thin|deep",
         name=r"[A-Za-z0-9_.]+",
     params:
-        code=code_hash("io"),
+        code=code_of("convert"),
     threads: 1
     resources:
         runtime=30,

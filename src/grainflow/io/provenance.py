@@ -74,6 +74,7 @@ CODE_OF = {
     "warm": ENGINE + ("dem.cli",),  # ``grainflow warm-cache`` lives in dem.cli
     "simulate": ENGINE + ("scenes", "io", "reduce.blocking", "reduce.steady"),  # the steady-state test
     "reduce": ("reduce", "io"),
+    "convert": ("io",),
     "fit": ("fit", "theory", "paper", "io", "reduce.params"),
     "continuum": ("fit", "theory", "paper", "io", "reduce.params"),
     "plot": ("plots", "theory", "paper", "io", "fit.ramps", "reduce.params"),
