@@ -18,8 +18,13 @@ thin:
 deep:
   # Table 1 of the paper, one row per deep-layer run.
   table: config/table1.tsv
-  # Run ids to simulate; null takes the preset's list.
+  # Run ids to simulate (Table 1 runs or variants); null takes the preset's list.
   runs: null
+  # Variants of Table 1 runs (run, base, overrides, what), for the sensitivity set.
+  variants: config/deep_variants.tsv
+  # Variant ids of the sensitivity set (compared with their bases in the report's
+  # deep section; target `sensitivity`); null takes the preset's list, [] none.
+  sensitivity: null
 
 # Materials (docs/physics.md section 3). Give exactly one of e (restitution; gamma_n
 # derived for the mean pair m_e = 1/2) or gamma_n (paper's convention).

@@ -46,6 +46,8 @@ thin:
           kick_amplitudes: [10.0, 20.0], record_time: 100.0, sample_interval: 0.05, checkpoint_interval: 100.0}
 deep:
   runs: [P10V5, P10V50, P50V5, P50V50, P50V5L, P50V50L, P20F10, P20F20XL]
+  # every variant of config/deep_variants.tsv beside its base
+  sensitivity: [P10V5_heavy, P10V5_gamma, P10V5_tstar, P10V5_s2, P10V5_s3, P20F10_ratio]
   size_scale: 1.0
   prep: {time: 200.0}
   run: {block_time: 10.0, max_time: 600.0, window: 200.0, sample_interval: 0.5,

@@ -58,6 +58,8 @@ thin:
           kick_amplitudes: [10.0, 20.0], record_time: 15.0, sample_interval: 0.05, checkpoint_interval: 50.0}
 deep:
   runs: [P10V5, P10V50, P50V5, P50V50, P20F10]
+  # variants (config/deep_variants.tsv) beside their bases: what the interface width depends on
+  sensitivity: [P10V5_heavy, P10V5_gamma, P10V5_tstar, P10V5_s2, P10V5_s3, P20F10_ratio]
   size_scale: 1.0
   prep: {time: 40.0}
   run: {block_time: 5.0, max_time: 150.0, window: 40.0, sample_interval: 0.25,

@@ -44,6 +44,8 @@ thin:
           kick_amplitudes: [10.0, 20.0], record_time: 1.0, sample_interval: 0.05, checkpoint_interval: 5.0}
 deep:
   runs: [P10V5, P20F10]
+  # one variant, so that CI runs the sensitivity path (its numbers mean nothing here)
+  sensitivity: [P10V5_gamma]
   # fraction of Table 1's grain number; L_x and L_y scale with its square root
   size_scale: 0.04
   prep: {time: 6.0}

@@ -3,8 +3,10 @@
 The workflow's ``common.smk`` calls these functions; they never read Snakemake
 globals, so the same resolution runs in tests and by hand.  Inputs are the
 plain dicts of ``config/config.yaml`` (``config``), of a preset
-``config/fidelity/NAME.yaml`` (``preset``) and the rows of
-``config/table1.tsv`` (``table``: a list of dicts).  Every scene comes out of
+``config/fidelity/NAME.yaml`` (``preset``), the rows of
+``config/table1.tsv`` (``table``: a list of dicts) and those of the deep
+variants table ``config/deep_variants.tsv`` (``variants``: runs made from a
+Table 1 row by stated overrides, :func:`read_variants`).  Every scene comes out of
 the one gate, :func:`grainflow.scenes.config.resolve_scene`, validated and
 JSON-ready in the shape of ``docs/interfaces.md``; :func:`validate_study` runs
 every check before any job and refuses bad input in one line naming the file,
@@ -12,6 +14,7 @@ the field, the value and what is allowed.  Pressures are written and read back
 one way: :func:`fmt_pressure`, :func:`parse_pressure`.
 """
 
+import csv
 import hashlib
 import json
 import math
@@ -184,8 +187,132 @@ def deep_geometry(config, preset, row):
     return geometry
 
 
+#: columns of the deep variants table (config ``deep.variants``), in order
+VARIANT_COLUMNS = ("run", "base", "overrides", "what")
+#: a variant's run id: letters and digits, words joined by single underscores
+VARIANT_ID = r"[A-Za-z0-9]+(_[A-Za-z0-9]+)*"
+
+
+def read_variants(path):
+    """Rows of a deep variants table (``deep.variants``, config/deep_variants.tsv) as
+    dicts {run, base, overrides, what}, ``overrides`` parsed from its JSON
+    ({section: {key: value}}, empty cell: none).  Lines starting with ``#`` are
+    comments.  Raises ValueError, one line naming the file, the run and the field."""
+    with open(path, newline="") as fh:
+        lines = [cells for cells in csv.reader(fh, delimiter="\t", quoting=csv.QUOTE_NONE)
+                 if cells and any(c.strip() for c in cells) and not cells[0].startswith("#")]
+    if not lines or tuple(c.strip() for c in lines[0]) != VARIANT_COLUMNS:
+        got = ", ".join(lines[0]) if lines else "none"
+        raise ValueError(f"{path}: columns {got}: allowed exactly {', '.join(VARIANT_COLUMNS)} "
+                         "(tab-separated)")
+    rows = []
+    for i, cells in enumerate(lines[1:], 2):
+        run = cells[0].strip() or f"row {i - 1}"
+        if len(cells) != len(VARIANT_COLUMNS):
+            raise ValueError(f"{path} run {run}: {len(cells)} cells: allowed {len(VARIANT_COLUMNS)} "
+                             f"({', '.join(VARIANT_COLUMNS)}, tab-separated)")
+        row = dict(zip(VARIANT_COLUMNS, (c.strip() for c in cells)))
+        try:
+            row["overrides"] = json.loads(row["overrides"] or "{}")
+        except json.JSONDecodeError as err:
+            raise ValueError(f"{path} run {run}: overrides = {_short(row['overrides'])}: not JSON "
+                             f"({err.msg} at character {err.pos + 1}); allowed a JSON object "
+                             "{section: {key: value}}") from None
+        rows.append(row)
+    return rows
+
+
+def _variant_keys():
+    """section -> the keys a variant may override: those of a deep preparation's or
+    run's scene (grainflow.scenes.config), the run id aside."""
+    from grainflow.scenes.config import ENGINE, GEOMETRY, MATERIAL, PROTOCOL
+
+    return {"geometry": sorted((set(GEOMETRY["deep_prep"]) | set(GEOMETRY["deep"])) - {"run"}),
+            "material": sorted(MATERIAL), "engine": sorted(ENGINE),
+            "protocol": sorted(set(PROTOCOL["deep_prep"]) | set(PROTOCOL["deep"]))}
+
+
+def check_variants(variants, table, where):
+    """Refuse a variants table (rows of :func:`read_variants`) whose run id is malformed,
+    repeated or a Table 1 id, whose base is not a Table 1 run, whose overrides name an
+    unknown section or key, or whose ``what`` is empty; one line naming ``where`` (the
+    file), the run and the field.  Values are checked by the scene gate."""
+    ids = [row["run"] for row in table]
+    seen = set()
+    allowed = _variant_keys()
+    for row in variants:
+        run = row["run"]
+        at = f"{where} run {run or '?'}"
+        if not re.fullmatch(VARIANT_ID, run):
+            raise ValueError(f"{at}: run = {run!r}: allowed letters and digits joined by single "
+                             "underscores, e.g. P10V5_heavy")
+        if run in ids or run in seen:
+            raise ValueError(f"{at}: run = {run!r} is already a {'Table 1 run' if run in ids else 'variant'}"
+                             ": allowed a new id")
+        seen.add(run)
+        if row["base"] not in ids:
+            raise ValueError(f"{at}: base = {row['base']!r} is not a Table 1 run; allowed: "
+                             f"{', '.join(ids)}")
+        overrides = row["overrides"]
+        if not isinstance(overrides, dict):
+            raise ValueError(f"{at}: overrides = {_short(overrides)}: allowed a JSON object "
+                             "{section: {key: value}}")
+        for section, changes in overrides.items():
+            if section not in allowed:
+                raise ValueError(f"{at}: overrides.{section}: unknown section; allowed "
+                                 f"{', '.join(allowed)}")
+            if not isinstance(changes, dict):
+                raise ValueError(f"{at}: overrides.{section} = {_short(changes)}: allowed a JSON "
+                                 "object {key: value}")
+            for key in changes:
+                if key not in allowed[section]:
+                    raise ValueError(f"{at}: overrides.{section}.{key}: unknown key; allowed "
+                                     f"{', '.join(allowed[section])}")
+        if not row["what"]:
+            raise ValueError(f"{at}: what is empty: allowed one sentence saying what the variant changes")
+
+
+def load_variants(config, table, root="."):
+    """The checked rows of the study's variants table (config ``deep.variants``; none
+    when the key is absent or empty)."""
+    path = config["deep"].get("variants")
+    if not path:
+        return []
+    if not (Path(root) / path).is_file():
+        raise ValueError(f"deep.variants = {path!r}: no such file")
+    variants = read_variants(Path(root) / path)
+    check_variants(variants, table, path)
+    return variants
+
+
+def deep_rows(table, variants=()):
+    """run id -> row of every deep run: Table 1's rows, and each variant as its base's
+    row under its own id, with ``base``, ``overrides`` and ``what`` added."""
+    rows = {row["run"]: row for row in table}
+    for v in variants:
+        rows[v["run"]] = {**rows[v["base"]], "run": v["run"], "base": v["base"],
+                          "overrides": v["overrides"], "what": v["what"]}
+    return rows
+
+
+def _variant_overrides(row, kind):
+    """The overrides of a variant row that the scene of ``kind`` has keys for (a
+    preparation has no drive and no run protocol), {section: {key: value}}."""
+    from grainflow.scenes.config import GEOMETRY, PROTOCOL
+
+    known = {"geometry": GEOMETRY[kind], "protocol": PROTOCOL[kind]}
+    out = {}
+    for section, changes in row.get("overrides", {}).items():
+        kept = {k: v for k, v in changes.items() if section not in known or k in known[section]}
+        if kept:
+            out[section] = kept
+    return out
+
+
 def deep_scene(config, preset, row, kind, overrides=None):
     """Resolved, validated scene of a deep-layer job: ``kind`` in deep_prep, deep;
+    ``row`` a Table 1 row or a variant's (:func:`deep_rows`: its overrides apply to
+    every job whose scene has the key, its seed follows its own run id);
     ``overrides`` ({section: {key: value}}) applied last."""
     name = preset.get("name", "?")
     geometry = deep_geometry(config, preset, row)
@@ -197,7 +324,9 @@ def deep_scene(config, preset, row, kind, overrides=None):
         protocol, section = preset["deep"]["run"], "run"
     else:
         raise ValueError(f"deep scene kind = {kind!r}; allowed: deep_prep, deep")
-    at = f"{config['deep']['table']} run {row['run']}"
+    at = f"{config['deep']['table']} run {row.get('base', row['run'])}"
+    if "base" in row:
+        at += f" (base of variant {row['run']})"
     scaled = f"(x preset {name} deep.size_scale)"
     sources = {"geometry": at, "geometry.n_grains": f"{at} N {scaled}",
                "geometry.Lx": f"{at} Lx {scaled}", "geometry.Ly": f"{at} Ly {scaled}",
@@ -206,20 +335,45 @@ def deep_scene(config, preset, row, kind, overrides=None):
                "geometry.polydispersity": "config material.deep.polydispersity",
                "material": "config material.deep", "engine": f"preset {name} engine",
                "protocol": f"preset {name} deep.{section}"}
+    changes = _variant_overrides(row, kind)
+    if "base" in row:
+        at = f"{config['deep']['variants']} run {row['run']}"
+        sources.update({f"{s}.{k}": f"{at} overrides.{s}.{k}" for s, c in changes.items() for k in c})
+        sources.update({s: f"{at} overrides.{s} over {sources[s]}" for s in changes})
+    for section, values in (overrides or {}).items():
+        changes[section] = {**changes.get(section, {}), **values}
     return _resolve(f"deep {kind} job of run {row['run']}", sources, kind,
                     run_seed(config["seed"], f"deep/{row['run']}/{kind}"), geometry,
-                    config["material"]["deep"], preset["engine"], protocol, overrides)
+                    config["material"]["deep"], preset["engine"], protocol, changes)
 
 
 def preset_runs(config, preset):
-    """Table 1 run ids of this study: ``deep.runs`` of the config, else the preset's."""
+    """Deep run ids of this study (Table 1 runs or variants): ``deep.runs`` of the
+    config, else the preset's."""
     return list(config["deep"]["runs"] or preset["deep"]["runs"])
 
 
-def check_study(config, preset, table):
-    """The checks that span fields or files (the config, the preset, Table 1); raise
-    ValueError naming the field.  A scene's own values are checked by the gate
-    (:func:`study_scenes`)."""
+def preset_sensitivity(config, preset):
+    """Variant ids of the study's sensitivity set: ``deep.sensitivity`` of the config
+    (null: the preset's, absent there: none)."""
+    chosen = config["deep"].get("sensitivity")
+    if chosen is None:
+        chosen = preset["deep"].get("sensitivity") or []
+    return list(chosen)
+
+
+def sensitivity_runs(config, preset, rows):
+    """The runs the sensitivity set compares: each variant of :func:`preset_sensitivity`
+    and its base, bases first (``rows``: :func:`deep_rows`)."""
+    variants = preset_sensitivity(config, preset)
+    bases = [rows[v]["base"] for v in variants]
+    return list(dict.fromkeys(bases + variants))
+
+
+def check_study(config, preset, table, variants=()):
+    """The checks that span fields or files (the config, the preset, Table 1, the
+    variants table); raise ValueError naming the field.  A scene's own values are
+    checked by the gate (:func:`study_scenes`)."""
     pressures = [float(p) for p in config["thin"]["pressures"]]
     names = []
     for i, P in enumerate(config["thin"]["pressures"]):
@@ -240,23 +394,30 @@ def check_study(config, preset, table):
     ids = [row["run"] for row in table]
     if len(set(ids)) != len(ids):
         raise ValueError(f"{config['deep']['table']}: run ids must be unique, got {ids}")
+    names = [v["run"] for v in variants]
     for run in preset_runs(config, preset):
-        if run not in ids:
+        if run not in ids + names:
             raise ValueError(f"deep.runs / preset deep.runs: run {run!r} is not in "
-                             f"{config['deep']['table']}; allowed: {', '.join(ids)}")
+                             f"{config['deep']['table']} or {config['deep'].get('variants') or 'a variants table'}"
+                             f"; allowed: {', '.join(ids + names)}")
+    for run in preset_sensitivity(config, preset):
+        if run not in names:
+            raise ValueError(f"deep.sensitivity / preset deep.sensitivity: run {run!r} is not in "
+                             f"{config['deep'].get('variants') or 'a variants table (deep.variants)'}; "
+                             f"allowed: {', '.join(names) or 'none'}")
 
 
-def study_scenes(config, preset, table):
+def study_scenes(config, preset, table, variants=()):
     """Every job's resolved scene, {(kind, P or run): scene}: the gate run once over
     the whole study, so a bad value stops the workflow before any job."""
-    rows = {row["run"]: row for row in table}
+    rows = deep_rows(table, variants)
     scenes = {}
     for P in config["thin"]["pressures"]:
         for kind in ("thin_prep", "thin_ramp"):
             scenes[kind, float(P)] = thin_scene(config, preset, P, kind)
     relax_P = float(config["thin"]["relax_pressure"])
     scenes["relax", relax_P] = thin_scene(config, preset, relax_P, "relax")
-    for run in preset_runs(config, preset):
+    for run in dict.fromkeys(preset_runs(config, preset) + sensitivity_runs(config, preset, rows)):
         for kind in ("deep_prep", "deep"):
             scenes[kind, run] = deep_scene(config, preset, rows[run], kind)
     return scenes
@@ -329,9 +490,10 @@ def _schema_errors(data, schema_name, root, where):
         raise ValueError(f"{where}: {schema_message(errors[0])}")
 
 
-def validate_study(config, preset, table, root="."):
+def validate_study(config, preset, table, root=".", variants=None):
     """Every check the workflow makes before any job: the files' schemas (their
-    shape), the checks spanning files, then every scene through the gate and the
+    shape), the variants table (:func:`load_variants` when ``variants`` is None),
+    the checks spanning files, then every scene through the gate and the
     reductions' parameters.  Returns the resolved scenes (:func:`study_scenes`).
 
     Raises ValueError, one line, naming the file, the field, the value and what
@@ -346,19 +508,22 @@ def validate_study(config, preset, table, root="."):
         clean = {k: v for k, v in row.items() if v is not None}
         name = f"run {row['run']}" if row.get("run") else f"line {i + 2}"
         _schema_errors(clean, "table1.schema.yaml", root, f"{where} {name}")
-    check_study(config, preset, table)
+    if variants is None:
+        variants = load_variants(config, table, root)
+    check_study(config, preset, table, variants)
     try:
         parse_params(preset["reduce"])
     except ValueError as err:
         raise ValueError(f"preset {preset['name']} reduce: {err}") from None
-    return study_scenes(config, preset, table)
+    return study_scenes(config, preset, table, variants)
 
 
 def load_study(config, root="."):
-    """The preset and the Table 1 rows of ``config``, after :func:`validate_study`:
-    what the workflow reads at its start (``common.smk``)."""
+    """The preset, the Table 1 rows and the variants of ``config``, after
+    :func:`validate_study`: what the workflow reads at its start (``common.smk``)."""
     _schema_errors(config, "config.schema.yaml", root, "config/config.yaml")
     preset = load_preset(config["fidelity"], root)
     table = read_table1(Path(root) / config["deep"]["table"])
-    validate_study(config, preset, table, root)
-    return preset, table
+    variants = load_variants(config, table, root)
+    validate_study(config, preset, table, root, variants)
+    return preset, table, variants

@@ -2,6 +2,7 @@
 # resolved parameters each rule gets as params (so Snakemake's params trigger
 # reruns exactly what a change touches). The resolution itself lives in
 # grainflow.config; nothing here reads a produced file, so --dry-run resolves.
+import json
 import os
 import sys
 
@@ -23,12 +24,14 @@ os.environ.update(PATH=os.pathsep.join([os.path.dirname(sys.executable), _search
 # one gate (grainflow.scenes.config). A refusal is one line: file, field, value,
 # what is allowed (no traceback into this file).
 try:
-    PRESET, _TABLE = gfconfig.load_study(config)
+    PRESET, _TABLE, _VARIANTS = gfconfig.load_study(config)
 except (ValueError, OSError) as _err:
     sys.exit(f"grainflow: config refused: {_err}")
 
 TABLE1 = config["deep"]["table"]
-TABLE_ROWS = {row["run"]: row for row in _TABLE}
+# every deep run, Table 1's and the variants' (config/deep_variants.tsv: a base row, overrides)
+TABLE_ROWS = gfconfig.deep_rows(_TABLE, _VARIANTS)
+TABLE1_RUNS = [row["run"] for row in _TABLE]
 
 FID = PRESET["name"]
 RES = f"results/{FID}"
@@ -39,6 +42,9 @@ RUNTIME = PRESET["runtime"]
 PRESSURES = [gfconfig.fmt_pressure(p) for p in config["thin"]["pressures"]]
 RELAX_P = gfconfig.fmt_pressure(config["thin"]["relax_pressure"])
 RUNS = gfconfig.preset_runs(config, PRESET)
+# the sensitivity set: its variants and their bases (report's deep section, target `sensitivity`)
+SENSITIVITY = gfconfig.preset_sensitivity(config, PRESET)
+SENS_RUNS = gfconfig.sensitivity_runs(config, PRESET, TABLE_ROWS)
 
 THIN_TRAJ = expand(f"{RES}/sim/thin/P{{P}}_ramp.nc", P=PRESSURES)
 RELAX_TRAJ = f"{RES}/sim/thin/P{RELAX_P}_relax.nc"
@@ -51,6 +57,10 @@ FITS = {name: f"{RES}/fits/{name}.json" for name in (
     "gnu", "temperature", "deep_stress")}
 FITS["thresholds"] = FITS["thin_thresholds"]
 CONTINUUM = expand(f"{RES}/continuum/{{run}}.nc", run=RUNS)
+SENS_REDUCED = expand(f"{RES}/reduced/deep/{{run}}.nc", run=SENS_RUNS)
+SENS_CONTINUUM = expand(f"{RES}/continuum/{{run}}.nc", run=SENS_RUNS)
+# the LAMMPS numbers the sensitivity table shows beside ours (not the paper's: their source is in the file)
+LAMMPS_REFERENCE = "docs/lammps_reference.yaml"
 # One row per figure (figures.smk makes plot_NAME from each): its report category and
 # the inputs it hands to `grainflow plot NAME` (option name -> files), in option order.
 FIGURE_TABLE = {
@@ -138,7 +148,8 @@ def continuum_params(wildcards):
     return gfconfig.to_json({
         # the stress state of our own MD run (plate or bed, the better determined), so the model is
         # tested against the system it describes; Table 1's value is shown beside it
-        "run": wildcards.run, "sigma_yx": "measured", "D_paper": paper.D_FIT.get(wildcards.run),
+        "run": wildcards.run, "sigma_yx": "measured",
+        "D_paper": paper.D_FIT.get(TABLE_ROWS[wildcards.run].get("base", wildcards.run)),
         **CALIBRATION, **PRESET["continuum"]})
 
 
@@ -151,4 +162,7 @@ TABLE_SIGMA = gfconfig.to_json({run: float(TABLE_ROWS[run]["minus_sigma_yx"]) fo
 # Table 1's -sigma_yx of every run (the paper's values drawn and judged beside ours).
 FIGURE_PARAMS = gfconfig.to_json({
     "pressures": PRESSURES, "relax_pressure": RELAX_P, "runs": RUNS, "preset": FID,
-    "sigma_yx_table1": {run: float(row["minus_sigma_yx"]) for run, row in TABLE_ROWS.items()}})
+    "sigma_yx_table1": {run: float(TABLE_ROWS[run]["minus_sigma_yx"]) for run in TABLE1_RUNS}})
+# The report is also told the sensitivity set: each variant, its base, what it changes.
+REPORT_PARAMS = gfconfig.to_json({**json.loads(FIGURE_PARAMS), "sensitivity": [
+    {k: TABLE_ROWS[run][k] for k in ("run", "base", "overrides", "what")} for run in SENSITIVITY]})

@@ -61,6 +61,14 @@ rule continuum:
         f"{RES}/figures/continuum_profiles.png",
 
 
+rule sensitivity:
+    """The sensitivity set of the deep layer: each variant's and its base's reduced
+    profiles and continuum solve (what the interface width and D depend on)."""
+    input:
+        SENS_REDUCED,
+        SENS_CONTINUUM,
+
+
 rule fits:
     """Every fit JSON."""
     input:

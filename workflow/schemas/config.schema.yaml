@@ -37,7 +37,12 @@ properties:
       table: {type: string}
       runs:
         type: [array, "null"]
-        items: {type: string, pattern: "^[A-Za-z0-9]+$"}
+        items: {type: string, pattern: "^[A-Za-z0-9]+(_[A-Za-z0-9]+)*$"}
+      variants: {type: [string, "null"], description: "the deep variants table (run, base, overrides, what)"}
+      sensitivity:
+        type: [array, "null"]
+        uniqueItems: true
+        items: {type: string, pattern: "^[A-Za-z0-9]+(_[A-Za-z0-9]+)*$"}
     required: [table, runs]
   material:
     type: object

@@ -74,7 +74,12 @@ properties:
       runs:
         type: array
         minItems: 1
-        items: {type: string, pattern: "^[A-Za-z0-9]+$"}
+        items: {type: string, pattern: "^[A-Za-z0-9]+(_[A-Za-z0-9]+)*$"}
+      sensitivity:
+        description: variant ids (config deep.variants) compared with their bases
+        type: array
+        uniqueItems: true
+        items: {type: string, pattern: "^[A-Za-z0-9]+(_[A-Za-z0-9]+)*$"}
       size_scale: {type: number, exclusiveMinimum: 0, maximum: 1}
       prep: {$ref: "#/definitions/prep"}
       run:

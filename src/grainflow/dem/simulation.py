@@ -22,7 +22,8 @@ from grainflow.dem.neighbors import chunk_bounds, max_cutoff, rebuild
 from grainflow.dem.state import BOTTOM, TOP, State
 
 CHECKPOINT_FORMAT = 2
-#: contacts older than SOLID_AGE * t_c (mean pair) and stuck are "solid"
+#: default of :attr:`EngineSettings.solid_age`: contacts stuck and older than
+#: SOLID_AGE * t_c (mean pair) are "solid"
 SOLID_AGE = 1.1
 
 
@@ -45,7 +46,10 @@ class EngineSettings:
     ``mass``), since the plate moves as one rigid body, and infinite for a
     plate none of whose axes responds to forces (fixed or velocity-driven in
     x and fixed in y), so such a contact damps as against a wall; "grain"
-    (the convention before 2026-12) M is the touching plate grain's own mass.
+    (the convention before 2026-12) M is the touching plate grain's own mass;
+    solid_age: the age threshold t* in units of the mean pair's collision time
+    t_c: a sample's contact is "solid" when it is stuck and older than
+    solid_age * t_c (it classifies contacts only; the dynamics do not depend on it).
     """
 
     dt: float = 1e-4
@@ -59,6 +63,7 @@ class EngineSettings:
     #: costs more than it saves (measured: docs/benchmark.md, "Measured").
     grains_per_thread: int = 2000
     plate_contact_mass: str = "body"
+    solid_age: float = SOLID_AGE
 
     def __post_init__(self):
         if not (math.isfinite(self.dt) and self.dt > 0):
@@ -77,6 +82,8 @@ class EngineSettings:
         if self.plate_contact_mass not in ("body", "grain"):
             raise ValueError(f"plate_contact_mass = {self.plate_contact_mass!r} not known: "
                              "allowed 'body', 'grain'")
+        if not (math.isfinite(self.solid_age) and self.solid_age > 0):
+            raise ValueError(f"solid_age = {self.solid_age} out of range: allowed > 0 (units of t_c)")
         if not (0 < self.max_overlap < 1):
             raise ValueError(f"max_overlap = {self.max_overlap} out of range: allowed 0 < max_overlap < 1")
 
@@ -571,7 +578,7 @@ class Simulation:
             s.ft = -self.material.k_t * self._cdt[on]
             s.stuck = self._cst[on] == 1
             s.age = self.time - self._ct0[on]
-            s.solid = s.stuck & (s.age > SOLID_AGE * self.collision_time())
+            s.solid = s.stuck & (s.age > self.settings.solid_age * self.collision_time())
         return s
 
     # ------------------------------------------------------------- checkpoint

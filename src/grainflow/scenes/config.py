@@ -76,10 +76,14 @@ GEOMETRY_COMMON = {
     "Ly": _pos(100_000.0),
     "polydispersity": Key("float", 0.0, 1.0, open_hi=True),
 }
+#: the top plate's mass M of a deep bed (None: the sum of its grains' masses)
+_PLATE_MASS = Key("float", 0.0, 1e9, open_lo=True, default=None)
 GEOMETRY = {
     "thin": {**GEOMETRY_COMMON, "P": _pos(1e6)},
-    "deep_prep": {**GEOMETRY_COMMON, "P_e": _pos(1e6), "run": Key("str", default="")},
+    "deep_prep": {**GEOMETRY_COMMON, "P_e": _pos(1e6), "run": Key("str", default=""),
+                  "top_plate_mass": _PLATE_MASS},
     "deep": {**GEOMETRY_COMMON, "P_e": _pos(1e6), "run": Key("str", default=""),
+             "top_plate_mass": _PLATE_MASS,
              "drive": Key("str", choices=DRIVES),
              "V": Key("float", -1e4, 1e4, default=None),
              "F_t": Key("float", -1e9, 1e9, default=None)},
@@ -97,6 +101,8 @@ ENGINE = {
     "dt": Key("float", 0.0, 0.01, open_lo=True),
     "skin": _pos(2.0),
     "max_overlap": Key("float", 0.0, 0.5, open_lo=True),
+    # t*, the age (in t_c) beyond which a stuck contact counts as solid (grainflow.dem.simulation)
+    "solid_age": Key("float", 0.0, 100.0, open_lo=True, default=1.1),
 }
 _CKPT = Key("float", 0.0, 1e7, open_lo=True, default=50.0)
 _FORMAT = Key("str", choices=TRAJECTORY_FORMATS, default="netcdf4")

@@ -50,7 +50,7 @@ def make_settings(scene, threads, gravity):
     e = scene["engine"]
     return _engine().EngineSettings(dt=e["dt"], integrator=e["integrator"], skin=e["skin"],
                                     threads=int(threads), gravity=float(gravity),
-                                    max_overlap=e["max_overlap"])
+                                    max_overlap=e["max_overlap"], solid_age=e["solid_age"])
 
 
 def plate_stress(sample, Lx):
@@ -194,7 +194,8 @@ class Preparation(Protocol):
     plates, no gravity; bottom plate fixed in y, top plate loaded with P Lx;
     both plates free in x, so that no shear stress is frozen into the packing.
     deep_prep: the same loose layer under gravity 1, bottom plate fixed; the
-    top plate (free in x) is loaded with P_e Lx (the engine's plates feel no
+    top plate (free in x, of mass ``geometry.top_plate_mass``, default the sum
+    of its grains) is loaded with P_e Lx (the engine's plates feel no
     gravity, so the pressure on the bed's surface is P_e).  With
     ``settle_fraction`` > 0 the plate is first held in place for
     ``settle_fraction * time`` while gravity settles the grains, then put on
@@ -229,8 +230,9 @@ class Preparation(Protocol):
 
     def _plates(self, top_y_mode):
         dem = _engine()
-        top = (dem.PlateControl("free", y_mode="fixed") if top_y_mode == "fixed" else
-               dem.PlateControl("free", y_mode="load", y_value=self.pressure * self.Lx))
+        mass = self.scene["geometry"].get("top_plate_mass") if self.deep else None
+        top = (dem.PlateControl("free", y_mode="fixed", mass=mass) if top_y_mode == "fixed" else
+               dem.PlateControl("free", y_mode="load", y_value=self.pressure * self.Lx, mass=mass))
         bottom = dem.PlateControl("fixed" if self.deep else "free", y_mode="fixed")
         return {BOTTOM: bottom, TOP: top}
 
@@ -607,7 +609,13 @@ class DeepRun(Protocol):
     """Deep layer under gravity (Sec. VI): transient to a steady state, then a window.
 
     Bottom plate fixed; top plate loaded with P_e Lx (plates feel no gravity) and
-    driven in x at velocity V (y free) or by the force F_t.  Every
+    driven in x at velocity V (y free) or by the force F_t.  The top plate moves
+    as one body of mass ``geometry.top_plate_mass`` (None: the sum of its grains'
+    masses, 4 per grain).  The load stays the force P_e Lx whatever the mass:
+    with M = P_e Lx / g (500 for P_e = 10, L_x = 50) the plate is the paper's
+    "heavy plate" whose own weight is the load, because in the engine a plate
+    feels no gravity and the load is the whole external force on it; the mass
+    sets only the plate's inertia and the damping of its contacts.  Every
     ``sample_interval`` the protocol records the observables of
     :func:`deep_observables` (the plate stress averaged over the interval, not
     one instant).  The transient writes one frame (phase 0) per block of
@@ -650,8 +658,11 @@ class DeepRun(Protocol):
 
     def apply_controls(self, sim):
         dem = _engine()
-        top = dem.PlateControl("velocity", self.scene["geometry"]["V"], y_mode="load", y_value=self.load) \
-            if self.drive == "velocity" else dem.PlateControl("force", self.F, y_mode="load", y_value=self.load)
+        mass = self.scene["geometry"].get("top_plate_mass")
+        top = dem.PlateControl("velocity", self.scene["geometry"]["V"], y_mode="load", y_value=self.load,
+                               mass=mass) \
+            if self.drive == "velocity" else dem.PlateControl("force", self.F, y_mode="load", y_value=self.load,
+                                                              mass=mass)
         sim.set_plate(BOTTOM, dem.PlateControl("fixed", y_mode="fixed"))
         sim.set_plate(TOP, top)
 
