@@ -18,7 +18,8 @@ rule render_report:
         study=STUDY_FILES,
         study_plots=expand(f"{RES}/study/{{knob}}.png", knob=STUDY_KNOBS),
         recommendation=f"{RES}/study/recommendation.json",
-        sensitivity=SENS_REDUCED + SENS_CONTINUUM,
+        sens_reduced=SENS_REDUCED,
+        sens_continuum=SENS_CONTINUUM,
         lammps=LAMMPS_REFERENCE,
     output:
         html=report(f"{RES}/report/report.html", caption="../report/report.rst", category="Report"),
@@ -42,6 +43,7 @@ rule render_report:
         "--reduced {input.thin} {input.relax} {input.deep} "
         "--trajectories {input.thin_traj} {input.relax_traj} {input.deep_traj} "
         "--study {input.recommendation} {input.study} {input.study_plots} "
-        "--sensitivity {input.sensitivity} --lammps {input.lammps} "
+        "--sensitivity-reduced {input.sens_reduced} --sensitivity-continuum {input.sens_continuum} "
+        "--lammps {input.lammps} "
         "--preset {params.preset:q} --params {params.figure:q} --code {params.code} "
         "--out {output.html} --claims {output.claims} 2> {log}"

@@ -35,12 +35,14 @@ from grainflow.theory.continuum import ConvergenceError, bin_width, mass_above, 
 from grainflow.theory.order_parameter import A_PAPER, DELTA_STAR, MU_F, Q_EXPONENT, RHO_STAR, check_model
 
 __all__ = ["CONTINUUM_DEFAULTS", "check_continuum_params", "DeepProfile", "deep_profile_from_dataset",
-           "scan_diffusion", "solve_deep_run", "OBJECTIVES"]
+           "scan_diffusion", "solve_deep_run", "OBJECTIVES", "interface_width", "md_interface_width"]
 
 #: the objectives of the D fit, the first the one D_fit reports
 OBJECTIVES = ("rho", "u", "both")
 #: a model profile with min rho above this has no fluid layer
 FLUID_LEVEL = 0.5
+#: the interface's edges in rho / rho_inf: fluid side, solid side
+INTERFACE_LEVELS = (0.25, 0.75)
 
 #: every key of the continuum params JSON with its default (None: required or from the file)
 CONTINUUM_DEFAULTS = {
@@ -133,21 +135,21 @@ def _attr(ds, name):
     return ds.attrs[name]
 
 
-def deep_profile_from_dataset(ds, nu_min=0.05):
-    """Cut a reduced deep dataset (interfaces.md 3) to the granular bed.
+def bed_bins(ds, nu_min=0.05):
+    """The MD bins of a reduced deep dataset inside the granular bed: (indices, y_lo, y_hi).
 
     The bed is [y_bottom_surface, y_top_surface] (the plate surfaces, attributes of
-    the reduced file) when they are finite, else the bins from the first to the
-    last with nu >= nu_min.  MD bins whose centres lie in the bed are compared.
-    Raises ValueError naming what is missing.
+    the reduced file) when they are given and finite, else the bins from the first
+    to the last with nu >= nu_min; a bin is in it when its centre is.  Raises
+    ValueError when fewer than 4 bins remain.
     """
-    for name in ("nu", "rho", "u"):
-        if name not in ds:
-            raise ValueError(f"reduced deep file lacks the variable {name!r}")
+    if "nu" not in ds:
+        raise ValueError("reduced deep file lacks the variable 'nu'")
     y = np.asarray(ds["y"].values, dtype=float)
     h = bin_width(y)
     nu = np.nan_to_num(np.asarray(ds["nu"].values, dtype=float), nan=0.0)
-    lo_s, hi_s = float(_attr(ds, "y_bottom_surface")), float(_attr(ds, "y_top_surface"))
+    lo_s = float(ds.attrs.get("y_bottom_surface", np.nan))
+    hi_s = float(ds.attrs.get("y_top_surface", np.nan))
     if np.isfinite(lo_s) and np.isfinite(hi_s) and hi_s > lo_s:
         y_lo, y_hi = lo_s, hi_s
     else:
@@ -158,6 +160,20 @@ def deep_profile_from_dataset(ds, nu_min=0.05):
     idx = np.flatnonzero((y > y_lo) & (y < y_hi))
     if idx.size < 4:
         raise ValueError(f"only {idx.size} bin(s) between y = {y_lo:.4g} and {y_hi:.4g}: no bed to solve on")
+    return idx, y_lo, y_hi
+
+
+def deep_profile_from_dataset(ds, nu_min=0.05):
+    """Cut a reduced deep dataset (interfaces.md 3) to the granular bed (:func:`bed_bins`).
+    Raises ValueError naming what is missing."""
+    for name in ("nu", "rho", "u"):
+        if name not in ds:
+            raise ValueError(f"reduced deep file lacks the variable {name!r}")
+    for name in ("y_bottom_surface", "y_top_surface"):
+        _attr(ds, name)
+    y = np.asarray(ds["y"].values, dtype=float)
+    nu = np.nan_to_num(np.asarray(ds["nu"].values, dtype=float), nan=0.0)
+    idx, y_lo, y_hi = bed_bins(ds, nu_min)
     zeros = np.zeros(idx.size)
     rho_se = _var(ds, "rho_se", idx)
     u_se = _var(ds, "u_se", idx)
@@ -179,6 +195,65 @@ def plateau(prof, fraction):
         raise ValueError(f"fewer than 2 finite rho bins in the lowest {fraction:g} of the bed: no plateau")
     vals = prof.rho[low]
     return float(np.median(vals)), float(np.std(vals, ddof=1))
+
+
+def interface_width(y, rho, rho_se=None, lo=INTERFACE_LEVELS[0], hi=INTERFACE_LEVELS[1]):
+    """Width [d] of the solid-fluid interface of a profile rho(y) with the fluid on top
+    (rho over its deep plateau, so that the solid is 1: rho_MD / rho_inf, or a model's rho).
+
+    From the height where rho, going up, falls through ``hi`` for the last time to the
+    first height above it where it falls through ``lo``, each crossing interpolated
+    linearly between the bins.  Returns (width, se) with se from ``rho_se`` (per bin,
+    in rho's units) through the local slope at each crossing, the two crossings in
+    quadrature (NaN without rho_se); None when rho never reaches ``hi`` or never falls
+    to ``lo`` above it.
+    """
+    y, rho = np.asarray(y, dtype=float), np.asarray(rho, dtype=float)
+    se = np.full(y.shape, np.nan) if rho_se is None else np.asarray(rho_se, dtype=float)
+    ok = np.isfinite(y) & np.isfinite(rho)
+    order = np.argsort(y[ok])
+    y, rho, se = y[ok][order], rho[ok][order], se[ok][order]
+    solid = np.flatnonzero(rho >= hi)
+    if not solid.size or solid[-1] == y.size - 1:
+        return None
+    k = solid[-1]
+    fluid = np.flatnonzero(rho[k + 1:] <= lo)
+    if not fluid.size:
+        return None
+    j = k + 1 + int(fluid[0])
+
+    def crossing(a, level):  # rho[a] >= level >= rho[a + 1], not both equal
+        f = (rho[a] - level) / (rho[a] - rho[a + 1])
+        slope = abs(rho[a + 1] - rho[a]) / (y[a + 1] - y[a])
+        return y[a] + f * (y[a + 1] - y[a]), ((1.0 - f) * se[a] + f * se[a + 1]) / slope
+
+    y_hi, se_hi = crossing(k, hi)
+    y_lo, se_lo = crossing(j - 1, lo)
+    return float(y_lo - y_hi), float(np.hypot(se_hi, se_lo))
+
+
+def md_interface_width(ds, plateau_fraction=CONTINUUM_DEFAULTS["plateau_fraction"], nu_min=0.05):
+    """Interface width of a reduced deep file's MD profile (:func:`interface_width` of
+    rho / rho_inf over the bed of :func:`bed_bins`, rho_inf its :func:`plateau`, as the
+    D fit takes them).  Returns (width, se, rho_inf) [d, d, 1], or None when the file has
+    no rho, no bed, no plateau or no interface."""
+    if "rho" not in ds:
+        return None
+    try:
+        idx, y_lo, y_hi = bed_bins(ds, nu_min)
+    except ValueError:
+        return None
+    y = np.asarray(ds["y"].values, dtype=float)[idx] - y_lo
+    rho = np.asarray(ds["rho"].values, dtype=float)[idx]
+    rho_se = np.asarray(ds["rho_se"].values, dtype=float)[idx] if "rho_se" in ds else None
+    try:
+        rho_inf, _ = plateau(DeepProfile(y=y, rho=rho, H=y_hi - y_lo), plateau_fraction)
+    except ValueError:
+        return None
+    if not rho_inf > 0:
+        return None
+    got = interface_width(y, rho / rho_inf, None if rho_se is None else rho_se / rho_inf)
+    return None if got is None else (got[0], got[1], rho_inf)
 
 
 def _curvature_error(S, x0, lo, hi, n, noise_var=0.0):

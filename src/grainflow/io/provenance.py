@@ -78,8 +78,8 @@ CODE_OF = {
     "fit": ("fit", "theory", "paper", "io", "reduce.params"),
     "continuum": ("fit", "theory", "paper", "io", "reduce.params"),
     "plot": ("plots", "theory", "paper", "io", "fit.ramps", "reduce.params"),
-    "report": ("report", "plots", "theory", "paper", "io", "fit.ramps", "reduce.params", "study.common",
-               "study.recommend", "study.scales"),
+    "report": ("report", "plots", "theory", "paper", "io", "fit.ramps", "fit.continuum", "reduce.params",
+               "study.common", "study.recommend", "study.scales"),
     "study": ENGINE + ("scenes", "reduce", "fit", "theory", "paper", "study", "io", "config", "cli"),
     "recommend": ("study",),
 }

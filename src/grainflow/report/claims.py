@@ -404,14 +404,17 @@ def _spread_text(ctx):
     return f"sd {ctx['seed_sd']:.3g} over {ctx['seeds']} seeds (mean {ctx['seed_mean']:.4g})"
 
 
-def evaluate(fits, continuum, derived, claims=None, context=None):
+def evaluate(fits, continuum, derived, claims=None, context=None, notes=None):
     """One row per claim: dict with COLUMNS plus ``kind``, ``figure``, ``source``.
 
     claims: from :func:`build_claims` (default: ``build_claims()``, the paper's
     pressures and this checkout's Table 1); context: {claim id: {"protocol",
     "seed_sd", "seeds", "seed_mean", "variants"}} from :func:`threshold_context`;
-    a claim in it gets the seed spread added to its uncertainty in quadrature.
+    a claim in it gets the seed spread added to its uncertainty in quadrature; notes:
+    {claim id: sentence} appended to that claim's ``why`` (the deep sensitivity set's
+    spread, :func:`grainflow.report.sensitivity.claim_notes`).
     """
+    notes = notes or {}
     claims = build_claims() if claims is None else claims
     context = context or {}
     rows = []
@@ -434,6 +437,8 @@ def evaluate(fits, continuum, derived, claims=None, context=None):
         seed_text = _seed_mean_text(ctx, claim.paper) if ctx and ours is not None else ""
         if seed_text:
             why = f"{why}; {seed_text}"
+        if claim.id in notes:
+            why = f"{why}; {notes[claim.id]}"
         rows.append({
             "id": claim.id, "section": claim.section, "quantity": claim.quantity,
             "paper": "" if claim.paper is None else claim.paper,

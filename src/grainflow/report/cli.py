@@ -19,8 +19,14 @@ def register(subparsers):
     p.add_argument("--preset", default="", help="the resolved preset and config as JSON (provenance)")
     p.add_argument("--params", default="{}",
                    help='JSON: {"pressures": [...], "relax_pressure": P, "runs": [...], '
-                        '"sigma_yx_table1": {run: -sigma_yx}} (the claims follow them; each defaults to the '
-                        "paper's, Table 1 to this checkout's config/table1.tsv)")
+                        '"sigma_yx_table1": {run: -sigma_yx}, "sensitivity": [{run, base, overrides, what}]} '
+                        "(the claims follow them; each defaults to the paper's, Table 1 to this checkout's "
+                        "config/table1.tsv; sensitivity: the variants shown beside their bases, default none)")
+    p.add_argument("--sensitivity-reduced", nargs="*", default=[],
+                   help="reduced deep files of the sensitivity set (its variants and their bases)")
+    p.add_argument("--sensitivity-continuum", nargs="*", default=[],
+                   help="continuum files of the sensitivity set")
+    p.add_argument("--lammps", default="", help="LAMMPS reference numbers (docs/lammps_reference.yaml)")
     p.add_argument("--out", required=True, help="output report.html")
     p.add_argument("--code", default="", help="hash of the code that drew it (recorded in the output)")
     p.add_argument("--claims", required=True, help="output claims.csv")
@@ -37,8 +43,11 @@ def run(args):
     expected = {k: params[k] for k in ("pressures", "runs") if k in params}
     claims = build_claims(params.get("pressures"), params.get("relax_pressure"), params.get("sigma_yx_table1"),
                           params.get("runs"))
+    sensitivity = {"variants": params.get("sensitivity", []), "reduced": args.sensitivity_reduced,
+                   "continuum": args.sensitivity_continuum, "lammps": args.lammps or None}
     rows = build_report(args.out, args.claims, args.figures, args.fits, args.continuum, args.reduced,
-                        args.trajectories, args.study, args.preset, expected, claims=claims)
+                        args.trajectories, args.study, args.preset, expected, claims=claims,
+                        sensitivity=sensitivity)
     counts = {v: sum(r["verdict"] == v for r in rows) for v in VERDICTS}
     print(f"report: {len(rows)} claims: {counts}; wrote {args.out} and {args.claims}", file=sys.stderr)
     return 0

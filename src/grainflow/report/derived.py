@@ -10,6 +10,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from grainflow.fit.continuum import md_interface_width
 from grainflow.fit.ramps import ends_flowing, flowing_steps, ramp_directions, relaxation_times
 from grainflow.plots.data import var
 
@@ -159,28 +160,16 @@ def deep_rho_plateau(continuum):
     return float(np.mean(v[:, 0])), max(float(np.max(v[:, 1])), spread)
 
 
-def interface_width(ds, lo=0.25, hi=0.75):
-    """Interface width in d: from the topmost bin with rho >= hi up to the first bin above it with
-    rho <= lo (the fluid is on top); None if either is absent."""
-    y = np.asarray(ds["y"].values, dtype=float)
-    rho, _ = var(ds, "rho")
-    ok = np.isfinite(rho) & (np.asarray(ds["nu"].values, dtype=float) > 0.05)
-    y, rho = y[ok], rho[ok]
-    if y.size < 3:
-        return None
-    order = np.argsort(y)
-    y, rho = y[order], rho[order]
-    solid = np.nonzero(rho >= hi)[0]
-    if not solid.size:
-        return None
-    fluid = np.nonzero((rho <= lo) & (np.arange(y.size) > solid[-1]))[0]
-    if not fluid.size:
-        return None
-    return float(y[fluid[0]] - y[solid[-1]])
+def interface_width(ds):
+    """Interface width in d of a reduced deep file: rho / rho_inf from 0.75 up to 0.25
+    (:func:`grainflow.fit.continuum.md_interface_width`); None if it has none."""
+    got = md_interface_width(ds)
+    return None if got is None else got[0]
 
 
 def deep_interface_width_ratio(deep):
-    """Mean interface width (rho 0.75 -> 0.25) of the P_e = 50 runs over that of the P_e = 10 runs."""
+    """Mean interface width (rho / rho_inf 0.75 -> 0.25, :func:`interface_width`) of the P_e = 50
+    runs over that of the P_e = 10 runs."""
     widths = {10: [], 50: []}
     for run, ds in deep.items():
         P = float(ds.attrs.get("P_e", np.nan))

@@ -21,6 +21,7 @@ from grainflow.plots.style import read_png_info
 from grainflow.report.captions import DECISIONS, PAPER_FINDINGS, VERDICT_RULE
 from grainflow.report.claims import COLUMNS, evaluate, threshold_context, write_claims_csv
 from grainflow.report.derived import derived_metrics
+from grainflow.report.sensitivity import claim_notes, load_lammps_reference, sensitivity_rows
 
 #: the verdicts of the claims table's ``verdict`` column: row colour, badge colour
 VERDICTS = ("agree", "disagree", "inconclusive", "not-run")
@@ -28,6 +29,8 @@ VERDICT_COLOUR = {"agree": "#dff3df", "disagree": "#f8dada", "inconclusive": "#f
 BADGE_COLOUR = {"agree": "#2e7d32", "disagree": "#c62828", "inconclusive": "#a66a00", "not-run": "#707070"}
 #: attributes that record decisions or deviations, collected from every input file
 DECISION_ATTRS = ("deviations", "decisions", "warnings")
+#: heading of the deep layer's sensitivity table
+SENSITIVITY_TITLE = "Deep layer: what the interface width and D depend on"
 TIMING_HINTS = ("wall", "cpu", "elapsed", "runtime", "seconds", "time")  # wall-clock and simulated times
 DIGITS = 4  #: significant digits of the numbers the report prints (the CSVs keep them all)
 
@@ -522,6 +525,62 @@ def toc(entries):
     return f"<nav class='toc'><b>Contents</b><ul>{''.join(items)}</ul></nav>"
 
 
+def _pm(value, se, digits=3):
+    """``value +- se`` as the sensitivity table prints it ("" when no value)."""
+    if value is None:
+        return ""
+    return f"{value:.{digits}g}" + (f" &plusmn; {se:.2g}" if se is not None else "")
+
+
+def _steady_text(flag):
+    return "" if flag is None else "steady" if flag else "<b>not steady</b>"
+
+
+def _D_text(r):
+    if r["D_status"] == "determined" and r["D_fit"] is not None:
+        text = _pm(r["D_fit"], r["D_se"]) + (f" &plusmn; {r['D_sys']:.2g} (sys)" if r["D_sys"] is not None else "")
+        return text + " (determined)"
+    if not r["D_status"]:
+        return ""
+    cliff = f"; cliff at D = {r['D_cliff']:.3g}" if r["D_cliff"] is not None else ""
+    return f"undetermined ({_esc(r['D_status'])}{cliff})"
+
+
+def sensitivity_section(rows, lammps=None):
+    """HTML of the deep layer's sensitivity table (rows of
+    :func:`grainflow.report.sensitivity.sensitivity_rows`), the LAMMPS reference runs
+    beside the run each compares with, and their source sentence."""
+    head = ("run", "what it changes", "steady", "&minus;&sigma;<sub>yx</sub> (reading)",
+            "interface width, MD [d]", "&rho;<sub>&infin;</sub>", "D_fit &plusmn; stat &plusmn; sys",
+            "model width at D_fit [d]", "model width at the paper's D [d]")
+    body = []
+    for r in rows:
+        model = _pm(r["width_model"], None)
+        if model and r["D_status"] != "determined" and r["D_shown"] is not None:
+            model += f" (at D = {r['D_shown']:.3g}, the last with a fluid layer)"
+        sigma = _pm(r["sigma_yx"], r["sigma_yx_se"]) + (f" ({_esc(r['sigma_source'])})" if r["sigma_source"] else "")
+        cells = [f"<b>{_esc(r['run'])}</b>" if r["run"] == r["base"] else _esc(r["run"]), _esc(r["what"]),
+                 _steady_text(r["steady"]), sigma, _pm(r["width"], r["width_se"]), _pm(r["rho_inf"], None),
+                 _D_text(r), model, _pm(r["width_paper"], None)]
+        body.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+        for ref in r["lammps"]:
+            cells = [f"&nbsp;&nbsp;{_esc(ref['label'])}", f"LAMMPS, compares with {_esc(r['run'])}",
+                     _steady_text(ref["steady"]), _pm(*ref["minus_sigma_yx"]) if ref["minus_sigma_yx"] else "",
+                     _pm(*ref["interface_width"]) if ref["interface_width"] else "",
+                     _pm(*ref["rho_inf"]) if ref["rho_inf"] else "", "", "", ""]
+            body.append("<tr class='reference'>" + "".join(f"<td><i>{c}</i></td>" for c in cells) + "</tr>")
+    table = ("<table><tr>" + "".join(f"<th>{h}</th>" for h in head) + "</tr>" + "".join(body) + "</table>")
+    intro = ("<p>Each variant of config/deep_variants.tsv beside its base (bold), from the reduced and continuum "
+             "files. The interface width is the rise of &rho;/&rho;<sub>&infin;</sub> from 0.25 to 0.75 "
+             "(interpolated between bins; its error from the bins' &rho; errors through the local slope); D_fit is "
+             "the continuum fit's, undetermined where the best D of the scan lies at a bound or at the cliff where "
+             "the model's fluid layer vanishes. In the model D sets the width of the interface, not its position: "
+             "compare the MD width with the model's at D_fit and at the paper's D. No parameter here is tuned "
+             "toward the paper's values.</p>")
+    source = f"<p><i>LAMMPS reference (italic rows):</i> {_esc(lammps['source'])}</p>" if lammps else ""
+    return intro + _wrap(table) + source
+
+
 def _preset_of(preset_text):
     """The preset dict inside the report's --preset JSON ({"preset": ..., "config": ...}), or None."""
     try:
@@ -533,33 +592,45 @@ def _preset_of(preset_text):
 
 
 def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(), trajectories=(), study=(),
-                 preset_text="", expected=None, claims=None):
+                 preset_text="", expected=None, claims=None, sensitivity=None):
     """Evaluate the claims and write ``out_csv`` and the self-contained ``out_html``.
 
     figures: PNG paths written by ``grainflow plot``; fits, continuum, reduced,
     trajectories: input paths; study: the speed-accuracy study's CSVs, PNGs and
     recommendation JSON (optional); preset_text: the resolved preset as JSON;
-    claims: from :func:`grainflow.report.claims.build_claims` (None: its defaults).
+    claims: from :func:`grainflow.report.claims.build_claims` (None: its defaults);
+    sensitivity: {"variants": [{run, base, what, overrides}], "reduced": paths,
+    "continuum": paths, "lammps": path or None} for the deep sensitivity table (None:
+    no table), whose spreads the D claims' ``why`` names.
     Returns the claims rows.
     """
     inp = load_inputs(reduced, fits, continuum, (), expected)
+    sens_rows, lammps = [], None
+    if sensitivity and sensitivity.get("variants"):
+        files = load_inputs(sensitivity.get("reduced", ()), (), sensitivity.get("continuum", ()))
+        lammps = load_lammps_reference(sensitivity["lammps"]) if sensitivity.get("lammps") else None
+        sens_rows = sensitivity_rows(sensitivity["variants"], files.deep, files.continuum, lammps)
     for p in list(figures) + list(trajectories) + list(study):
         if not Path(p).exists():
             raise FileNotFoundError(f"report input {p} does not exist")
     protocol = [p for p in study if Path(p).name == "protocol.csv"]
     context = threshold_context(protocol[0]) if protocol else {}
-    rows = evaluate(inp.fits, inp.continuum, derived_metrics(inp), claims=claims, context=context)
+    rows = evaluate(inp.fits, inp.continuum, derived_metrics(inp), claims=claims, context=context,
+                    notes=claim_notes(sens_rows))
     check_claim_rows(rows)
     write_claims_csv(rows, out_csv)
-    write_report_html(out_html, rows, figures, inp.fits, continuum, reduced, trajectories, study, preset_text)
+    extra = sensitivity_section(sens_rows, lammps) if sens_rows else ""
+    write_report_html(out_html, rows, figures, inp.fits, continuum, reduced, trajectories, study, preset_text,
+                      sensitivity_html=extra)
     return rows
 
 
 def write_report_html(out_html, rows, figures=(), fits=None, continuum=(), reduced=(), trajectories=(),
-                      study=(), preset_text=""):
+                      study=(), preset_text="", sensitivity_html=""):
     """Write the self-contained report of the evaluated claims ``rows`` (each with ``verdict``
-    and ``why``); fits: fit key -> JSON (provenance); the other arguments as for
-    :func:`build_report`."""
+    and ``why``); fits: fit key -> JSON (provenance); sensitivity_html: the deep
+    sensitivity table (:func:`sensitivity_section`, "" for none); the other arguments as
+    for :func:`build_report`."""
     check_claim_rows(rows)
     title = "grainflow: Volfson, Tsimring &amp; Aranson, PRE 68, 021301 (2003), reproduced"
     prov, recorded = provenance({"trajectory": list(map(str, trajectories)), "reduced": list(map(str, reduced)),
@@ -571,8 +642,10 @@ def write_report_html(out_html, rows, figures=(), fits=None, continuum=(), reduc
     fig_names = [Path(p).stem for p in figures]
     parts = study_parts(study, _preset_of(preset_text)) if study else []
     contents = [("claims", "Claims: paper vs ours", []),
-                ("figures", "Figures", [(f"fig-{n}", PAPER_FINDINGS.get(n, (n, ""))[0]) for n in fig_names]),
-                ("decisions", "Deviations and decisions", [])]
+                ("figures", "Figures", [(f"fig-{n}", PAPER_FINDINGS.get(n, (n, ""))[0]) for n in fig_names])]
+    if sensitivity_html:
+        contents.append(("sensitivity", SENSITIVITY_TITLE, []))
+    contents.append(("decisions", "Deviations and decisions", []))
     if parts:
         contents.append(("study", "Speed-accuracy study, recommended settings and extremes",
                          [(a, t) for a, t, _ in parts]))
@@ -586,8 +659,10 @@ def write_report_html(out_html, rows, figures=(), fits=None, continuum=(), reduc
         claims_table(rows, fig_names),
         "<h2 id='figures'>Figures</h2>",
         *[figure_block(p, rows) for p in figures],
-        "<h2 id='decisions'>Deviations and decisions</h2><ul>" + "".join(decisions) + "</ul>",
     ]
+    if sensitivity_html:
+        body += [f"<h2 id='sensitivity'>{SENSITIVITY_TITLE}</h2>", sensitivity_html]
+    body.append("<h2 id='decisions'>Deviations and decisions</h2><ul>" + "".join(decisions) + "</ul>")
     if parts:
         body += ["<h2 id='study'>Speed-accuracy study, recommended settings and extremes</h2>",
                  "\n".join(f"<h3 id='{_esc(a)}'>{_esc(t)}</h3>{h}" for a, t, h in parts)]
