@@ -103,3 +103,53 @@ def test_deep_run_has_a_transient_then_a_production_window(tmp_path, deep_prep):
     assert np.all(ds["plate_y"].values[:, 0] == ds["plate_y"].values[0, 0])
     assert np.all(ds["contact_count"].values > 0)
     ds.close()
+
+
+def test_top_plate_mass_reaches_the_engine(tmp_path, deep_prep):
+    from grainflow.dem.simulation import PlateControl
+    from grainflow.scenes.config import validate_scene
+    from grainflow.scenes.protocols import TOP, DeepRun, Preparation
+
+    scene = make_scene("deep")
+    scene["geometry"]["top_plate_mass"] = 50.0
+    run = DeepRun(validate_scene(scene), str(tmp_path / "heavy.nc"), prep=deep_prep)
+    sim = run.build()
+    control = sim._controls[TOP]
+    assert isinstance(control, PlateControl) and control.mass == 50.0
+    assert sim._pinvm[TOP - 1] == pytest.approx(1 / 50.0)
+    assert control.y_value == pytest.approx(10.0 * 10)  # the load stays P_e L_x: plates feel no gravity
+    light = DeepRun(validate_scene(make_scene("deep")), str(tmp_path / "light.nc"), prep=deep_prep).build()
+    assert light._controls[TOP].mass is None
+    assert light._pinvm[TOP - 1] == pytest.approx(1 / light._plate_mass_default[TOP])
+    prep_scene = make_scene("deep_prep")
+    prep_scene["geometry"]["top_plate_mass"] = 50.0
+    prep = Preparation(validate_scene(prep_scene), str(tmp_path / "prep.npz"))
+    assert prep._plates("load")[TOP].mass == 50.0
+
+
+def test_solid_age_threshold_is_an_engine_setting():
+    from grainflow.dem.simulation import SOLID_AGE, EngineSettings
+    from grainflow.scenes.config import validate_scene
+    from grainflow.scenes.protocols import make_settings
+
+    scene = validate_scene(make_scene("deep"))
+    assert scene["engine"]["solid_age"] == SOLID_AGE == 1.1
+    scene["engine"]["solid_age"] = 2.2
+    assert make_settings(validate_scene(scene), 1, 1.0).solid_age == 2.2
+    with pytest.raises(ValueError, match="solid_age = 0.0 out of range"):
+        EngineSettings(solid_age=0.0)
+
+
+def test_a_sample_classifies_solid_contacts_by_the_settings_threshold(deep_prep):
+    import dataclasses
+
+    from grainflow.dem import Simulation
+
+    sim = Simulation.from_checkpoint(deep_prep)
+    s = sim.sample(contacts=True)
+    t_c = sim.collision_time()
+    assert np.any(s.solid)
+    np.testing.assert_array_equal(s.solid, s.stuck & (s.age > 1.1 * t_c))
+    age = float(np.max(s.age[s.solid])) / t_c
+    sim.settings = dataclasses.replace(sim.settings, solid_age=age + 1.0)
+    assert not np.any(sim.sample(contacts=True).solid)

@@ -6,8 +6,9 @@ import yaml
 from workflow_helpers import planned_jobs, snakemake
 
 
-@pytest.mark.parametrize("preset, deep_runs", [("smoke", 2), ("quick", 5), ("paper", 8)])
-def test_dry_run_lists_the_designed_jobs(workflow_copy, preset, deep_runs):
+@pytest.mark.parametrize("preset, table_runs, variants", [("smoke", 2, 1), ("quick", 5, 6), ("paper", 8, 6)])
+def test_dry_run_lists_the_designed_jobs(workflow_copy, preset, table_runs, variants):
+    deep_runs = table_runs + variants  # the report shows the sensitivity set's variants beside their bases
     out = snakemake(workflow_copy, "--dry-run", "--config", f"fidelity={preset}")
     assert out.returncode == 0, out.stdout
     jobs = planned_jobs(out.stdout)
@@ -29,6 +30,27 @@ def test_named_target_builds_only_what_it_needs(workflow_copy):
     jobs = planned_jobs(out.stdout)
     assert "simulate_deep" not in jobs and "render_report" not in jobs
     assert jobs["simulate_thin_ramp"] >= 1 and jobs["fit_thin_thresholds"] == 1
+
+
+def test_sensitivity_target_builds_the_variants_and_their_bases(workflow_copy):
+    out = snakemake(workflow_copy, "--dry-run", "--printshellcmds", "sensitivity")
+    assert out.returncode == 0, out.stdout
+    jobs = planned_jobs(out.stdout)
+    runs = ["P10V5", "P20F10", "P10V5_heavy", "P10V5_gamma", "P10V5_tstar", "P10V5_s2", "P10V5_s3", "P20F10_ratio"]
+    assert jobs["simulate_deep"] == jobs["reduce_deep_profiles"] == jobs["solve_continuum"] == len(runs)
+    for run in runs:
+        for path in (f"sim/deep/{run}_prep.npz", f"sim/deep/{run}.nc", f"reduced/deep/{run}.nc",
+                     f"continuum/{run}.nc"):
+            assert f"results/quick/{path}" in out.stdout
+    assert "render_report" not in jobs and "P10V50" not in out.stdout
+    assert '"top_plate_mass":500.0' in out.stdout and '"F_t":500.0' in out.stdout
+
+
+def test_no_sensitivity_set_when_the_config_names_none(workflow_copy):
+    _edit(workflow_copy / "config" / "config.yaml", lambda c: c["deep"].update(sensitivity=[]))
+    out = snakemake(workflow_copy, "--dry-run", "--config", "fidelity=smoke")
+    assert out.returncode == 0, out.stdout
+    assert planned_jobs(out.stdout)["simulate_deep"] == 2 and "P10V5_gamma" not in out.stdout
 
 
 def test_presets_write_to_their_own_directories(workflow_copy):
@@ -65,8 +87,9 @@ def test_pressures_follow_the_config(workflow_copy):
 def _set_table_cell(run, column, value):
     def change(path):
         lines = [line.split("\t") for line in path.read_text().splitlines()]
-        col = lines[0].index(column)
-        for cells in lines[1:]:
+        header = next(cells for cells in lines if not cells[0].startswith("#"))  # comments first
+        col = header.index(column)
+        for cells in lines:
             if cells[0] == run:
                 cells[col] = str(value)
         path.write_text("\n".join("\t".join(cells) for cells in lines) + "\n")
@@ -101,6 +124,12 @@ def _yaml_edit(change):
     ("config/table1.tsv", _set_table_cell("P10V5", "Lx", 51),
      "config/table1.tsv run P10V5: Lx = 51: allowed an even number"),
     ("config/table1.tsv", _set_table_cell("P10V50", "N", -5), "config/table1.tsv run P10V50: N = -5: allowed >= 10"),
+    ("config/deep_variants.tsv", _set_table_cell("P10V5_heavy", "overrides", '{"geometry": {"mass": 5}}'),
+     "config/deep_variants.tsv run P10V5_heavy: overrides.geometry.mass: unknown key"),
+    ("config/deep_variants.tsv", _set_table_cell("P10V5_heavy", "base", "P10V6"),
+     "config/deep_variants.tsv run P10V5_heavy: base = 'P10V6' is not a Table 1 run"),
+    ("config/fidelity/quick.yaml", _yaml_edit(lambda p: p["deep"].update(sensitivity=["P10V5"])),
+     "deep.sensitivity / preset deep.sensitivity: run 'P10V5' is not in config/deep_variants.tsv"),
 ])
 def test_bad_input_is_refused_in_one_line_before_any_job(workflow_copy, path, change, message):
     change(workflow_copy / path)

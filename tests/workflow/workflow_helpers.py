@@ -10,9 +10,10 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
 
 def copy_workflow(dest):
-    """Copy what a user clones (Snakefile, workflow/, config/, profiles/) into ``dest``."""
+    """Copy what a user clones (Snakefile, workflow/, config/, profiles/, docs/: the report
+    reads docs/lammps_reference.yaml) into ``dest``."""
     shutil.copy(ROOT / "Snakefile", dest / "Snakefile")
-    for name in ("workflow", "config", "profiles"):
+    for name in ("workflow", "config", "profiles", "docs"):
         shutil.copytree(ROOT / name, dest / name)
     return dest
 
