@@ -402,8 +402,8 @@ def check_study(config, preset, table, variants=()):
                              f"; allowed: {', '.join(ids + names)}")
     for run in preset_sensitivity(config, preset):
         if run not in names:
-            raise ValueError(f"deep.sensitivity / preset deep.sensitivity: run {run!r} is not in "
-                             f"{config['deep'].get('variants') or 'a variants table (deep.variants)'}; "
+            raise ValueError(f"deep.sensitivity / preset deep.sensitivity: run {run!r} is not a variant of "
+                             f"deep.variants = {config['deep'].get('variants')!r}; "
                              f"allowed: {', '.join(names) or 'none'}")
 
 

@@ -103,7 +103,8 @@ def test_study_params_carry_the_whole_engine():
 
     _, _, params = _workflow_study()
     short = {**params, "engine": {"integrator": "verlet", "dt": 1e-4}}
-    with pytest.raises(ValueError, match=r"engine = .*must give exactly the preset's engine keys"):
+    with pytest.raises(ValueError, match=r"engine = .*must give the preset's engine keys \['dt', 'integrator', "
+                                         r"'max_overlap', 'skin'\], optionally \['solid_age'\]"):
         parse_params(short)
     bare = {**params, "material": {"thin": MAT, "deep": MAT}}
     with pytest.raises(ValueError, match=r"material\.thin = .*with its polydispersity"):

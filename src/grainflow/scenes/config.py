@@ -62,6 +62,11 @@ class Key:
         return f"{what}" + (f" with {lo}value{hi}" if (lo or hi) else "")
 
 
+def required_keys(table):
+    """The keys of a section table (e.g. :data:`ENGINE`) that have no default, sorted."""
+    return sorted(k for k, spec in table.items() if spec.default is _REQUIRED)
+
+
 def _pos(hi, default=_REQUIRED):
     return Key("float", 0.0, hi, open_lo=True, default=default)
 

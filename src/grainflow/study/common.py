@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 
 from grainflow.io.atomic import to_jsonable, write_text
-from grainflow.scenes.config import ENGINE
+from grainflow.scenes.config import ENGINE, required_keys
 from grainflow.study.scales import PRESETS
 
 #: result columns shared by every knob, with their meaning
@@ -75,9 +75,11 @@ def parse_params(text):
             raise ValueError(f"--params material.{which} = {entry!r}: must be a config material "
                              "entry with its polydispersity (config material.thin / .deep)")
     engine = params["engine"]
-    if not isinstance(engine, dict) or set(engine) != set(ENGINE):
-        raise ValueError(f"--params engine = {engine!r}: must give exactly the preset's engine "
-                         f"keys {sorted(ENGINE)} (the study adds no defaults of its own)")
+    if (not isinstance(engine, dict) or not set(required_keys(ENGINE)) <= set(engine)
+            or not set(engine) <= set(ENGINE)):
+        raise ValueError(f"--params engine = {engine!r}: must give the preset's engine keys "
+                         f"{required_keys(ENGINE)}, optionally {sorted(set(ENGINE) - set(required_keys(ENGINE)))} "
+                         "(the study adds no defaults of its own)")
     return params
 
 
