@@ -111,7 +111,8 @@ def test_sensitivity_and_runs_may_name_variants_only_known_ones(study):
     assert ("deep", "P10V5_heavy") in scenes and ("deep", "P20F10_ratio") in scenes
     config["deep"]["sensitivity"] = ["P10V5_light"]
     with pytest.raises(ValueError, match=r"^deep.sensitivity / preset deep.sensitivity: run 'P10V5_light' is "
-                                         r"not a variant of deep.variants = 'config/deep_variants.tsv'; allowed: P10V5_heavy"):
+                                         r"not a variant of deep.variants = 'config/deep_variants.tsv'; "
+                                         r"allowed: P10V5_heavy"):
         gc.validate_study(config, preset, table, root=ROOT)
     config["deep"]["sensitivity"] = []
     assert gc.preset_sensitivity(config, preset) == []

@@ -111,7 +111,8 @@ CONTACT_VARS = {
                                 "long_name": "normal force on i from j along n = (r_i - r_j)/|r_i - r_j|"}),
     "contact_ft": ("f4", "ft", {**_U_FORCE, "units": "m g",
                                 "long_name": "tangential force on i from j along t = (n_y, -n_x)"}),
-    "contact_solid": ("i1", "solid", {"units": "1", "long_name": "1: stuck and older than engine.solid_age t_c (default 1.1)"}),
+    "contact_solid": ("i1", "solid", {"units": "1",
+                                      "long_name": "1: stuck and older than engine.solid_age t_c (default 1.1)"}),
     "contact_stuck": ("i1", "stuck", {"units": "1", "long_name": "1: |k_t delta_t| < mu F_n"}),
     "contact_age": ("f4", "age", {"units": "sqrt(d/g)", "long_name": "time since the contact began"}),
 }
