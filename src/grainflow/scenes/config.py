@@ -81,14 +81,12 @@ GEOMETRY_COMMON = {
     "Ly": _pos(100_000.0),
     "polydispersity": Key("float", 0.0, 1.0, open_hi=True),
 }
-#: the top plate's mass M of a deep bed (None: the sum of its grains' masses)
-_PLATE_MASS = Key("float", 0.0, 1e9, open_lo=True, default=None)
 GEOMETRY = {
     "thin": {**GEOMETRY_COMMON, "P": _pos(1e6)},
     "deep_prep": {**GEOMETRY_COMMON, "P_e": _pos(1e6), "run": Key("str", default=""),
-                  "top_plate_mass": _PLATE_MASS},
+                  "top_plate_mass": Key("float", 0.0, 1e9, open_lo=True, default=None)},
     "deep": {**GEOMETRY_COMMON, "P_e": _pos(1e6), "run": Key("str", default=""),
-             "top_plate_mass": _PLATE_MASS,
+             "top_plate_mass": Key("float", 0.0, 1e9, open_lo=True, default=None),
              "drive": Key("str", choices=DRIVES),
              "V": Key("float", -1e4, 1e4, default=None),
              "F_t": Key("float", -1e9, 1e9, default=None)},

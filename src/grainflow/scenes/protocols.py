@@ -194,12 +194,15 @@ class Preparation(Protocol):
     plates, no gravity; bottom plate fixed in y, top plate loaded with P Lx;
     both plates free in x, so that no shear stress is frozen into the packing.
     deep_prep: the same loose layer under gravity 1, bottom plate fixed; the
-    top plate (free in x, of mass ``geometry.top_plate_mass``, default the sum
-    of its grains) is loaded with P_e Lx (the engine's plates feel no
+    top plate (free in x) is loaded with P_e Lx (the engine's plates feel no
     gravity, so the pressure on the bed's surface is P_e).  With
     ``settle_fraction`` > 0 the plate is first held in place for
     ``settle_fraction * time`` while gravity settles the grains, then put on
-    the bed and loaded (a gentler start for fragile settings).
+    the bed and loaded (a gentler start for fragile settings).  A deep scene's
+    ``top_plate_mass`` (default: the sum of the plate's grains) is the plate
+    body's mass; the load stays the external force P_e Lx whatever the mass,
+    since plates feel no gravity (m = P_e Lx / g is the reading in which the
+    load is the plate's own weight).
 
     The preparation stops when it is settled (:func:`settle_state`), checked
     once per time unit after ``settle_min_time``, at two checks in a row: the
@@ -609,13 +612,7 @@ class DeepRun(Protocol):
     """Deep layer under gravity (Sec. VI): transient to a steady state, then a window.
 
     Bottom plate fixed; top plate loaded with P_e Lx (plates feel no gravity) and
-    driven in x at velocity V (y free) or by the force F_t.  The top plate moves
-    as one body of mass ``geometry.top_plate_mass`` (None: the sum of its grains'
-    masses, 4 per grain).  The load stays the force P_e Lx whatever the mass:
-    with M = P_e Lx / g (500 for P_e = 10, L_x = 50) the plate is the paper's
-    "heavy plate" whose own weight is the load, because in the engine a plate
-    feels no gravity and the load is the whole external force on it; the mass
-    sets only the plate's inertia and the damping of its contacts.  Every
+    driven in x at velocity V (y free) or by the force F_t.  Every
     ``sample_interval`` the protocol records the observables of
     :func:`deep_observables` (the plate stress averaged over the interval, not
     one instant).  The transient writes one frame (phase 0) per block of
@@ -658,11 +655,11 @@ class DeepRun(Protocol):
 
     def apply_controls(self, sim):
         dem = _engine()
-        mass = self.scene["geometry"].get("top_plate_mass")
-        top = dem.PlateControl("velocity", self.scene["geometry"]["V"], y_mode="load", y_value=self.load,
-                               mass=mass) \
+        g = self.scene["geometry"]
+        mass = g["top_plate_mass"]  # None: the sum of its grains
+        top = dem.PlateControl("velocity", g["V"], y_mode="load", y_value=self.load, mass=mass) \
             if self.drive == "velocity" else dem.PlateControl("force", self.F, y_mode="load", y_value=self.load,
-                                                              mass=mass)
+                                                               mass=mass)
         sim.set_plate(BOTTOM, dem.PlateControl("fixed", y_mode="fixed"))
         sim.set_plate(TOP, top)
 
