@@ -57,6 +57,8 @@ thin:
           kick_amplitudes: [10.0, 20.0], record_time: 100.0, sample_interval: 0.05, checkpoint_interval: 100.0}
 deep:
   runs: [P10V5, P10V50, P50V5, P50V50, P50V5L, P50V50L, P20F10, P20F20XL]
+  # every variant of config/deep_variants.tsv beside its base
+  sensitivity: [P10V5_heavy, P10V5_gamma, P10V5_tstar, P10V5_s2, P10V5_s3, P20F10_ratio]
   size_scale: 1.0
   prep: {time: 60.0, settle_fraction: 0.4}
   run: {block_time: 10.0, max_time: 250.0, window: 150.0, sample_interval: 0.5,

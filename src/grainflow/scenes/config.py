@@ -62,6 +62,11 @@ class Key:
         return f"{what}" + (f" with {lo}value{hi}" if (lo or hi) else "")
 
 
+def required_keys(table):
+    """The keys of a section table (e.g. :data:`ENGINE`) that have no default, sorted."""
+    return sorted(k for k, spec in table.items() if spec.default is _REQUIRED)
+
+
 def _pos(hi, default=_REQUIRED):
     return Key("float", 0.0, hi, open_lo=True, default=default)
 
@@ -99,6 +104,8 @@ ENGINE = {
     "dt": Key("float", 0.0, 0.01, open_lo=True),
     "skin": _pos(2.0),
     "max_overlap": Key("float", 0.0, 0.5, open_lo=True),
+    # t*, the age (in t_c) beyond which a stuck contact counts as solid (grainflow.dem.simulation)
+    "solid_age": Key("float", 0.0, 100.0, open_lo=True, default=1.1),
 }
 _CKPT = Key("float", 0.0, 1e7, open_lo=True, default=50.0)
 _FORMAT = Key("str", choices=TRAJECTORY_FORMATS, default="netcdf4")

@@ -50,7 +50,7 @@ def make_settings(scene, threads, gravity):
     e = scene["engine"]
     return _engine().EngineSettings(dt=e["dt"], integrator=e["integrator"], skin=e["skin"],
                                     threads=int(threads), gravity=float(gravity),
-                                    max_overlap=e["max_overlap"])
+                                    max_overlap=e["max_overlap"], solid_age=e["solid_age"])
 
 
 def plate_stress(sample, Lx):
