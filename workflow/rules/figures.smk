@@ -17,6 +17,11 @@ for _name, (_category, _inputs) in FIGURE_TABLE.items():
         params:
             code=code_of("plot"),
             figure=FIGURE_PARAMS,
+            # plain values and default arguments bind this figure's name and input keys now: the
+            # shell command is formatted when the job runs, after the loop has moved on
+            name=_name,
+            files=lambda wildcards, input, keys=tuple(_inputs): " ".join(
+                f"--{key} " + " ".join(input[key]) for key in keys),
         threads: 1
         resources:
             runtime=RUNTIME["plot"],
@@ -24,7 +29,7 @@ for _name, (_category, _inputs) in FIGURE_TABLE.items():
         conda:
             ENV
         message:
-            f"Plotting {_name}"
+            "Plotting {params.name}"
         shell:
-            f"grainflow plot {_name} " + "".join(f"--{key} {{input.{key}}} " for key in _inputs)
-            + "--params {params.figure:q} --code {params.code} --out {output.png} 2> {log}"
+            "grainflow plot {params.name} {params.files} --params {params.figure:q} --code {params.code} "
+            "--out {output.png} 2> {log}"
