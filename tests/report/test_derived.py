@@ -78,7 +78,7 @@ def test_exponential_velocity_has_r2_one():
 def test_metrics_name_the_runs_marked_not_steady():
     deep = {r: synthetic.deep_profile(r) for r in ("P10V5", "P50V50")}
     deep["P50V50"].attrs["steady"] = "false"
-    inp = type("Inputs", (), {"thin": {}, "relax": None, "deep": deep})()
+    inp = type("Inputs", (), {"thin": {}, "relax": None, "deep": deep, "continuum": {}})()
     got = derived.derived_metrics(inp)
     assert got["deep_nu_bulk"].unsteady == "reduced run(s) P50V50"
     deep["P50V50"].attrs["steady"] = 1

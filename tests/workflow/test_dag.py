@@ -6,7 +6,7 @@ import yaml
 from workflow_helpers import planned_jobs, snakemake
 
 
-@pytest.mark.parametrize("preset, table_runs, variants", [("smoke", 2, 1), ("quick", 5, 6), ("paper", 8, 6)])
+@pytest.mark.parametrize("preset, table_runs, variants", [("smoke", 2, 1), ("quick", 5, 4), ("paper", 8, 6)])
 def test_dry_run_lists_the_designed_jobs(workflow_copy, preset, table_runs, variants):
     deep_runs = table_runs + variants  # the report shows the sensitivity set's variants beside their bases
     out = snakemake(workflow_copy, "--dry-run", "--config", f"fidelity={preset}")
@@ -36,7 +36,7 @@ def test_sensitivity_target_builds_the_variants_and_their_bases(workflow_copy):
     out = snakemake(workflow_copy, "--dry-run", "--printshellcmds", "sensitivity")
     assert out.returncode == 0, out.stdout
     jobs = planned_jobs(out.stdout)
-    runs = ["P10V5", "P20F10", "P10V5_heavy", "P10V5_gamma", "P10V5_tstar", "P10V5_s2", "P10V5_s3", "P20F10_ratio"]
+    runs = ["P10V5", "P20F10", "P10V5_heavy", "P10V5_gamma", "P10V5_s2", "P20F10_ratio"]  # quick's four variants
     assert jobs["simulate_deep"] == jobs["reduce_deep_profiles"] == jobs["solve_continuum"] == len(runs)
     for run in runs:
         for path in (f"sim/deep/{run}_prep.npz", f"sim/deep/{run}.nc", f"reduced/deep/{run}.nc",
