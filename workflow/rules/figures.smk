@@ -21,7 +21,8 @@ for _name, (_category, _inputs) in FIGURE_TABLE.items():
             # shell command is formatted when the job runs, after the loop has moved on
             name=_name,
             files=lambda wildcards, input, keys=tuple(_inputs): " ".join(
-                f"--{key} " + " ".join(input[key]) for key in keys),
+                f"--{key} " + (input[key] if isinstance(input[key], str) else " ".join(input[key]))
+                for key in keys),
         threads: 1
         resources:
             runtime=RUNTIME["plot"],
