@@ -80,8 +80,10 @@ def test_metrics_name_the_runs_marked_not_steady():
     deep["P50V50"].attrs["steady"] = "false"
     inp = type("Inputs", (), {"thin": {}, "relax": None, "deep": deep, "continuum": {}})()
     got = derived.derived_metrics(inp)
-    assert got["deep_nu_bulk"].unsteady == "reduced run(s) P50V50"
+    assert got["deep_nu_bulk"].left_out == "P50V50" and got["deep_nu_bulk"].unsteady == ""
     deep["P50V50"].attrs["steady"] = 1
-    assert derived.derived_metrics(inp)["deep_nu_bulk"].unsteady == ""
+    assert derived.derived_metrics(inp)["deep_nu_bulk"].left_out == ""
+    deep["P10V5"].attrs["steady"] = deep["P50V50"].attrs["steady"] = 0
+    assert derived.derived_metrics(inp)["deep_nu_bulk"].value is None
     assert [derived.is_not_steady(f) for f in (None, True, 1, "true", False, 0, "false", "no")] == [
         False, False, False, False, True, True, True, True]

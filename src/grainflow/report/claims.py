@@ -432,8 +432,13 @@ def evaluate(fits, continuum, derived, claims=None, context=None, notes=None):
             why = note[2]  # the data are there but give no value, and the metric says why
         elif ours is None and claim.source and claim.source[0] == "continuum" and claim.source[1] in continuum:
             why = undetermined_text(continuum[claim.source[1]], claim.source[2]) or why
+        elif ours is None and claim.source and claim.source[0] == "fit" and claim.source[1] in fits:
+            reason = (fits[claim.source[1]].get("skipped") or {}).get(claim.source[2])
+            why = f"the data give no value: {reason}" if reason else why
         elif got is not None and got.unsteady:
             verdict_, why = "not-run", f"not steady: {got.unsteady} is marked steady = false; its number is not judged"
+        if ours is not None and note is not None and getattr(note, "left_out", ""):
+            why = f"{why}; over the steady runs only ({note.left_out} left out: not steady)"
         seed_text = _seed_mean_text(ctx, claim.paper) if ctx and ours is not None else ""
         if seed_text:
             why = f"{why}; {seed_text}"

@@ -23,6 +23,7 @@ class Metric(NamedTuple):
     se: object
     why: str = ""
     unsteady: str = ""
+    left_out: str = ""
 
 
 def thin_nu_spread(thin):
@@ -251,8 +252,20 @@ def derived_metrics(inp):
     for name, (fn, data) in candidates.items():
         if data is None or (isinstance(data, dict) and not data):
             continue
+        if isinstance(data, dict):
+            # a metric over several runs is taken over the steady ones, naming those left out
+            runs = not_steady(data)
+            steady = {k: ds for k, ds in data.items() if not is_not_steady(ds.attrs.get("steady"))}
+            if not steady:
+                out[name] = Metric(None, None, why=f"no steady run to measure it on ({runs} not steady)")
+                continue
+            got = fn(steady)
+            if got is None and runs:
+                out[name] = Metric(None, None, why=f"the steady runs give no value ({runs} left out: not steady)")
+            elif got is not None:
+                out[name] = Metric(*got, left_out=runs)
+            continue
         got = fn(data)
         if got is not None:
-            runs = not_steady(data) if isinstance(data, dict) else ""
-            out[name] = Metric(*got, unsteady=f"reduced run(s) {runs}" if runs else "")
+            out[name] = Metric(*got)
     return out
