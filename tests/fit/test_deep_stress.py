@@ -37,6 +37,7 @@ def test_table1_entry_carries_both_readings_and_steadiness():
     ds.attrs["steady"] = 0
     out = core([], [ds], {"table": None})
     entry = out.extra["table1"]["P10V5"]
-    assert entry["source"] == "plate" and entry["steady"] is False and out.extra["steady"] == {"P10V5": False}
+    assert entry["source"] == "plate" and entry["steady"] is False and out.extra["steady_runs"] == {"P10V5": False}
+    assert out.values["sigma_yx_P10V5"].steady is False
     assert entry["plate"] == pytest.approx(5.1) and entry["bed"] == pytest.approx(5.0)
     assert out.values["sigma_yx_P10V5"].value == pytest.approx(5.1)

@@ -236,11 +236,15 @@ def bootstrap(estimate, groups, n_boot=200, seed=12345):
 # ---------------------------------------------------------------------------
 # records
 
-def constant(value, stderr, bootstrap_stderr, units, description):
-    """One entry of a fit file's ``constants`` (interfaces.md 4)."""
+def constant(value, stderr, bootstrap_stderr, units, description, steady=None):
+    """One entry of a fit file's ``constants`` (interfaces.md 4); ``steady`` (bool) only
+    for a value of one run, which the claims do not judge when it is False."""
     f = (lambda v: None if v is None or not np.isfinite(v) else float(v))
-    return {"value": f(value), "stderr": f(stderr), "bootstrap_stderr": f(bootstrap_stderr),
-            "units": units, "description": description}
+    out = {"value": f(value), "stderr": f(stderr), "bootstrap_stderr": f(bootstrap_stderr),
+           "units": units, "description": description}
+    if steady is not None:
+        out["steady"] = bool(steady)
+    return out
 
 
 def record(name, inputs, code_hash, method, constants, data_range, residuals, n_points, **extra):

@@ -6,7 +6,7 @@
   is), beside Table 1's last column (the ``table1`` entry: paper value,
   difference, z = difference / se, the source, the plate and bed values and
   their difference in combined standard errors, and whether the run is
-  steady).  ``steady`` lists each run's steadiness: a value of a run that is
+  steady).  ``steady_runs`` lists each run's steadiness: a value of a run that is
   not steady is kept, but the claims do not call it established.
 - sigma_yx_profile_{run}: weighted mean of -sigma_yx(y) over the bed bins (the
   momentum balance makes it constant in y); profile_rel_spread_{run}: rms
@@ -73,9 +73,10 @@ def core(thin, deep, params):
         run = deep_run(ds)
         a = ds.attrs
         v, e, source = -float(a["sigma_yx_best"]), float(a["sigma_yx_best_se"]), str(a["sigma_yx_best_source"])
-        values[f"sigma_yx_{run}"] = Value(v, e, STRESS_UNITS, f"-sigma_yx ({source} reading, the better "
-                                          f"determined), {run}", boot=source == "plate" and "sigma_yx_plate_blocks" in ds)
         steady[run] = bool(int(a["steady"]))
+        values[f"sigma_yx_{run}"] = Value(v, e, STRESS_UNITS, f"-sigma_yx ({source} reading, the better "
+                                          f"determined), {run}", boot=source == "plate" and "sigma_yx_plate_blocks" in ds,
+                                          steady=steady[run])
         paper = table.get(run)
         comparison[run] = {"paper": paper, "ours": v, "se": e, "source": source, "steady": steady[run],
                            "plate": -float(a["sigma_yx_plate"]), "plate_se": float(a["sigma_yx_plate_se"]),
@@ -113,4 +114,4 @@ def core(thin, deep, params):
         n_points["bagnold_exponent"] = fit.n
         ranges["bagnold"] = {"gamma_dot": finite_range(np.exp(x)), "sigma_R": finite_range(np.exp(y))}
     return Core(values, ranges, residuals, n_points, extra={"table1": comparison, "skipped": skipped,
-                                                            "steady": steady})
+                                                            "steady_runs": steady})
