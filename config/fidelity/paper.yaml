@@ -8,6 +8,9 @@ threads: 1
 # Where each setting comes from (shown beside the study's live recommendation in the
 # report's study section; recommendation.json is rebuilt with every run of the study).
 basis:
+  deep.sensitivity: >-
+    the four variants quick runs (heavy plate, gamma_n = 16.7, a second seed, the other reading of the
+    force column), now at the paper's length; with all six the preset would exceed 4 core-hours.
   engine.integrator: >-
     study timestep knob, results/quick/study/ (quick study run of 2026-12-13, 21:55-22:01 UTC,
     after commit a3abe98): the largest dt meeting the paper budget that the engine accepts
@@ -58,7 +61,7 @@ thin:
 deep:
   runs: [P10V5, P10V50, P50V5, P50V50, P50V5L, P50V50L, P20F10, P20F20XL]
   # every variant of config/deep_variants.tsv beside its base
-  sensitivity: [P10V5_heavy, P10V5_gamma, P10V5_tstar, P10V5_s2, P10V5_s3, P20F10_ratio]
+  sensitivity: [P10V5_heavy, P10V5_gamma, P10V5_s2, P20F10_ratio]
   size_scale: 1.0
   prep: {time: 60.0, settle_fraction: 0.4}
   run: {block_time: 10.0, max_time: 250.0, window: 150.0, sample_interval: 0.5,

@@ -437,6 +437,14 @@ def evaluate(fits, continuum, derived, claims=None, context=None, notes=None):
             why = f"the data give no value: {reason}" if reason else why
         elif got is not None and got.unsteady:
             verdict_, why = "not-run", f"not steady: {got.unsteady} is marked steady = false; its number is not judged"
+        if verdict_ == "inconclusive" and claim.source and claim.source[0] == "continuum" \
+                and claim.source[1] in continuum:
+            attrs = continuum[claim.source[1]].attrs
+            se_, sys_ = _finite(attrs.get(claim.source[2] + "_se")), _finite(attrs.get(claim.source[2] + "_sys"))
+            if se_ is not None and sys_ is not None and sys_ > se_:
+                why = (f"2 x the error {2 * unc:.3g} > tol {claim.tolerance:g}, dominated by the spread over the "
+                       f"fit's objectives ({sys_:.3g} against {se_:.2g} statistical): rho and u want different D, "
+                       "so more averaging will not settle it")
         if ours is not None and note is not None and getattr(note, "left_out", ""):
             why = f"{why}; over the steady runs only ({note.left_out} left out: not steady)"
         seed_text = _seed_mean_text(ctx, claim.paper) if ctx and ours is not None else ""
