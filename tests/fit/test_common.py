@@ -102,9 +102,10 @@ def test_bootstrap_of_a_mean():
     assert boot["m"] == pytest.approx(float(ds["x_se"].values[0]) * np.sqrt(19 / 20), rel=0.15)
 
 
-def test_pressure_from_attribute_or_name():
+def test_pressure_from_the_attribute_only():
     assert pressure_of(xr.Dataset(attrs={"P": 40.0})) == 40.0
-    assert pressure_of(xr.Dataset(attrs={"P": np.nan}), "results/x/P22.5_ramp.nc") == 22.5
-    with pytest.raises(ValueError, match="no pressure"):
+    with pytest.raises(ValueError, match="P22.5_ramp.nc: attribute P = nan"):
+        pressure_of(xr.Dataset(attrs={"P": np.nan}), "results/x/P22.5_ramp.nc")  # the name is not read
+    with pytest.raises(ValueError, match="ramp.nc: attribute P = None"):
         pressure_of(xr.Dataset(), "ramp.nc")
     assert pressure_key(40.0) == "40" and pressure_key(22.5) == "22.5"

@@ -34,7 +34,8 @@ def test_one_plot_rule_per_figure_from_one_table():
     rules = (RULES / "figures.smk").read_text()
     assert "for _name, (_category, _inputs) in FIGURE_TABLE.items():" in rules
     for habit in ('f"plot_{_name}"', 'caption=f"../report/{_name}.rst"', 'pdf=f"{RES}/figures/{_name}.pdf"',
-                  'f"{RES}/logs/figures/{_name}.log"', 'f"Plotting {_name}"', 'f"grainflow plot {_name} "',
+                  'f"{RES}/logs/figures/{_name}.log"', '"Plotting {params.name}"',
+                  '"grainflow plot {params.name} {params.files} ', "name=_name", "figure_options(tuple(_inputs))",
                   "--out {output.png} 2> {log}", "threads: 1", "resources:", "conda:", 'code=code_of("plot")'):
         assert habit in rules, habit
     assert set(PAPER_FINDINGS) == set(FIGURES)

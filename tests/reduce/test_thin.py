@@ -40,7 +40,7 @@ def ramp_file(synth, path, seed=0):
         frames += step_frames(synth, rng, x, y, body, rows, rates, p, 10.0 * k, -delta * 40)
         labels += [{"applied_fx": [delta * 400, -delta * 400], "applied_fy": [0.0, -400.0],
                     "ramp_step": k, "ramp_direction": direction, "applied_delta": delta}] * NF
-    return synth.write(path, r, body, LX, frames, labels, scene={"geometry": {"P": 40.0}})
+    return synth.write(path, r, body, LX, frames, labels, attrs={"P": 40.0})
 
 
 def test_ramp_steps_layer_averages_and_flow_states(synth, tmp_path):

@@ -153,3 +153,19 @@ def test_a_sample_classifies_solid_contacts_by_the_settings_threshold(deep_prep)
     age = float(np.max(s.age[s.solid])) / t_c
     sim.settings = dataclasses.replace(sim.settings, solid_age=age + 1.0)
     assert not np.any(sim.sample(contacts=True).solid)
+
+
+def test_a_preparation_stops_once_settled_and_says_so(tmp_path):
+    from grainflow.scenes.protocols import prep_notes
+
+    # a generous cap: the tiny layer comes to rest long before it
+    out = simulate(make_scene("thin_prep", time=30.0, settle_min_time=1.0), str(tmp_path / "p.npz"))
+    notes = prep_notes(out)
+    assert notes["settled"] is True and notes["settled_time"] < 30.0
+    assert notes["final"]["ke_per_grain"] < notes["criterion"]["settle_ke"]
+    assert notes["prep_time"] == pytest.approx(notes["settled_time"])
+    # a criterion no layer meets: the preparation runs to its cap and says it did not settle
+    out = simulate(make_scene("thin_prep", time=3.0, settle_ke=1e-300), str(tmp_path / "q.npz"))
+    notes = prep_notes(out)
+    assert notes["settled"] is False and notes["settled_time"] is None
+    assert notes["prep_time"] == pytest.approx(3.0, abs=1e-3)

@@ -109,6 +109,17 @@ wildcard_constraints:
     knob="|".join(STUDY_KNOBS),
 
 
+def figure_options(keys):
+    """The params function giving a figure rule's `--KEY FILES...` options for its input
+    ``keys``, bound now (a rule's shell command is formatted when its job runs)."""
+
+    def options(wildcards, input):
+        return " ".join(f"--{key} " + (input[key] if isinstance(input[key], str) else " ".join(input[key]))
+                        for key in keys)
+
+    return options
+
+
 def code_of(stage):
     """Hash of the code a stage runs (grainflow.io.provenance.CODE_OF; a param: code edits
     rerun exactly the rules of the stages they touch)."""

@@ -20,9 +20,7 @@ for _name, (_category, _inputs) in FIGURE_TABLE.items():
             # plain values and default arguments bind this figure's name and input keys now: the
             # shell command is formatted when the job runs, after the loop has moved on
             name=_name,
-            files=lambda wildcards, input, keys=tuple(_inputs): " ".join(
-                f"--{key} " + (input[key] if isinstance(input[key], str) else " ".join(input[key]))
-                for key in keys),
+            files=figure_options(tuple(_inputs)),
         threads: 1
         resources:
             runtime=RUNTIME["plot"],

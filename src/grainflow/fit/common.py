@@ -255,22 +255,16 @@ def record(name, inputs, code_hash, method, constants, data_range, residuals, n_
 
 
 def pressure_of(ds, path=None):
-    """Pressure P of a thin reduced file: its ``P`` attribute, else the P{P} of its name."""
+    """Pressure P of a thin reduced file: its ``P`` attribute (read strictly: a file
+    without a positive P is an error naming ``path``; the file name is not consulted)."""
     P = ds.attrs.get("P")
     try:
         P = float(P)
     except (TypeError, ValueError):
         P = float("nan")
-    if not np.isfinite(P) and path is not None:
-        stem = Path(path).name
-        if stem.startswith("P"):
-            try:
-                P = float(stem[1:].split("_")[0])
-            except ValueError:
-                pass
     if not (np.isfinite(P) and P > 0):
-        raise ValueError(f"{path or 'thin file'}: no pressure (attribute P = {ds.attrs.get('P')!r}, "
-                         "and no P{P}_ file name)")
+        raise ValueError(f"{path or 'thin file'}: attribute P = {ds.attrs.get('P')!r}: allowed a pressure > 0 "
+                         "(every thin reduction writes it)")
     return P
 
 

@@ -53,13 +53,9 @@ class FigureInputs:
 
 def _pressure_of(ds, path):
     from grainflow.config import fmt_pressure, parse_pressure
+    from grainflow.fit.common import pressure_of
 
-    if "P" in ds.attrs:
-        return parse_pressure(fmt_pressure(ds.attrs["P"]))
-    stem = Path(path).stem
-    if stem.startswith("P") and "_" in stem:
-        return parse_pressure(stem)
-    raise ValueError(f"reduced thin file {path} has no attribute P and no P<P>_ name")
+    return parse_pressure(fmt_pressure(pressure_of(ds, path)))
 
 
 def load_fit(path):

@@ -134,11 +134,9 @@ def _assemble(hdr, layout, p, labels, first, results, info, dt):
                         {"units": "1", "long_name": "jammed / flowing / intermittent, from the "
                          f"per-block strain rates with threshold jam_rate = {p.jam_rate}"})
     _put_window_info(ds, results, info, layout, hdr, dt)
-    P = np.nan
-    if "P" in hdr.attrs:
-        P = float(hdr.attrs["P"])
-    elif "applied_fy" in hdr.plates:
-        P = float(abs(np.mean(hdr.plates["applied_fy"][:, 1])) / hdr.Lx)
+    if "P" not in hdr.attrs:
+        raise ValueError(f"thin trajectory {hdr.path} lacks the global attribute 'P' (every thin ramp writes it)")
+    P = float(hdr.attrs["P"])
     ds.attrs.update(common_attrs(hdr, p, layout))
     ds.attrs.update({"title": "thin Couette ramp: layer averages per ramp step", "P": P})
     return ds
