@@ -50,12 +50,13 @@ def test_changing_one_table_row_reruns_only_that_run(smoke_run):
         table.write_text(original)
     assert out.returncode == 0, out.stdout
     jobs = planned_jobs(out.stdout)
-    assert jobs.get("simulate_deep") == 1 and "P10V5.nc" in out.stdout
+    # the run and smoke's one variant of it (P10V5_gamma inherits its Table 1 row), nothing else
+    assert jobs.get("simulate_deep") == 2 and "P10V5.nc" in out.stdout and "P10V5_gamma.nc" in out.stdout
     assert "P20F10.nc" not in out.stdout.split("Job stats")[0].replace("reduced/deep/P20F10.nc", "")
     for rule in ("simulate_deep_prep", "simulate_thin_prep", "simulate_thin_ramp",
                  "simulate_relaxation", "reduce_thin_ramp", "warm_numba_cache"):
         assert rule not in jobs, (rule, jobs)
-    assert jobs.get("reduce_deep_profiles") == 1 and jobs.get("solve_continuum") == 1
+    assert jobs.get("reduce_deep_profiles") == 2 and jobs.get("solve_continuum") == 2
 
 
 def test_changing_one_ramp_reruns_only_that_pressure(smoke_run):
