@@ -14,20 +14,21 @@ def two_disks(R1=0.5, R2=0.5, v0=1.0, gap=0.01, Lx=20.0, omega=(0.0, 0.0), vy=(0
                       vy=np.array(vy, dtype=float), omega=np.array(omega, dtype=float))
 
 
-def track_collision(sim, max_steps=100000):
-    """Step until the two disks have touched and separated; returns
+def disk_overlap(sim):
+    """Overlap R_1 + R_2 - |r_1 - r_2| of the two grains of ``sim`` [d]."""
+    st, R = sim.state, sim.state.radius
+    return R[0] + R[1] - np.hypot(st.x[1] - st.x[0], st.y[1] - st.y[0])
+
+
+def track_collision(sim, max_steps=100000, overlap=disk_overlap):
+    """Step until ``overlap(sim)`` has turned positive and back; returns
     (contact duration from interpolated overlap crossings, state after)."""
-    R = sim.state.radius
-    st = sim.state
-    prev = R[0] + R[1] - abs(st.x[1] - st.x[0])
+    prev = overlap(sim)
     t_start = t_end = None
     for _ in range(max_steps):
         t_prev = sim.time
         sim.run(1)
-        st = sim.state
-        dx = st.x[1] - st.x[0]
-        dy = st.y[1] - st.y[0]
-        delta = R[0] + R[1] - np.hypot(dx, dy)
+        delta = overlap(sim)
         if t_start is None and prev <= 0 < delta:
             t_start = t_prev + (sim.time - t_prev) * (-prev) / (delta - prev)
         elif t_start is not None and prev > 0 >= delta:

@@ -136,24 +136,10 @@ def test_grain_plate_collision_uses_the_plate_body_mass(integrator, case):
         assert t_c == pytest.approx(mat.collision_time(me))
         assert e_expected == pytest.approx(mat.restitution(me))
     sim = grain_onto_plate(plate, convention, mat, t_c / 50, integrator)
-    t_start = t_end = None
-    prev = 1.0 - (sim.sample(contacts=False).y[1] - 5.0)
-    for _ in range(2000):
-        t_prev = sim.time
-        sim.run(1)
-        s = sim.sample(contacts=False)
-        delta = 1.0 - (s.y[1] - s.y[0])
-        if t_start is None and prev <= 0 < delta:
-            t_start = t_prev + (sim.time - t_prev) * (-prev) / (delta - prev)
-        elif t_start is not None and prev > 0 >= delta:
-            t_end = t_prev + (sim.time - t_prev) * prev / (prev - delta)
-            break
-        prev = delta
-    assert t_end is not None, "collision did not end"
-    sim.run(5)
+    duration, _ = track_collision(sim, 2000)  # the plate grain and the falling grain, both of radius 1/2
     s = sim.sample(contacts=False)
     e = (s.vy[1] - s.plate_vy[0]) / 1.0
-    assert t_end - t_start == pytest.approx(t_c, rel=5e-3)
+    assert duration == pytest.approx(t_c, rel=5e-3)
     assert e == pytest.approx(e_expected, rel=5e-3)
     if case != "fixed body":   # momentum of grain + plate conserved
         assert s.vy[1] + M * s.plate_vy[0] == pytest.approx(-1.0, abs=1e-12)

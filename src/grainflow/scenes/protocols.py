@@ -23,6 +23,7 @@ from grainflow import __version__
 from grainflow._numba import engine_flags
 from grainflow.io.provenance import CODE_OF, code_hash, git_commit, versions
 from grainflow.io.trajectory import TrajectoryWriter
+from grainflow.reduce.steady import interface_heights, steady_test
 from grainflow.scenes import prepare
 from grainflow.scenes.config import steps
 from grainflow.scenes.runner import log
@@ -584,8 +585,6 @@ def deep_observables(sample, body, Lx, bin_height, drive):
     coming down from the top, above the bottom plate [d]; for a force-driven
     run also plate_vx, the top plate's x velocity [sqrt(g d)].
     """
-    from grainflow.reduce.steady import interface_heights
-
     bottom, top = float(sample.plate_y[0]), float(sample.plate_y[1])
     nbins = max(1, int(math.ceil((top - bottom) / bin_height)))
     yb, Z, Zs = bed_profile(sample, body, bottom, bin_height, nbins)
@@ -655,6 +654,7 @@ class DeepRun(Protocol):
     def build(self):
         sim = self.from_prep(gravity=1.0)
         self.load = self.scene["geometry"]["P_e"] * self.Lx  # plates feel no gravity in the engine
+        self.body = sim.state.body  # original order, as in the samples; fixed for the run
         self.apply_controls(sim)
         return sim
 
@@ -671,6 +671,7 @@ class DeepRun(Protocol):
     def resume(self, slot, frames, position):
         super().resume(slot, frames, position)
         self.load = position["load"]
+        self.body = self.sim.state.body
         self.apply_controls(self.sim)
 
     def initial_position(self):
@@ -706,20 +707,14 @@ class DeepRun(Protocol):
     def _record(self, key):
         p = self.scene["protocol"]
         s = self.sim.sample(contacts=True)
-        obs = deep_observables(s, self._body(), self.Lx, p["bin_height"], self.drive)
+        obs = deep_observables(s, self.body, self.Lx, p["bin_height"], self.drive)
         series = self.pos[key]
         for name, value in obs.items():
             series.setdefault(name, []).append(value)
         return s
 
-    def _body(self):
-        if getattr(self, "_body_orig", None) is None:
-            self._body_orig = self.sim.state.body
-        return self._body_orig
 
     def _test(self, key, n):
-        from grainflow.reduce.steady import steady_test
-
         series = {name: np.asarray(v[-n:]) for name, v in self.pos[key].items()}
         floors = {name: STEADY_RESOLUTION[name][0] + STEADY_RESOLUTION[name][1] * abs(float(np.nanmean(x)))
                   for name, x in series.items()}
