@@ -67,7 +67,8 @@ deep:
   size_scale: 1.0
   prep: {time: 40.0, settle_fraction: 0.4}
   run: {block_time: 5.0, max_time: 150.0, window: 40.0, sample_interval: 0.25,
-        steady_window: 30.0, steady_tolerance: 2.5, checkpoint_interval: 20.0}
+        steady_window: 30.0, steady_tolerance: 2.5, max_plate_speed: 100.0,
+        checkpoint_interval: 20.0}
 reduce: {bin_height: 1.0, bulk_margin: 1.5, min_blocks: 8, chunk_frames: 64}
 continuum: {modes: 64, dt: 0.5, tol: 1.0e-8, max_time: 5000.0}
 runtime: {prep: 30, thin_ramp: 60, relax: 30, deep: 120, reduce: 20, fit: 10, plot: 10}

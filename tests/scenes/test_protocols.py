@@ -105,6 +105,26 @@ def test_deep_run_has_a_transient_then_a_production_window(tmp_path, deep_prep):
     ds.close()
 
 
+def test_a_force_driven_plate_past_max_plate_speed_stops_as_a_runaway(tmp_path, deep_prep):
+    scene = make_scene("deep", max_plate_speed=0.5, window=0.8)
+    del scene["geometry"]["V"]
+    scene["geometry"].update(drive="force", F_t=400.0)  # delta = 4 at the plate: it must slide
+    out = simulate(scene, str(tmp_path / "P10F40.nc"), prep=deep_prep)
+    ds = open_trajectory(out)
+    phase = ds["phase"].values
+    assert ds.attrs["runaway"] == 1 and ds.attrs["steady"] == 0
+    assert int(np.sum(phase == 0)) == 1  # stopped at the first block, not at max_time (5 blocks)
+    assert int(np.sum(phase == 1)) == 8  # two blocks of samples, not the window's 16
+    assert abs(ds["plate_vx"].values[0, 1]) > 0.5
+    ds.close()
+    calm = make_scene("deep", max_plate_speed=1e5)
+    del calm["geometry"]["V"]
+    calm["geometry"].update(drive="force", F_t=400.0)
+    ds = open_trajectory(simulate(calm, str(tmp_path / "calm.nc"), prep=deep_prep))
+    assert ds.attrs["runaway"] == 0 and int(np.sum(ds["phase"].values == 0)) == 5
+    ds.close()
+
+
 def test_top_plate_mass_reaches_the_engine(tmp_path, deep_prep):
     from grainflow.dem.simulation import PlateControl
     from grainflow.scenes.config import validate_scene

@@ -90,5 +90,8 @@ def test_protocol_knob_takes_the_claims_run_as_its_base(tmp_path):
     assert notes["base"] == base and notes["base_source"].startswith("thin_base")
     runs = frame[frame["variant"] == "base"]
     assert set(runs["delta_step"]) == {0.4}
+    dt_runs = frame[frame["variant"] == "dt"]  # the tiny scale's time-step test: dt / 2, first seed
+    assert len(dt_runs) and dt_runs["dt"].tolist() == pytest.approx([5e-5] * len(dt_runs))
+    assert runs["dt"].tolist() == pytest.approx([1e-4] * len(runs))
     with pytest.raises(ValueError, match="unknown keys"):
         run_knob("protocol", {**PARAMS, "thin": base}, str(csv))

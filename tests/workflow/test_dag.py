@@ -6,7 +6,7 @@ import yaml
 from workflow_helpers import planned_jobs, snakemake
 
 
-@pytest.mark.parametrize("preset, table_runs, variants", [("smoke", 2, 1), ("quick", 5, 4), ("paper", 8, 4)])
+@pytest.mark.parametrize("preset, table_runs, variants", [("smoke", 2, 1), ("quick", 5, 4), ("paper", 8, 5)])
 def test_dry_run_lists_the_designed_jobs(workflow_copy, preset, table_runs, variants):
     deep_runs = table_runs + variants  # the report shows the sensitivity set's variants beside their bases
     out = snakemake(workflow_copy, "--dry-run", "--config", f"fidelity={preset}")

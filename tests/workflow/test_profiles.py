@@ -21,10 +21,11 @@ def test_slurm_dry_run_lists_jobs_with_resources(workflow_copy):
     assert out.returncode == 0, out.stdout[-3000:]
     blocks = re.findall(r"rule simulate_deep:\n(.*?)\n\[", out.stdout, flags=re.S)
     # one deep job per Table 1 run of the paper preset and per variant of its sensitivity set
-    assert len(blocks) == 8 + 4
+    preset = yaml.safe_load((ROOT / "config" / "fidelity" / "paper.yaml").read_text())
+    assert len(blocks) == len(preset["deep"]["runs"]) + len(preset["deep"]["sensitivity"])
     for block in blocks:
         resources = re.search(r"resources: (.*)", block).group(1)
-        assert "runtime=2880" in resources and "mem_mb=4000" in resources
+        assert f"runtime={preset['runtime']['deep']}" in resources and "mem_mb=4000" in resources
 
 
 def test_default_profile_resumes_incomplete_jobs():

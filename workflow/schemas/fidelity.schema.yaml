@@ -92,6 +92,7 @@ properties:
           sample_interval: {type: number}
           steady_window: {type: number}
           steady_tolerance: {type: number}
+          max_plate_speed: {type: [number, "null"]}
           checkpoint_interval: {type: number}
         required: [block_time, max_time, window, sample_interval, steady_window, steady_tolerance,
                    checkpoint_interval]

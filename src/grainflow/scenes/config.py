@@ -133,6 +133,9 @@ PROTOCOL = {
     "deep": {"block_time": _pos(1e6), "max_time": _pos(1e7), "window": _pos(1e7),
              "sample_interval": _pos(1e6), "steady_tolerance": _pos(1e3),
              "steady_window": _pos(1e7),
+             # a force-driven top plate faster than this (|v_x|, sqrt(g d)) has run away: the
+             # transient stops, the window shrinks to two blocks, the file says runaway = 1
+             "max_plate_speed": Key("float", 0.0, 1e6, open_lo=True, default=None),
              "bin_height": Key("float", 0.1, 100.0, default=1.0),
              "checkpoint_interval": _CKPT, "format": _FORMAT},
 }

@@ -626,6 +626,10 @@ class DeepRun(Protocol):
     holds or after ``max_time``; then frames (phase 1) are written every
     sample_interval for ``window``, and the same test runs on the window's own
     halves.  The file's ``steady`` attribute is 1 only when both passed.
+    A force-driven plate faster than ``max_plate_speed`` (when set) at the end of
+    a block has run away: the transient stops there, the window shrinks to two
+    blocks (frames for the reduction, at a fraction of the cost) and the file
+    says ``runaway = 1`` (never steady).
     """
 
     labels = ("applied_fx", "applied_fy", "phase")
@@ -641,6 +645,8 @@ class DeepRun(Protocol):
         self.n_test = max(8, steps(p["steady_window"], self.dt) // self.n_interval)
         self.drive = g["drive"]
         self.F = g.get("F_t", 0.0) if self.drive == "force" else 0.0
+        self.max_speed = p["max_plate_speed"] if self.drive == "force" else None
+        self.n_runaway_window = min(self.n_window, 2 * self.per_block)
 
     def extra_attrs(self):
         g = self.scene["geometry"]
@@ -678,10 +684,10 @@ class DeepRun(Protocol):
         self.sim.plate_reading()  # the first interval starts with the drive
         return {"stage": "transient", "t0": self.sim.time, "block": 0, "sample": 0, "series": {},
                 "window_series": {}, "steady_time": None, "steady_reached": 0, "tests": [],
-                "window_test": None, "load": self.load}
+                "window_test": None, "load": self.load, "runaway": 0, "n_window": self.n_window}
 
     def total_steps(self):
-        return (self.max_blocks * self.per_block + self.n_window) * self.n_interval
+        return (self.max_blocks * self.per_block + self.pos["n_window"]) * self.n_interval
 
     def steps_done(self):
         pos = self.pos
@@ -697,7 +703,7 @@ class DeepRun(Protocol):
         steady-state test, or the production window's sample."""
         pos = self.pos
         if pos["stage"] == "production":
-            return f"production window, sample {pos['sample']} of {self.n_window}"
+            return f"production window, sample {pos['sample']} of {pos['n_window']}"
         last = pos["tests"][-1] if pos["tests"] else None
         test = ("steady-state test waits for steady_window" if last is None else
                 "last test: " + ", ".join(k for k, v in last.items() if isinstance(v, dict) and
@@ -727,11 +733,11 @@ class DeepRun(Protocol):
             s = self._record("window_series")
             self.writer.append(s, self.labels_now(1))
             pos["sample"] += 1
-            done = pos["sample"] >= self.n_window
+            done = pos["sample"] >= pos["n_window"]
             if pos["sample"] % max(1, self.per_block) == 0 or done:
-                self.log_sample(s, f"production {pos['sample']}/{self.n_window}")
+                self.log_sample(s, f"production {pos['sample']}/{pos['n_window']}")
             if done:
-                result = self._test("window_series", self.n_window)
+                result = self._test("window_series", pos["n_window"])
                 pos["window_test"] = result.to_dict()
                 log(f"production window: {result.summary()}")
             return done
@@ -751,7 +757,13 @@ class DeepRun(Protocol):
             ok, what = False, f"waiting for steady_window ({n_done}/{self.n_test} samples)"
         syx = np.mean(pos["series"]["sigma_yx_plate"][-self.per_block:])
         self.log_sample(s, f"block {pos['block']}/{self.max_blocks} <sigma_yx(plate)> = {syx:8.3f}  {what}")
-        if ok or pos["block"] >= self.max_blocks:
+        if self.max_speed is not None:
+            speed = abs(float(np.mean(pos["series"]["plate_vx"][-self.per_block:])))
+            if speed > self.max_speed:
+                ok, pos["runaway"], pos["n_window"] = False, 1, self.n_runaway_window
+                log(f"runaway: the plate moves at {speed:.4g} > max_plate_speed = {self.max_speed:g}; "
+                    f"the transient stops and the window shrinks to {self.n_runaway_window} samples")
+        if ok or pos["block"] >= self.max_blocks or pos["runaway"]:
             pos["stage"] = "production"
             pos["steady_time"] = self.sim.time
             pos["steady_reached"] = int(ok)
@@ -763,7 +775,8 @@ class DeepRun(Protocol):
     def final_attrs(self):
         pos = self.pos
         window_ok = bool(pos["window_test"] and pos["window_test"]["steady"])
-        return {"steady": int(bool(pos["steady_reached"]) and window_ok),
+        return {"steady": int(bool(pos["steady_reached"]) and window_ok and not pos["runaway"]),
+                "runaway": pos["runaway"],
                 "steady_time": pos["steady_time"], "steady_start": pos["steady_time"],
                 "steady_reached": pos["steady_reached"], "window_steady": int(window_ok),
                 # sorted keys: a resumed run's position comes back from JSON with sorted keys

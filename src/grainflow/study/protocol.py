@@ -9,7 +9,10 @@ the scale's own thin layer; compacted preparation, seed 0:
 - ``presheared``: the preparation first sheared through one full up-down
   cycle of the base ramp (engine-driven from the preparation checkpoint);
 - ``step``: a finer (or coarser) delta step;
-- ``settle``: a longer settle time per step.
+- ``settle``: a longer settle time per step;
+- ``dt``: the base ramp of the first seeds again at the time step x ``dt_factors``
+  (scale key, optional), from the same preparation: a paired test of the time
+  step on the thresholds themselves.
 
 Rows: sigma_1, sigma_2, the jumps of gamma_dot and rho at yield, and the
 intermittent steps (flow that re-jams within a step, counted by the reduction's
@@ -29,7 +32,8 @@ PARAM_COLUMNS = {"variant": "base, seed, presheared, step or settle",
                  "seed": "seed of the preparation and ramp",
                  "delta_step": "ramp step of delta = sigma/P",
                  "settle_time": "settle time per ramp step (sqrt(d/g))",
-                 "preparation": "compacted or presheared"}
+                 "preparation": "compacted or presheared",
+                 "dt": "time step of the ramp (sqrt(d/g))"}
 OBSERVABLES = ("sigma_1", "sigma_2", "gamma_dot_jump", "rho_jump")
 
 
@@ -79,20 +83,24 @@ def run(params, scale, workdir):
     geometry = pipeline.thin_geometry(base["n_grains"], base["Lx"], base["Ly"], P, poly)
     engine = pipeline.engine_section(params["engine"])
     seeds = [params["seed"] + k for k in range(int(scale["seeds"]))]
-    variants = [("base" if k == 0 else "seed", s, base["delta_step"], base["settle_time"], "compacted")
+    variants = [("base" if k == 0 else "seed", s, base["delta_step"], base["settle_time"], "compacted", 1.0)
                 for k, s in enumerate(seeds)]
     for step in scale["delta_steps"]:
         if not math.isclose(step, base["delta_step"]):
-            variants.append(("step", seeds[0], step, base["settle_time"], "compacted"))
+            variants.append(("step", seeds[0], step, base["settle_time"], "compacted", 1.0))
     for f in scale["settle_factors"]:
         if not math.isclose(f, 1.0):
             variants.append(("settle", seeds[0], base["delta_step"], base["settle_time"] * f,
-                             "compacted"))
-    variants.append(("presheared", seeds[0], base["delta_step"], base["settle_time"], "presheared"))
+                             "compacted", 1.0))
+    variants.append(("presheared", seeds[0], base["delta_step"], base["settle_time"], "presheared", 1.0))
+    for f in scale.get("dt_factors", ()):
+        variants += [("dt", s, base["delta_step"], base["settle_time"], "compacted", float(f))
+                     for s in seeds[:int(scale.get("dt_seeds", 1))]]
     preps = {}
     results = []
-    for variant, seed, step, settle, preparation in variants:
-        tag = f"protocol_{variant}_{seed}_{step:g}_{settle:g}"
+    for variant, seed, step, settle, preparation, dt_factor in variants:
+        tag = f"protocol_{variant}_{seed}_{step:g}_{settle:g}" + (f"_dt{dt_factor:g}" if dt_factor != 1.0 else "")
+        run_engine = pipeline.engine_section(engine, dt=engine["dt"] * dt_factor)
         if seed not in preps:
             preps[seed] = pipeline.prepare_thin(workdir, f"protocol_s{seed}", geometry, cfg, engine,
                                                 base["prep_time"], seed)
@@ -102,23 +110,25 @@ def run(params, scale, workdir):
             prep, pre_cost = preshear(prep, os.path.join(workdir, f"{tag}_prep.npz"),
                                       pipeline.ramp_protocol(base), P, cfg, engine)
             cost = cost + pre_cost
-        traj, ramp_cost = pipeline.ramp_thin(workdir, tag, prep, geometry, cfg, engine,
+        traj, ramp_cost = pipeline.ramp_thin(workdir, tag, prep, geometry, cfg, run_engine,
                                              pipeline.ramp_protocol(ramp), seed)
         reduced = pipeline.reduce_thin(traj)
         res = thin_fits.thin_constants(reduced, P, workdir, tag, OBSERVABLES)
         n_int = intermittent_steps(reduced)
-        results.append((variant, seed, step, settle, preparation, res, n_int, cost + ramp_cost))
-        log(f"protocol {variant} seed {seed} step {step:g} settle {settle:g} {preparation}: "
+        results.append((variant, seed, step, settle, preparation, res, n_int, cost + ramp_cost,
+                        run_engine["dt"]))
+        log(f"protocol {variant} seed {seed} step {step:g} settle {settle:g} {preparation} "
+            f"dt {run_engine['dt']:.4g}: "
             + ", ".join(f"{o} = {res[o][0]:.4g}" for o in OBSERVABLES) + f", intermittent {n_int}")
     base_runs = [r for r in results if r[0] in ("base", "seed")]
     ref = {o: float(np.nanmean([r[5][o][0] for r in base_runs])) if any(
         math.isfinite(r[5][o][0]) for r in base_runs) else math.nan for o in OBSERVABLES}
     table.notes.update(base=base, base_source=base_source, reference="mean over the base seeds",
                        seeds=seeds)
-    for variant, seed, step, settle, preparation, res, n_int, cost in results:
+    for variant, seed, step, settle, preparation, res, n_int, cost, dt in results:
         cols = dict(variant=variant, seed=seed, delta_step=step, settle_time=settle,
-                    preparation=preparation, cost=cost)
-        label = f"{variant} s{seed} d{step:g} t{settle:g}"
+                    preparation=preparation, cost=cost, dt=dt)
+        label = f"{variant} s{seed} d{step:g} t{settle:g}" + (f" dt{dt:.4g}" if variant == "dt" else "")
         for obs in OBSERVABLES:
             v, se, units, outcome = res[obs]
             table.add(setting=label, observable=obs, units=units, value=v, stderr=se,
@@ -132,6 +142,6 @@ def run(params, scale, workdir):
         table.add(setting="seed spread", observable=obs + "_seed_spread", units=base_runs[0][5][obs][2],
                   value=spread, outcome=f"{vals.size} seeds", variant="seed", seed=-1,
                   delta_step=base["delta_step"], settle_time=base["settle_time"],
-                  preparation="compacted",
+                  preparation="compacted", dt=engine["dt"],
                   cost=sum((r[7] for r in base_runs), Cost()))
     return table
