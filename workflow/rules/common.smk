@@ -8,7 +8,7 @@ import sys
 
 from grainflow import config as gfconfig
 from grainflow import paper
-from grainflow.io.provenance import stage_hash
+from grainflow.io.provenance import config_hash, stage_hash
 
 # Jobs call the `grainflow` command of the Python running Snakemake, even when
 # its virtual environment is not activated (a conda env, when used, comes first).
@@ -177,3 +177,32 @@ FIGURE_PARAMS = gfconfig.to_json({
 # The report is also told the sensitivity set: each variant, its base, what it changes.
 REPORT_PARAMS = gfconfig.to_json({**json.loads(FIGURE_PARAMS), "sensitivity": [
     {k: TABLE_ROWS[run][k] for k in ("run", "base", "overrides", "what")} for run in SENSITIVITY]})
+
+
+# Reference results kept in the repository (grainflow.report.reference): reference/PRESET/.
+REFERENCE_ROOT = "reference"
+
+
+def study_config_hash(name):
+    """Hash of the resolved preset ``name`` with this config: what a reference of that preset
+    was made from (the report marks a reference made from another config stale)."""
+    cfg = {**config, "fidelity": name}
+    preset, _, _ = gfconfig.load_study(cfg)
+    return config_hash(json.loads(gfconfig.to_json({"preset": preset, "config": cfg})))
+
+
+def _reference_presets():
+    """Presets with a reference folder that this checkout also defines."""
+    root = os.path.join(REFERENCE_ROOT)
+    if not os.path.isdir(root):
+        return []
+    return sorted(n for n in os.listdir(root) if os.path.isfile(os.path.join(root, n, "summary.json"))
+                  and os.path.isfile(os.path.join("config", "fidelity", f"{n}.yaml")))
+
+
+REFERENCE_PRESETS = _reference_presets()
+# the report reruns when a reference changes (its summary's hash is a param)
+REFERENCE_PARAMS = gfconfig.to_json({
+    "config": {n: study_config_hash(n) for n in REFERENCE_PRESETS},
+    "summary": {n: config_hash(json.load(open(os.path.join(REFERENCE_ROOT, n, "summary.json"))))
+                for n in REFERENCE_PRESETS}})

@@ -30,6 +30,7 @@ rule render_report:
         code=code_of("report"),
         preset=preset_json(),
         figure=REPORT_PARAMS,
+        references=REFERENCE_PARAMS,
     threads: 1
     resources:
         runtime=RUNTIME["plot"],
@@ -44,6 +45,38 @@ rule render_report:
         "--trajectories {input.thin_traj} {input.relax_traj} {input.deep_traj} "
         "--study {input.recommendation} {input.study} {input.study_plots} "
         "--sensitivity-reduced {input.sens_reduced} --sensitivity-continuum {input.sens_continuum} "
-        "--lammps {input.lammps} "
+        "--lammps {input.lammps} --references {REFERENCE_ROOT} "
+        "--reference-config {params.references:q} "
         "--preset {params.preset:q} --params {params.figure:q} --code {params.code} "
         "--out {output.html} --claims {output.claims} 2> {log}"
+
+
+rule reference:
+    """Keep this preset's verdicts in the repository: reference/PRESET/ (claims.csv, the fit
+    JSONs, the figure PNGs, summary.json/.md with the counts, the cost, the commit and the
+    hashes), written whole; run it after a finished run, then commit the folder."""
+    input:
+        claims=f"{RES}/report/claims.csv",
+        html=f"{RES}/report/report.html",
+        fits=list(dict.fromkeys(FITS.values())),
+        figures=FIGURE_FILES,
+    output:
+        f"{RES}/report/reference_summary.json",
+    log:
+        f"{RES}/logs/report/reference.log",
+    params:
+        name=FID,
+        config_hash=study_config_hash(FID),
+        threads=THREADS,
+    threads: 1
+    resources:
+        runtime=RUNTIME["plot"],
+        mem_mb=1000,
+    conda:
+        ENV
+    message:
+        "Keeping the {params.name} preset's results in {REFERENCE_ROOT}/{params.name}/"
+    shell:
+        "grainflow reference --preset-name {params.name} --claims {input.claims} --fits {input.fits} "
+        "--figures {input.figures} --results {RES} --threads {params.threads} "
+        "--config-hash {params.config_hash} --out {REFERENCE_ROOT}/{params.name} --stamp {output} 2> {log}"

@@ -39,7 +39,7 @@ from grainflow.plots.data import finite_or_none as _finite
 from grainflow.report.derived import is_not_steady
 
 COLUMNS = ("id", "section", "quantity", "paper", "reproduced", "uncertainty", "tolerance", "verdict", "why",
-           "status", "protocol", "seed_spread")
+           "status", "protocol", "seed_spread", "kind", "figure")
 VERDICTS = ("agree", "disagree", "inconclusive", "not-run")
 #: the older pass/fail reading of each verdict (the ``status`` column)
 STATUS_OF = {"agree": "pass", "disagree": "fail", "inconclusive": "fail", "not-run": "not-run"}

@@ -16,11 +16,14 @@ from pathlib import Path
 import netCDF4
 
 from grainflow.io.atomic import write_text
+from grainflow.io.provenance import CODE_OF, stage_hash
 from grainflow.plots.data import load_inputs
 from grainflow.plots.style import read_png_info
 from grainflow.report.captions import DECISIONS, PAPER_FINDINGS, VERDICT_RULE
 from grainflow.report.claims import evaluate, threshold_context, write_claims_csv
+from grainflow.report.conclusive import CONCLUSIVE_TITLE, conclusive_section, reference_cell, stale_text
 from grainflow.report.derived import derived_metrics
+from grainflow.report.reference import load_references
 from grainflow.report.sensitivity import claim_notes, load_lammps_reference, sensitivity_rows
 
 #: the verdicts of the claims table's ``verdict`` column: row colour, badge colour
@@ -131,10 +134,12 @@ def _claim_details(r):
     return "<br>".join(f"<b>{_esc(k)}:</b> {_esc(_fmt(v))}" for k, v in items if v not in ("", None))
 
 
-def claims_table(rows, figures=()):
+def claims_table(rows, figures=(), reference=None, stale=""):
     """HTML of the compact claims table: id, quantity, paper, ours ± error, verdict; one
     colour per verdict; the why, tolerance and protocol folded in each row's quantity cell.
-    Quantities link to their figure when it is in ``figures`` (names)."""
+    Quantities link to their figure when it is in ``figures`` (names).  ``reference``
+    (a :class:`grainflow.report.reference.Reference`) adds a column with its verdict and
+    value for each claim, marked when ``stale`` (its text) is not empty."""
     check_claim_rows(rows)
     body = []
     for r in rows:
@@ -146,11 +151,19 @@ def claims_table(rows, figures=()):
         body.append(f'<tr id="claim-{_esc(r["id"])}" style="background:{VERDICT_COLOUR[r["verdict"]]}">'
                     f'<td class="id">{_esc(r["id"])}</td><td>{cell}</td>'
                     f'<td class="num">{_esc(_fmt(r["paper"]))}</td><td class="num">{_ours(r)}</td>'
-                    f"<td>{badge(r['verdict'])}</td></tr>")
-    head = ("<colgroup><col style='width:19%'><col style='width:47%'><col style='width:9%'>"
-            "<col style='width:13%'><col style='width:12%'></colgroup>"
-            "<tr><th>id</th><th>quantity (click: why, tolerance, protocol)</th><th>paper</th>"
-            "<th>ours ± se</th><th>verdict</th></tr>")
+                    f"<td>{badge(r['verdict'])}</td>"
+                    + (reference_cell(r["id"], reference, stale) if reference is not None else "") + "</tr>")
+    if reference is None:
+        head = ("<colgroup><col style='width:19%'><col style='width:47%'><col style='width:9%'>"
+                "<col style='width:13%'><col style='width:12%'></colgroup>"
+                "<tr><th>id</th><th>quantity (click: why, tolerance, protocol)</th><th>paper</th>"
+                "<th>ours ± se</th><th>verdict</th></tr>")
+    else:
+        head = ("<colgroup><col style='width:17%'><col style='width:37%'><col style='width:8%'>"
+                "<col style='width:12%'><col style='width:11%'><col style='width:15%'></colgroup>"
+                "<tr><th>id</th><th>quantity (click: why, tolerance, protocol)</th><th>paper</th>"
+                f"<th>ours ± se</th><th>verdict</th><th>{_esc(reference.name)} preset (reference/"
+                f"{_esc(reference.name)})</th></tr>")
     return _wrap(f"<table class='fixed claims'>{head}{''.join(body)}</table>")
 
 
@@ -598,7 +611,8 @@ def _preset_of(preset_text):
 
 
 def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(), trajectories=(), study=(),
-                 preset_text="", expected=None, claims=None, sensitivity=None):
+                 preset_text="", expected=None, claims=None, sensitivity=None, references=None,
+                 reference_config=None):
     """Evaluate the claims and write ``out_csv`` and the self-contained ``out_html``.
 
     figures: PNG paths written by ``grainflow plot``; fits, continuum, reduced,
@@ -607,7 +621,9 @@ def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(
     claims: from :func:`grainflow.report.claims.build_claims` (None: its defaults);
     sensitivity: {"variants": [{run, base, what, overrides}], "reduced": paths,
     "continuum": paths, "lammps": path or None} for the deep sensitivity table (None:
-    no table), whose spreads the D claims' ``why`` names.
+    no table), whose spreads the D claims' ``why`` names; references: the folder of the
+    reference results (grainflow.report.reference; None: none shown), reference_config:
+    {preset: config hash} of the current config (its stale check).
     Returns the claims rows.
     """
     inp = load_inputs(reduced, fits, continuum, (), expected)
@@ -626,18 +642,26 @@ def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(
     check_claim_rows(rows)
     write_claims_csv(rows, out_csv)
     extra = sensitivity_section(sens_rows, lammps) if sens_rows else ""
+    refs = load_references(references) if references else {}
     write_report_html(out_html, rows, figures, inp.fits, continuum, reduced, trajectories, study, preset_text,
-                      sensitivity_html=extra)
+                      sensitivity_html=extra, references=refs, reference_config=reference_config)
     return rows
 
 
 def write_report_html(out_html, rows, figures=(), fits=None, continuum=(), reduced=(), trajectories=(),
-                      study=(), preset_text="", sensitivity_html=""):
+                      study=(), preset_text="", sensitivity_html="", references=None, reference_config=None):
     """Write the self-contained report of the evaluated claims ``rows`` (each with ``verdict``
     and ``why``); fits: fit key -> JSON (provenance); sensitivity_html: the deep
-    sensitivity table (:func:`sensitivity_section`, "" for none); the other arguments as
-    for :func:`build_report`."""
+    sensitivity table (:func:`sensitivity_section`, "" for none); references: {preset:
+    Reference} (the paper preset's, when there, beside each claim; all in the cost-to-conclusive
+    section); the other arguments as for :func:`build_report`."""
     check_claim_rows(rows)
+    references = references or {}
+    code = {stage: stage_hash(stage) for stage in CODE_OF}
+    preset = (_preset_of(preset_text) or {}).get("name", "?")
+    paper_ref = references.get("paper")
+    paper_stale = stale_text(paper_ref, code, reference_config) if paper_ref else ""
+    conclusive = conclusive_section(rows, preset, references, code, reference_config)
     title = "grainflow: Volfson, Tsimring &amp; Aranson, PRE 68, 021301 (2003), reproduced"
     prov, recorded = provenance({"trajectory": list(map(str, trajectories)), "reduced": list(map(str, reduced)),
                                  "continuum": list(map(str, continuum))}, fits or {}, preset_text)
@@ -649,6 +673,8 @@ def write_report_html(out_html, rows, figures=(), fits=None, continuum=(), reduc
     parts = study_parts(study, _preset_of(preset_text)) if study else []
     contents = [("claims", "Claims: paper vs ours", []),
                 ("figures", "Figures", [(f"fig-{n}", PAPER_FINDINGS.get(n, (n, ""))[0]) for n in fig_names])]
+    if conclusive:
+        contents.append(("conclusive", CONCLUSIVE_TITLE, []))
     if sensitivity_html:
         contents.append(("sensitivity", SENSITIVITY_TITLE, []))
     contents.append(("decisions", "Deviations and decisions", []))
@@ -662,10 +688,15 @@ def write_report_html(out_html, rows, figures=(), fits=None, continuum=(), reduc
         "<h2 id='claims'>Claims: paper vs ours</h2>",
         summary(rows),
         f"<details><summary>How the verdict is decided</summary><p>{_esc(VERDICT_RULE)}</p></details>",
-        claims_table(rows, fig_names),
+        (f"<p>Beside each claim: the verdict of the paper preset's reference results (reference/paper/)"
+         + (f", <b>{_esc(paper_stale)}</b>" if paper_stale else ", made by this code and config")
+         + ".</p>" if paper_ref else ""),
+        claims_table(rows, fig_names, paper_ref, paper_stale),
         "<h2 id='figures'>Figures</h2>",
         *[figure_block(p, rows) for p in figures],
     ]
+    if conclusive:
+        body += [f"<h2 id='conclusive'>{CONCLUSIVE_TITLE}</h2>", conclusive]
     if sensitivity_html:
         body += [f"<h2 id='sensitivity'>{SENSITIVITY_TITLE}</h2>", sensitivity_html]
     body.append("<h2 id='decisions'>Deviations and decisions</h2><ul>" + "".join(decisions) + "</ul>")
