@@ -41,3 +41,16 @@ def test_table1_entry_carries_both_readings_and_steadiness():
     assert out.values["sigma_yx_P10V5"].steady is False
     assert entry["plate"] == pytest.approx(5.1) and entry["bed"] == pytest.approx(5.0)
     assert out.values["sigma_yx_P10V5"].value == pytest.approx(5.1)
+
+
+def test_a_runaway_run_says_so_in_its_value():
+    from grainflow.fit.deep_stress import RUNAWAY_NOTE, core
+
+    ds = make_deep("P20F10")
+    ds.attrs.update(steady=0, runaway=1)
+    out = core([], [ds], {"table": None})
+    value = out.values["sigma_yx_P20F10"]
+    assert value.steady is False and value.note == RUNAWAY_NOTE
+    assert out.extra["table1"]["P20F10"]["runaway"] is True
+    calm = core([], [make_deep("P10V5")], {"table": None}).values["sigma_yx_P10V5"]
+    assert calm.note == ""

@@ -123,6 +123,10 @@ def test_not_steady_inputs_are_never_judged(tree):
         assert rows[cid]["reproduced"] != ""  # the number is shown, with its reason, never silently judged
     assert "P10V5" in rows["deep.nu_bulk"]["why"]
     assert rows["deep.gnu_luding"]["verdict"] == "agree"
+    fits["deep_stress"]["constants"]["sigma_yx_P20F10"] = {"value": 7.4, "stderr": 0.1, "steady": False,
+                                                           "note": "it ran away"}
+    rows = {r["id"]: r for r in evaluate(fits, {}, {})}
+    assert rows["deep.sigma_yx_P20F10"]["verdict"] == "not-run" and "(it ran away)" in rows["deep.sigma_yx_P20F10"]["why"]
 
 
 def test_values_come_from_fits_continuum_and_derived(tree):

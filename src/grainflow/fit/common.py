@@ -236,14 +236,17 @@ def bootstrap(estimate, groups, n_boot=200, seed=12345):
 # ---------------------------------------------------------------------------
 # records
 
-def constant(value, stderr, bootstrap_stderr, units, description, steady=None):
+def constant(value, stderr, bootstrap_stderr, units, description, steady=None, note=""):
     """One entry of a fit file's ``constants`` (interfaces.md 4); ``steady`` (bool) only
-    for a value of one run, which the claims do not judge when it is False."""
+    for a value of one run, which the claims do not judge when it is False; ``note``: why
+    (a sentence, e.g. the run ran away), kept only when given."""
     f = (lambda v: None if v is None or not np.isfinite(v) else float(v))
     out = {"value": f(value), "stderr": f(stderr), "bootstrap_stderr": f(bootstrap_stderr),
            "units": units, "description": description}
     if steady is not None:
         out["steady"] = bool(steady)
+    if note:
+        out["note"] = note
     return out
 
 

@@ -29,6 +29,9 @@ METHOD = ("-sigma_yx from the top plate force per run vs Table 1; profile mean o
           "log-log weighted fit of the Reynolds shear stress vs gamma_dot (Bagnold exponent)")
 #: the groups of reduced files this fit reads
 GROUPS = ("deep",)
+#: the note of a run stopped as a runaway (grainflow.scenes.protocols.DeepRun, max_plate_speed)
+RUNAWAY_NOTE = ("it ran away: the force-driven plate passed max_plate_speed and kept accelerating, "
+                "so no steady state exists at this drive; the run was stopped")
 PARAMS = {"table": None}
 
 
@@ -74,11 +77,14 @@ def core(thin, deep, params):
         a = ds.attrs
         v, e, source = -float(a["sigma_yx_best"]), float(a["sigma_yx_best_se"]), str(a["sigma_yx_best_source"])
         steady[run] = bool(int(a["steady"]))
+        runaway = bool(int(a["runaway"]))
         values[f"sigma_yx_{run}"] = Value(v, e, STRESS_UNITS, f"-sigma_yx ({source} reading, the better "
                                           f"determined), {run}", boot=source == "plate" and "sigma_yx_plate_blocks" in ds,
-                                          steady=steady[run])
+                                          steady=steady[run],
+                                          note=RUNAWAY_NOTE if runaway else "")
         paper = table.get(run)
         comparison[run] = {"paper": paper, "ours": v, "se": e, "source": source, "steady": steady[run],
+                           "runaway": runaway,
                            "plate": -float(a["sigma_yx_plate"]), "plate_se": float(a["sigma_yx_plate_se"]),
                            "bed": -float(a["sigma_yx_bed"]), "bed_se": float(a["sigma_yx_bed_se"]),
                            "plate_minus_bed_z": float(a["sigma_yx_balance_z"]),

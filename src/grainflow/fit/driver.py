@@ -25,13 +25,15 @@ FIT_PARAM_DEFAULTS = {"n_boot": 100, "seed": 12345}
 class Value:
     """One constant: value, stderr, units, description; ``boot`` False when a block
     bootstrap has no meaning for it (a threshold read from categorical flow states);
-    ``steady`` False when it comes from a run that is not steady (None: not a per-run value)."""
+    ``steady`` False when it comes from a run that is not steady (None: not a per-run value);
+    ``note``: why it is not steady, when the run says (e.g. it ran away)."""
     value: float
     stderr: float
     units: str
     description: str
     boot: bool = True
     steady: object = None
+    note: str = ""
 
 
 @dataclass
@@ -86,7 +88,7 @@ def run_fit(name, core, thin_paths, deep_paths, params, method, out, log=None, g
 
     boot, good = bootstrap(values_of, [thin, deep], n_boot, params["seed"]) if n_boot else ({}, 0)
     constants = {k: constant(v.value, v.stderr, boot.get(k) if v.boot else None, v.units, v.description,
-                             v.steady)
+                             v.steady, v.note)
                  for k, v in base.values.items()}
     absent = [g for g, data in (("thin", thin), ("deep", deep)) if g in groups and not data]
     rec = record(name, list(thin_paths or []) + list(deep_paths or []), stage_hash("fit"), method,

@@ -37,7 +37,7 @@ TAU_KEYS = ("nu", "u", "rho", "Z", "sigma_yx", "sigma_yy")
 #: global attributes every deep trajectory carries (written by scenes.protocols.DeepRun)
 RUN_ATTRS = ("run", "P_e", "drive")
 #: the steadiness attributes a deep trajectory carries
-STEADY_ATTRS = ("steady", "steady_reached", "window_steady", "steady_test")
+STEADY_ATTRS = ("steady", "steady_reached", "window_steady", "steady_test", "runaway")
 
 
 def run_attr(hdr, name):

@@ -305,6 +305,8 @@ def lookup(claim, fits, continuum, derived):
         entry = fit.get("constants", {}).get(src[2])
         flags = [fit.get("steady"), entry.get("steady") if isinstance(entry, dict) else None]
         unsteady = f"fit {src[1]}" if any(is_not_steady(f) for f in flags) else ""
+        if unsteady and isinstance(entry, dict) and entry.get("note"):
+            unsteady += f" ({entry['note']})"
         return Found(got[0], got[1], unsteady)
     if src[0] == "continuum":
         ds = continuum.get(src[1])
