@@ -24,7 +24,7 @@ def metadata(tmp_path):
     meta.mkdir()
     _record(meta, "results/paper/sim/deep/P10V5.nc", "simulate_deep", 1000.0, 4600.0)
     _record(meta, "results/paper/report/report.html", "render_report", 9000.0, 9036.0)
-    _record(meta, "results/paper/report/claims.csv", "render_report", 9000.0, 9036.0)  # same job
+    _record(meta, "results/paper/report/claims.csv", "render_report", 9000.0, 9030.0)  # same job, earlier end
     _record(meta, "results/paper/sim/deep/P50V5.nc", "simulate_deep", 1000.0, 8200.0)
     _record(meta, "results/paper/sim/deep/P50V50.nc", "simulate_deep", 5000.0, 5500.0, incomplete=True)
     _record(meta, "results/quick/sim/deep/P10V5.nc", "simulate_deep", 0.0, 100.0)  # another preset

@@ -49,7 +49,8 @@ class Job:
 def snakemake_jobs(metadata_dir, results):
     """The finished jobs whose outputs lie under ``results`` (e.g. results/paper), from
     Snakemake's metadata folder (one JSON record per output file, its name the
-    base64 of the output's path).  A missing folder gives no jobs."""
+    base64 of the output's path; the outputs of one job share its rule and start time).
+    A missing folder gives no jobs."""
     by_job = {}
     root = Path(metadata_dir)
     if not root.is_dir():
@@ -66,9 +67,11 @@ def snakemake_jobs(metadata_dir, results):
         start, end = data.get("starttime"), data.get("endtime")
         if not isinstance(start, (int, float)) or not isinstance(end, (int, float)):
             continue
-        key = (data.get("rule", "?"), start, end)
-        by_job.setdefault(key, []).append(output)
-    return [Job(rule, start, end, tuple(sorted(outs))) for (rule, start, end), outs in sorted(
+        # one job's outputs share its rule and start; each output has its own end
+        entry = by_job.setdefault((data.get("rule", "?"), start), [end, []])
+        entry[0] = max(entry[0], end)
+        entry[1].append(output)
+    return [Job(rule, start, end, tuple(sorted(outs))) for (rule, start), (end, outs) in sorted(
         by_job.items(), key=lambda kv: kv[0][1])]
 
 
