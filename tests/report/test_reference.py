@@ -25,7 +25,7 @@ def metadata(tmp_path):
     _record(meta, "results/paper/sim/deep/P10V5.nc", "simulate_deep", 1000.0, 4600.0)
     _record(meta, "results/paper/report/report.html", "render_report", 9000.0, 9036.0)
     _record(meta, "results/paper/report/claims.csv", "render_report", 9000.0, 9030.0)  # same job, earlier end
-    _record(meta, "results/paper/sim/deep/P50V5.nc", "simulate_deep", 1000.0, 8200.0)
+    _record(meta, "results/paper/sim/deep/P50V5.nc", "simulate_deep", 1000.5, 8200.5)
     _record(meta, "results/paper/sim/deep/P50V50.nc", "simulate_deep", 5000.0, 5500.0, incomplete=True)
     _record(meta, "results/quick/sim/deep/P10V5.nc", "simulate_deep", 0.0, 100.0)  # another preset
     (meta / "not-base64!").write_text("{}")
@@ -42,7 +42,7 @@ def test_jobs_and_cost_come_from_snakemakes_records(metadata):
     assert cost["core_hours"] == pytest.approx((3600 + 7200 + 36) / 3600)
     assert cost["by_rule"]["simulate_deep"] == {"jobs": 2, "core_hours": pytest.approx(3.0)}
     assert cost["span_hours"] == pytest.approx(8036 / 3600)
-    assert cost["simulation_span_hours"] == pytest.approx(2.0)
+    assert cost["simulation_span_hours"] == pytest.approx(7200.5 / 3600)
     assert reference.cost_summary(reference.snakemake_jobs(metadata / "absent", "results/paper"))["jobs"] == 0
 
 
