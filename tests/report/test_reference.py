@@ -12,10 +12,10 @@ from grainflow.report import conclusive, reference
 from grainflow.report.claims import COLUMNS, write_claims_csv
 
 
-def _record(folder, output, rule, start, end, incomplete=False):
+def _record(folder, output, rule, start, end, incomplete=False, job=None):
     name = base64.b64encode(output.encode()).decode()
     (folder / name).write_text(json.dumps({"rule": rule, "starttime": start, "endtime": end,
-                                           "incomplete": incomplete}))
+                                           "incomplete": incomplete, "job_hash": job or hash(output)}))
 
 
 @pytest.fixture
@@ -23,8 +23,8 @@ def metadata(tmp_path):
     meta = tmp_path / "metadata"
     meta.mkdir()
     _record(meta, "results/paper/sim/deep/P10V5.nc", "simulate_deep", 1000.0, 4600.0)
-    _record(meta, "results/paper/report/report.html", "render_report", 9000.0, 9036.0)
-    _record(meta, "results/paper/report/claims.csv", "render_report", 9000.0, 9030.0)  # same job, earlier end
+    _record(meta, "results/paper/report/report.html", "render_report", 9000.0, 9036.0, job=7)
+    _record(meta, "results/paper/report/claims.csv", "render_report", 9000.1, 9030.0, job=7)  # same job
     _record(meta, "results/paper/sim/deep/P50V5.nc", "simulate_deep", 1000.5, 8200.5)
     _record(meta, "results/paper/sim/deep/P50V50.nc", "simulate_deep", 5000.0, 5500.0, incomplete=True)
     _record(meta, "results/quick/sim/deep/P10V5.nc", "simulate_deep", 0.0, 100.0)  # another preset

@@ -49,7 +49,7 @@ class Job:
 def snakemake_jobs(metadata_dir, results):
     """The finished jobs whose outputs lie under ``results`` (e.g. results/paper), from
     Snakemake's metadata folder (one JSON record per output file, its name the
-    base64 of the output's path; the outputs of one job share its rule and start time).
+    base64 of the output's path; the outputs of one job share its ``job_hash``).
     A missing folder gives no jobs."""
     by_job = {}
     root = Path(metadata_dir)
@@ -67,12 +67,12 @@ def snakemake_jobs(metadata_dir, results):
         start, end = data.get("starttime"), data.get("endtime")
         if not isinstance(start, (int, float)) or not isinstance(end, (int, float)):
             continue
-        # one job's outputs share its rule and start; each output has its own end
-        entry = by_job.setdefault((data.get("rule", "?"), start), [end, []])
-        entry[0] = max(entry[0], end)
-        entry[1].append(output)
-    return [Job(rule, start, end, tuple(sorted(outs))) for (rule, start), (end, outs) in sorted(
-        by_job.items(), key=lambda kv: kv[0][1])]
+        # one job's outputs share its job_hash; each output has its own start and end
+        entry = by_job.setdefault((data.get("rule", "?"), data.get("job_hash", start)), [start, end, []])
+        entry[0], entry[1] = min(entry[0], start), max(entry[1], end)
+        entry[2].append(output)
+    return sorted((Job(rule, start, end, tuple(sorted(outs))) for (rule, _), (start, end, outs) in by_job.items()),
+                  key=lambda j: j.start)
 
 
 def cost_summary(jobs, threads=1):
