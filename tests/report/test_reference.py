@@ -42,6 +42,7 @@ def test_jobs_and_cost_come_from_snakemakes_records(metadata):
     assert cost["core_hours"] == pytest.approx((3600 + 7200 + 36) / 3600)
     assert cost["by_rule"]["simulate_deep"] == {"jobs": 2, "core_hours": pytest.approx(3.0)}
     assert cost["span_hours"] == pytest.approx(8036 / 3600)
+    assert cost["busy_hours"] == pytest.approx((7200.5 + 36) / 3600)  # 1000-8200.5, then 9000-9036
     assert cost["simulation_span_hours"] == pytest.approx(7200.5 / 3600)
     assert reference.cost_summary(reference.snakemake_jobs(metadata / "absent", "results/paper"))["jobs"] == 0
 

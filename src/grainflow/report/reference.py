@@ -75,13 +75,25 @@ def snakemake_jobs(metadata_dir, results):
                   key=lambda j: j.start)
 
 
+def busy_seconds(jobs):
+    """Seconds during which at least one of ``jobs`` ran (the union of their intervals): the
+    run's wall time without the pauses between separate invocations."""
+    total, end = 0.0, -math.inf
+    for job in sorted(jobs, key=lambda j: j.start):
+        if job.end > end:
+            total += job.end - max(job.start, end)
+            end = job.end
+    return total
+
+
 def cost_summary(jobs, threads=1):
     """The cost of a run from its jobs: job-hours (sum of job wall times x ``threads``, i.e.
     core-hours of one-thread jobs), the wall span from the first start to the last end, the
+    busy wall time (:func:`busy_seconds`, the span without pauses between invocations), the
     span of the simulations alone, and the job-hours per rule."""
     if not jobs:
-        return {"jobs": 0, "core_hours": 0.0, "span_hours": 0.0, "simulation_span_hours": 0.0,
-                "started": None, "finished": None, "by_rule": {}}
+        return {"jobs": 0, "core_hours": 0.0, "span_hours": 0.0, "busy_hours": 0.0,
+                "simulation_span_hours": 0.0, "started": None, "finished": None, "by_rule": {}}
     by_rule = {}
     for job in jobs:
         entry = by_rule.setdefault(job.rule, {"jobs": 0, "core_hours": 0.0})
@@ -91,7 +103,7 @@ def cost_summary(jobs, threads=1):
     start, end = min(j.start for j in jobs), max(j.end for j in jobs)
     iso = lambda t: datetime.fromtimestamp(t, timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")  # noqa: E731
     return {"jobs": len(jobs), "core_hours": sum(e["core_hours"] for e in by_rule.values()),
-            "span_hours": (end - start) / 3600.0,
+            "span_hours": (end - start) / 3600.0, "busy_hours": busy_seconds(jobs) / 3600.0,
             "simulation_span_hours": ((max(j.end for j in sims) - min(j.start for j in sims)) / 3600.0
                                       if sims else 0.0),
             "started": iso(start), "finished": iso(end),
@@ -123,9 +135,9 @@ def summary_markdown(summary):
     lines = [f"# Reference results: preset `{summary['preset']}`", "",
              f"Made {summary['made']} from commit `{summary['commit']}`.", "",
              f"{summary['claims']} claims: " + ", ".join(f"{c[v]} {v}" for v in VERDICTS) + ".", "",
-             f"Cost: {cost['core_hours']:.2f} core-hours in {cost['jobs']} jobs; wall span "
-             f"{cost['span_hours']:.2f} h ({cost['started']} to {cost['finished']}), simulations "
-             f"{cost['simulation_span_hours']:.2f} h.", "",
+             f"Cost: {cost['core_hours']:.2f} core-hours in {cost['jobs']} jobs; wall time with a job "
+             f"running {cost['busy_hours']:.2f} h (span {cost['span_hours']:.2f} h, {cost['started']} to "
+             f"{cost['finished']}; simulations {cost['simulation_span_hours']:.2f} h).", "",
              "| rule | jobs | core-hours |", "|---|---:|---:|"]
     lines += [f"| {rule} | {e['jobs']} | {e['core_hours']:.3f} |" for rule, e in cost["by_rule"].items()]
     lines += ["", f"Config hash `{summary['config_hash']}`; code hash of each stage:", ""]
