@@ -8,9 +8,11 @@ threads: 1
 # report's study section; recommendation.json is rebuilt with every run of the study).
 basis:
   deep.sensitivity: >-
-    four of the six variants of config/deep_variants.tsv (the heavy plate, gamma_n = 16.7, a second
-    seed of P10V5, and the other reading of the force column for P20F10): each is a full-size deep
-    run, and all six would take quick past its 15-minute budget; the paper preset runs all six.
+    the two readings of the paper that move the interface width most (the heavy plate, gamma_n =
+    16.7; config/deep_variants.tsv): each is a full-size deep run of about 4 core-minutes, and with
+    the quick run of 2026-12-16 (four variants, 28 minutes wall) over its 15-minute budget the
+    second seed and the other reading of the force column moved to the paper preset, which runs
+    them at its length (reference/paper/).
   engine.integrator: >-
     study timestep knob, results/quick/study/ (quick study run of 2026-12-13, 21:55-22:01 UTC,
     after commit a3abe98): the largest dt meeting the quick budget that the engine accepts
@@ -63,7 +65,7 @@ thin:
 deep:
   runs: [P10V5, P10V50, P50V5, P50V50, P20F10]
   # variants (config/deep_variants.tsv) beside their bases: what the interface width depends on
-  sensitivity: [P10V5_heavy, P10V5_gamma, P10V5_s2, P20F10_ratio]
+  sensitivity: [P10V5_heavy, P10V5_gamma]
   size_scale: 1.0
   prep: {time: 40.0, settle_fraction: 0.4}
   run: {block_time: 5.0, max_time: 150.0, window: 40.0, sample_interval: 0.25,

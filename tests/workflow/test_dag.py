@@ -6,7 +6,7 @@ import yaml
 from workflow_helpers import planned_jobs, snakemake
 
 
-@pytest.mark.parametrize("preset, table_runs, variants", [("smoke", 2, 1), ("quick", 5, 4), ("paper", 8, 5)])
+@pytest.mark.parametrize("preset, table_runs, variants", [("smoke", 2, 1), ("quick", 5, 2), ("paper", 8, 5)])
 def test_dry_run_lists_the_designed_jobs(workflow_copy, preset, table_runs, variants):
     deep_runs = table_runs + variants  # the report shows the sensitivity set's variants beside their bases
     out = snakemake(workflow_copy, "--dry-run", "--config", f"fidelity={preset}")
@@ -36,14 +36,17 @@ def test_sensitivity_target_builds_the_variants_and_their_bases(workflow_copy):
     out = snakemake(workflow_copy, "--dry-run", "--printshellcmds", "sensitivity")
     assert out.returncode == 0, out.stdout
     jobs = planned_jobs(out.stdout)
-    runs = ["P10V5", "P20F10", "P10V5_heavy", "P10V5_gamma", "P10V5_s2", "P20F10_ratio"]  # quick's four variants
+    runs = ["P10V5", "P10V5_heavy", "P10V5_gamma"]  # quick's two variants and their base
     assert jobs["simulate_deep"] == jobs["reduce_deep_profiles"] == jobs["solve_continuum"] == len(runs)
     for run in runs:
         for path in (f"sim/deep/{run}_prep.npz", f"sim/deep/{run}.nc", f"reduced/deep/{run}.nc",
                      f"continuum/{run}.nc"):
             assert f"results/quick/{path}" in out.stdout
     assert "render_report" not in jobs and "P10V50" not in out.stdout
-    assert '"top_plate_mass":500.0' in out.stdout and '"F_t":500.0' in out.stdout
+    assert '"top_plate_mass":500.0' in out.stdout and '"gamma_n":16.7' in out.stdout
+    paper = snakemake(workflow_copy, "--dry-run", "--printshellcmds", "sensitivity", "--config", "fidelity=paper")
+    assert paper.returncode == 0, paper.stdout
+    assert '"F_t":500.0' in paper.stdout and '"dt":9.938e-05' in paper.stdout  # P20F10_ratio, P10V5_dt50
 
 
 def test_no_sensitivity_set_when_the_config_names_none(workflow_copy):

@@ -31,6 +31,7 @@ rule render_report:
         preset=preset_json(),
         figure=REPORT_PARAMS,
         references=REFERENCE_PARAMS,
+        reference_root=REFERENCE_ROOT,
     threads: 1
     resources:
         runtime=RUNTIME["plot"],
@@ -45,7 +46,7 @@ rule render_report:
         "--trajectories {input.thin_traj} {input.relax_traj} {input.deep_traj} "
         "--study {input.recommendation} {input.study} {input.study_plots} "
         "--sensitivity-reduced {input.sens_reduced} --sensitivity-continuum {input.sens_continuum} "
-        "--lammps {input.lammps} --references {REFERENCE_ROOT} "
+        "--lammps {input.lammps} --references {params.reference_root} "
         "--reference-config {params.references:q} "
         "--preset {params.preset:q} --params {params.figure:q} --code {params.code} "
         "--out {output.html} --claims {output.claims} 2> {log}"
@@ -68,6 +69,9 @@ rule reference:
         name=FID,
         config_hash=study_config_hash(FID),
         threads=THREADS,
+        # results/PRESET, the folder whose jobs' times make the cost
+        results=lambda wildcards, input: os.path.dirname(os.path.dirname(input.claims)),
+        root=REFERENCE_ROOT,
     threads: 1
     resources:
         runtime=RUNTIME["plot"],
@@ -75,8 +79,8 @@ rule reference:
     conda:
         ENV
     message:
-        "Keeping the {params.name} preset's results in {REFERENCE_ROOT}/{params.name}/"
+        "Keeping the {params.name} preset's results in {params.root}/{params.name}/"
     shell:
         "grainflow reference --preset-name {params.name} --claims {input.claims} --fits {input.fits} "
-        "--figures {input.figures} --results {RES} --threads {params.threads} "
-        "--config-hash {params.config_hash} --out {REFERENCE_ROOT}/{params.name} --stamp {output} 2> {log}"
+        "--figures {input.figures} --results {params.results} --threads {params.threads} "
+        "--config-hash {params.config_hash} --out {params.root}/{params.name} --stamp {output} 2> {log}"
