@@ -24,6 +24,25 @@ def test_dry_run_lists_the_designed_jobs(workflow_copy, preset, table_runs, vari
     assert jobs["render_report"] == 1
 
 
+def test_reference_target_keeps_a_finished_preset_and_the_report_follows_it(workflow_copy):
+    import json
+
+    out = snakemake(workflow_copy, "--dry-run", "--printshellcmds", "reference", "--config", "fidelity=smoke")
+    assert out.returncode == 0, out.stdout
+    jobs = planned_jobs(out.stdout)
+    assert jobs["reference"] == 1 and jobs["render_report"] == 1
+    assert "--out reference/smoke" in out.stdout and "--results results/smoke" in out.stdout
+    assert "reference" not in planned_jobs(snakemake(workflow_copy, "--dry-run", "--config", "fidelity=smoke").stdout)
+    # a reference folder's summary is a param of the report: a new reference reruns it
+    folder = workflow_copy / "reference" / "paper"
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "summary.json").write_text(json.dumps({"preset": "paper", "counts": {"agree": 1}}))
+    (folder / "claims.csv").write_text("id,verdict\n")
+    shown = snakemake(workflow_copy, "--dry-run", "--printshellcmds", "report", "--config", "fidelity=smoke")
+    assert shown.returncode == 0, shown.stdout
+    assert "--references reference" in shown.stdout and '"paper"' in shown.stdout
+
+
 def test_named_target_builds_only_what_it_needs(workflow_copy):
     out = snakemake(workflow_copy, "--dry-run", "hysteresis", "--config", "fidelity=smoke")
     assert out.returncode == 0, out.stdout

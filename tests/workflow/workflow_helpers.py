@@ -11,10 +11,11 @@ SNAKEMAKE = [sys.executable, "-m", "snakemake"]
 
 def copy_workflow(dest):
     """Copy what a user clones (Snakefile, workflow/, config/, profiles/, docs/: the report
-    reads docs/lammps_reference.yaml) into ``dest``."""
+    reads docs/lammps_reference.yaml; reference/ when there) into ``dest``."""
     shutil.copy(ROOT / "Snakefile", dest / "Snakefile")
-    for name in ("workflow", "config", "profiles", "docs"):
-        shutil.copytree(ROOT / name, dest / name)
+    for name in ("workflow", "config", "profiles", "docs", "reference"):
+        if (ROOT / name).exists():
+            shutil.copytree(ROOT / name, dest / name)
     return dest
 
 
