@@ -61,6 +61,8 @@ SENS_REDUCED = expand(f"{RES}/reduced/deep/{{run}}.nc", run=SENS_RUNS)
 SENS_CONTINUUM = expand(f"{RES}/continuum/{{run}}.nc", run=SENS_RUNS)
 # the LAMMPS numbers the sensitivity table shows beside ours (not the paper's: their source is in the file)
 LAMMPS_REFERENCE = "docs/lammps_reference.yaml"
+# the measured causes of the disagreements with the paper (named in those claims' why)
+CLAIM_CAUSES = "docs/claim_causes.yaml"
 # One row per figure (figures.smk makes plot_NAME from each): its report category and
 # the inputs it hands to `grainflow plot NAME` (option name -> files), in option order.
 FIGURE_TABLE = {

@@ -21,6 +21,7 @@ rule render_report:
         sens_reduced=SENS_REDUCED,
         sens_continuum=SENS_CONTINUUM,
         lammps=LAMMPS_REFERENCE,
+        causes=CLAIM_CAUSES,
     output:
         html=report(f"{RES}/report/report.html", caption="../report/report.rst", category="Report"),
         claims=report(f"{RES}/report/claims.csv", caption="../report/claims.rst", category="Report"),
@@ -46,7 +47,7 @@ rule render_report:
         "--trajectories {input.thin_traj} {input.relax_traj} {input.deep_traj} "
         "--study {input.recommendation} {input.study} {input.study_plots} "
         "--sensitivity-reduced {input.sens_reduced} --sensitivity-continuum {input.sens_continuum} "
-        "--lammps {input.lammps} --references {params.reference_root} "
+        "--lammps {input.lammps} --causes {input.causes} --references {params.reference_root} "
         "--reference-config {params.references:q} "
         "--preset {params.preset:q} --params {params.figure:q} --code {params.code} "
         "--out {output.html} --claims {output.claims} 2> {log}"

@@ -36,6 +36,7 @@ from pathlib import Path
 from grainflow import paper
 from grainflow.io.atomic import atomic_path
 from grainflow.plots.data import finite_or_none as _finite
+from grainflow.report.causes import cause_text
 from grainflow.report.derived import is_not_steady
 
 COLUMNS = ("id", "section", "quantity", "paper", "reproduced", "uncertainty", "tolerance", "verdict", "why",
@@ -406,7 +407,7 @@ def _spread_text(ctx):
     return f"sd {ctx['seed_sd']:.3g} over {ctx['seeds']} seeds (mean {ctx['seed_mean']:.4g})"
 
 
-def evaluate(fits, continuum, derived, claims=None, context=None, notes=None):
+def evaluate(fits, continuum, derived, claims=None, context=None, notes=None, causes=None):
     """One row per claim: dict with COLUMNS plus ``kind``, ``figure``, ``source``.
 
     claims: from :func:`build_claims` (default: ``build_claims()``, the paper's
@@ -414,7 +415,9 @@ def evaluate(fits, continuum, derived, claims=None, context=None, notes=None):
     "seed_sd", "seeds", "seed_mean", "variants"}} from :func:`threshold_context`;
     a claim in it gets the seed spread added to its uncertainty in quadrature; notes:
     {claim id: sentence} appended to that claim's ``why`` (the deep sensitivity set's
-    spread, :func:`grainflow.report.sensitivity.claim_notes`).
+    spread, :func:`grainflow.report.sensitivity.claim_notes`); causes: {claim id: {category,
+    evidence}} (:func:`grainflow.report.causes.load_causes`), whose cause a disagreeing
+    claim's ``why`` names.
     """
     notes = notes or {}
     claims = build_claims() if claims is None else claims
@@ -454,6 +457,9 @@ def evaluate(fits, continuum, derived, claims=None, context=None, notes=None):
             why = f"{why}; {seed_text}"
         if claim.id in notes:
             why = f"{why}; {notes[claim.id]}"
+        cause = cause_text(claim.id, verdict_, causes or {})
+        if cause:
+            why = f"{why}; {cause}"
         rows.append({
             "id": claim.id, "section": claim.section, "quantity": claim.quantity,
             "paper": "" if claim.paper is None else claim.paper,

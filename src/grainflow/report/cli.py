@@ -27,6 +27,8 @@ def register(subparsers):
     p.add_argument("--sensitivity-continuum", nargs="*", default=[],
                    help="continuum files of the sensitivity set")
     p.add_argument("--lammps", default="", help="LAMMPS reference numbers (docs/lammps_reference.yaml)")
+    p.add_argument("--causes", default="",
+                   help="the measured causes of disagreements (docs/claim_causes.yaml), named in their why")
     p.add_argument("--references", default="",
                    help="folder of the reference results (reference/PRESET/, grainflow.report.reference): "
                         "their verdicts are shown beside ours, with the cost to conclusive; '' for none")
@@ -89,7 +91,7 @@ def run(args):
                    "continuum": args.sensitivity_continuum, "lammps": args.lammps or None}
     rows = build_report(args.out, args.claims, args.figures, args.fits, args.continuum, args.reduced,
                         args.trajectories, args.study, args.preset, expected, claims=claims,
-                        sensitivity=sensitivity, references=args.references or None,
+                        sensitivity=sensitivity, references=args.references or None, causes=args.causes or None,
                         reference_config=parse_json_object(args.reference_config, "--reference-config"))
     counts = {v: sum(r["verdict"] == v for r in rows) for v in VERDICTS}
     print(f"report: {len(rows)} claims: {counts}; wrote {args.out} and {args.claims}", file=sys.stderr)

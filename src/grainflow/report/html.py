@@ -20,6 +20,7 @@ from grainflow.io.provenance import CODE_OF, stage_hash
 from grainflow.plots.data import load_inputs
 from grainflow.plots.style import read_png_info
 from grainflow.report.captions import DECISIONS, PAPER_FINDINGS, VERDICT_RULE
+from grainflow.report.causes import load_causes
 from grainflow.report.claims import evaluate, threshold_context, write_claims_csv
 from grainflow.report.conclusive import CONCLUSIVE_TITLE, conclusive_section, reference_cell, stale_text
 from grainflow.report.derived import derived_metrics
@@ -612,7 +613,7 @@ def _preset_of(preset_text):
 
 def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(), trajectories=(), study=(),
                  preset_text="", expected=None, claims=None, sensitivity=None, references=None,
-                 reference_config=None):
+                 reference_config=None, causes=None):
     """Evaluate the claims and write ``out_csv`` and the self-contained ``out_html``.
 
     figures: PNG paths written by ``grainflow plot``; fits, continuum, reduced,
@@ -623,7 +624,8 @@ def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(
     "continuum": paths, "lammps": path or None} for the deep sensitivity table (None:
     no table), whose spreads the D claims' ``why`` names; references: the folder of the
     reference results (grainflow.report.reference; None: none shown), reference_config:
-    {preset: config hash} of the current config (its stale check).
+    {preset: config hash} of the current config (its stale check); causes: the file of the
+    disagreements' measured causes (docs/claim_causes.yaml; None: none).
     Returns the claims rows.
     """
     inp = load_inputs(reduced, fits, continuum, (), expected)
@@ -638,7 +640,7 @@ def build_report(out_html, out_csv, figures=(), fits=(), continuum=(), reduced=(
     protocol = [p for p in study if Path(p).name == "protocol.csv"]
     context = threshold_context(protocol[0]) if protocol else {}
     rows = evaluate(inp.fits, inp.continuum, derived_metrics(inp), claims=claims, context=context,
-                    notes=claim_notes(sens_rows))
+                    notes=claim_notes(sens_rows), causes=load_causes(causes) if causes else None)
     check_claim_rows(rows)
     write_claims_csv(rows, out_csv)
     extra = sensitivity_section(sens_rows, lammps) if sens_rows else ""
