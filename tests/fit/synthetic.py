@@ -95,7 +95,8 @@ def make_deep(run="P10V5", seed=0, nb=10, noise=0.02, sigma_yx=5.0, P_e=10.0, g_
                            "sigma_yx_plate_se": 0.05, "sigma_yx_bed": -sigma_yx, "sigma_yx_bed_se": 0.08,
                            "sigma_yx_balance_z": 0.02 * sigma_yx / np.hypot(0.05, 0.08),
                            "sigma_yx_best": -sigma_yx * 1.02, "sigma_yx_best_se": 0.05,
-                           "sigma_yx_best_source": "plate", "steady": 1, "runaway": 0})
+                           "sigma_yx_best_source": "plate", "steady": 1, "runaway": 0,
+                           "steady_stress": 1, "unsteady_observables": ""})
     for name, truth in f.items():
         b = _blocks(rng, truth, nb, noise)              # (block, y)
         ds[name] = ("y", b.mean(axis=0), {"units": "x", "long_name": name})

@@ -34,7 +34,7 @@ def test_table1_entry_carries_both_readings_and_steadiness():
     from grainflow.fit.deep_stress import core
 
     ds = make_deep("P10V5")
-    ds.attrs["steady"] = 0
+    ds.attrs.update(steady=0, steady_stress=0, unsteady_observables="sigma_yx_plate")
     out = core([], [ds], {"table": None})
     entry = out.extra["table1"]["P10V5"]
     assert entry["source"] == "plate" and entry["steady"] is False and out.extra["steady_runs"] == {"P10V5": False}
@@ -47,10 +47,21 @@ def test_a_runaway_run_says_so_in_its_value():
     from grainflow.fit.deep_stress import RUNAWAY_NOTE, core
 
     ds = make_deep("P20F10")
-    ds.attrs.update(steady=0, runaway=1)
+    ds.attrs.update(steady=0, runaway=1, steady_stress=0)
     out = core([], [ds], {"table": None})
     value = out.values["sigma_yx_P20F10"]
     assert value.steady is False and value.note == RUNAWAY_NOTE
     assert out.extra["table1"]["P20F10"]["runaway"] is True
     calm = core([], [make_deep("P10V5")], {"table": None}).values["sigma_yx_P10V5"]
     assert calm.note == ""
+
+
+def test_a_stress_is_judged_on_its_own_steadiness_when_only_the_bed_creeps():
+    from grainflow.fit.deep_stress import core
+
+    ds = make_deep("P50V5")
+    ds.attrs.update(steady=0, steady_stress=1, unsteady_observables="bed_velocity")
+    value = core([], [ds], {"table": None}).values["sigma_yx_P50V5"]
+    assert value.steady is True and "not steady in bed_velocity" in value.note
+    ds.attrs.update(steady_stress=0)
+    assert core([], [ds], {"table": None}).values["sigma_yx_P50V5"].steady is False

@@ -35,7 +35,10 @@ def frame(x, y, vx=None, vy=None, time=0.0, contacts=None, plate=None):
 
 #: the global attributes of a steady deep run (grainflow.scenes.protocols.DeepRun)
 DEEP_ATTRS = {"run": "P10V5", "P_e": 10.0, "drive": "velocity", "V": 5.0, "steady": 1, "steady_reached": 1,
-              "window_steady": 1, "steady_test": "{}", "runaway": 0}
+              "window_steady": 1, "runaway": 0,
+              "steady_test": json.dumps({part: {"steady": True, "sigma_yx_plate": {"result": "agree"},
+                                                "bed_velocity": {"result": "agree"}}
+                                         for part in ("transient", "window")})}
 
 
 def write_trajectory(path, radius, body, Lx, frames, labels=None, scene=None, attrs=None):

@@ -177,3 +177,22 @@ def test_plate_error_uses_the_plate_series_own_correlation_time():
     assert se == pytest.approx(1.0 / np.sqrt(4000), rel=0.3)
     se_short, _, reliable_short = plate_stress_error(x[:20], 5.0, 8)
     assert not reliable_short and se_short > se
+
+
+def test_a_stress_claim_rests_on_the_stress_own_steadiness():
+    import json
+
+    from grainflow.reduce.deep import stress_steady, unsteady_observables
+
+    def test(**results):
+        return json.dumps({part: {name: {"result": r} for name, r in results.items()}
+                           for part in ("transient", "window")})
+
+    creeping = test(sigma_yx_plate="agree", bed_velocity="drift")
+    assert unsteady_observables(creeping) == ["bed_velocity"]
+    assert stress_steady(creeping, runaway=0) == 1  # the bed creeps, the stress does not
+    assert stress_steady(creeping, runaway=1) == 0
+    assert stress_steady(test(sigma_yx_plate="drift", bed_velocity="agree"), 0) == 0
+    assert stress_steady(test(sigma_yx_plate="agree", plate_vx="drift"), 0) == 0  # a force drive still speeding up
+    only_transient = json.dumps({"transient": {"sigma_yx_plate": {"result": "agree"}}, "window": None})
+    assert stress_steady(only_transient, 0) == 0 and unsteady_observables(only_transient) == ["(no window test)"]

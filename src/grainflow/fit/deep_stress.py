@@ -78,13 +78,18 @@ def core(thin, deep, params):
         v, e, source = -float(a["sigma_yx_best"]), float(a["sigma_yx_best_se"]), str(a["sigma_yx_best_source"])
         steady[run] = bool(int(a["steady"]))
         runaway = bool(int(a["runaway"]))
+        # the stress is judged on its own steadiness (the plate stress, and a force-driven plate's
+        # velocity, agreed in both halves tests), even where the bed below still creeps
+        stress_ok = bool(int(a["steady_stress"]))
+        note = RUNAWAY_NOTE if runaway else (
+            f"the run is not steady in {a['unsteady_observables']}, but its plate stress is (both halves "
+            "tests agree), so the stress is judged" if stress_ok and not steady[run] else "")
         values[f"sigma_yx_{run}"] = Value(v, e, STRESS_UNITS, f"-sigma_yx ({source} reading, the better "
                                           f"determined), {run}", boot=source == "plate" and "sigma_yx_plate_blocks" in ds,
-                                          steady=steady[run],
-                                          note=RUNAWAY_NOTE if runaway else "")
+                                          steady=stress_ok, note=note)
         paper = table.get(run)
         comparison[run] = {"paper": paper, "ours": v, "se": e, "source": source, "steady": steady[run],
-                           "runaway": runaway,
+                           "runaway": runaway, "stress_steady": stress_ok,
                            "plate": -float(a["sigma_yx_plate"]), "plate_se": float(a["sigma_yx_plate_se"]),
                            "bed": -float(a["sigma_yx_bed"]), "bed_se": float(a["sigma_yx_bed_se"]),
                            "plate_minus_bed_z": float(a["sigma_yx_balance_z"]),

@@ -19,6 +19,8 @@ verdict (steady, steady_reached, window_steady, steady_test) are copied; a file
 without them is refused.
 """
 
+import json
+
 import numpy as np
 import xarray as xr
 
@@ -38,6 +40,30 @@ TAU_KEYS = ("nu", "u", "rho", "Z", "sigma_yx", "sigma_yy")
 RUN_ATTRS = ("run", "P_e", "drive")
 #: the steadiness attributes a deep trajectory carries
 STEADY_ATTRS = ("steady", "steady_reached", "window_steady", "steady_test", "runaway")
+#: what a stress claim rests on: the plate stress and, for a force drive, the plate's velocity
+STRESS_OBSERVABLES = ("sigma_yx_plate", "plate_vx")
+
+
+def unsteady_observables(steady_test):
+    """The observables that failed the run's last transient test or its window test
+    (``steady_test``: the trajectory's JSON attribute), sorted; a missing test fails all."""
+    tests = json.loads(steady_test)
+    failed = set()
+    for part in ("transient", "window"):
+        result = tests.get(part)
+        if not result:
+            return ["(no " + part + " test)"]
+        failed |= {k for k, v in result.items() if isinstance(v, dict) and v.get("result") != "agree"}
+    return sorted(failed)
+
+
+def stress_steady(steady_test, runaway):
+    """1 when the plate stress (and a force-driven plate's velocity) agreed in both of the
+    run's halves tests and the run did not run away, else 0: a claim on the stress rests on
+    the stress's own steadiness, even where the bed below still creeps."""
+    blocking = [name for name in unsteady_observables(steady_test)
+                if name in STRESS_OBSERVABLES or name.startswith("(no ")]
+    return int(not runaway and not blocking)
 
 
 def run_attr(hdr, name):
@@ -156,6 +182,8 @@ def _assemble(hdr, layout, p, est, frames, bulk, plate):
     for name in STEADY_ATTRS:
         value = run_attr(hdr, name)
         attrs[name] = str(value) if name == "steady_test" else int(value)
+    attrs["unsteady_observables"] = ", ".join(unsteady_observables(attrs["steady_test"]))
+    attrs["steady_stress"] = stress_steady(attrs["steady_test"], attrs["runaway"])
     pl = hdr.plates
     attrs["P_e_applied"] = (float(abs(np.mean(pl["applied_fy"][frames, 1])) / hdr.Lx)
                             if "applied_fy" in pl else float("nan"))

@@ -275,6 +275,7 @@ class Found:
     value: float
     unc: object = None
     unsteady: str = ""
+    note: str = ""
 
 
 def undetermined_text(ds, name):
@@ -306,9 +307,10 @@ def lookup(claim, fits, continuum, derived):
         entry = fit.get("constants", {}).get(src[2])
         flags = [fit.get("steady"), entry.get("steady") if isinstance(entry, dict) else None]
         unsteady = f"fit {src[1]}" if any(is_not_steady(f) for f in flags) else ""
-        if unsteady and isinstance(entry, dict) and entry.get("note"):
-            unsteady += f" ({entry['note']})"
-        return Found(got[0], got[1], unsteady)
+        note = entry.get("note", "") if isinstance(entry, dict) else ""
+        if unsteady and note:
+            unsteady, note = f"{unsteady} ({note})", ""
+        return Found(got[0], got[1], unsteady, note)
     if src[0] == "continuum":
         ds = continuum.get(src[1])
         if ds is None or _finite(ds.attrs.get(src[2])) is None:
@@ -455,6 +457,8 @@ def evaluate(fits, continuum, derived, claims=None, context=None, notes=None, ca
         seed_text = _seed_mean_text(ctx, claim.paper) if ctx and ours is not None else ""
         if seed_text:
             why = f"{why}; {seed_text}"
+        if got is not None and got.note and verdict_ != "not-run":
+            why = f"{why}; {got.note}"
         if claim.id in notes:
             why = f"{why}; {notes[claim.id]}"
         cause = cause_text(claim.id, verdict_, causes or {})
