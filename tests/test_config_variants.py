@@ -105,10 +105,10 @@ def test_sensitivity_and_runs_may_name_variants_only_known_ones(study):
     config, preset, table = study
     config = copy.deepcopy(config)
     assert gc.sensitivity_runs(config, preset, gc.deep_rows(table, gc.load_variants(config, table, ROOT)))[:2] == \
-        ["P10V5", "P20F10"]
+        ["P10V5", "P10V5_heavy"]
     config["deep"]["runs"] = ["P10V5", "P10V5_heavy"]
     scenes = gc.validate_study(config, preset, table, root=ROOT)
-    assert ("deep", "P10V5_heavy") in scenes and ("deep", "P20F10_ratio") in scenes
+    assert ("deep", "P10V5_heavy") in scenes and ("deep", "P10V5_gamma") in scenes
     config["deep"]["sensitivity"] = ["P10V5_light"]
     with pytest.raises(ValueError, match=r"^deep.sensitivity / preset deep.sensitivity: run 'P10V5_light' is "
                                          r"not a variant of deep.variants = 'config/deep_variants.tsv'; "

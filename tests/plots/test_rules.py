@@ -49,10 +49,10 @@ def test_workflow_figure_list_matches_the_package():
 
 def test_report_rule():
     rules = _rules((RULES / "report.smk").read_text())
-    assert set(rules) == {"render_report"}
-    body = rules["render_report"]
-    for habit in ("log:", "threads: 1", "conda:", "message:", 'code=code_of("report")', "2> {log}"):
-        assert habit in body
+    assert set(rules) == {"render_report", "reference"}
+    for body in rules.values():
+        for habit in ("log:", "threads: 1", "conda:", "message:", 'code=code_of("report")', "2> {log}"):
+            assert habit in body
     for path in ("report.rst", "claims.rst"):
         assert (ROOT / "workflow" / "report" / path).is_file()
 

@@ -31,7 +31,7 @@ def test_reference_target_keeps_a_finished_preset_and_the_report_follows_it(work
     assert out.returncode == 0, out.stdout
     jobs = planned_jobs(out.stdout)
     assert jobs["reference"] == 1 and jobs["render_report"] == 1
-    assert "--out reference/smoke" in out.stdout and "--results results/smoke" in out.stdout
+    assert "--out reference/smoke" in out.stdout and "--claims results/smoke/report/claims.csv" in out.stdout
     assert "reference" not in planned_jobs(snakemake(workflow_copy, "--dry-run", "--config", "fidelity=smoke").stdout)
     # a reference folder's summary is a param of the report: a new reference reruns it
     folder = workflow_copy / "reference" / "paper"

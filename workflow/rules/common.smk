@@ -203,6 +203,7 @@ def _reference_presets():
 
 
 REFERENCE_PRESETS = _reference_presets()
+
 # the report reruns when a reference changes (its summary's hash is a param)
 REFERENCE_PARAMS = gfconfig.to_json({
     "config": {n: study_config_hash(n) for n in REFERENCE_PRESETS},

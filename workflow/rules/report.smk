@@ -67,11 +67,10 @@ rule reference:
     log:
         f"{RES}/logs/report/reference.log",
     params:
+        code=code_of("report"),
         name=FID,
         config_hash=study_config_hash(FID),
         threads=THREADS,
-        # results/PRESET, the folder whose jobs' times make the cost
-        results=lambda wildcards, input: os.path.dirname(os.path.dirname(input.claims)),
         root=REFERENCE_ROOT,
     threads: 1
     resources:
@@ -83,5 +82,5 @@ rule reference:
         "Keeping the {params.name} preset's results in {params.root}/{params.name}/"
     shell:
         "grainflow reference --preset-name {params.name} --claims {input.claims} --fits {input.fits} "
-        "--figures {input.figures} --results {params.results} --threads {params.threads} "
+        "--figures {input.figures} --threads {params.threads} "
         "--config-hash {params.config_hash} --out {params.root}/{params.name} --stamp {output} 2> {log}"

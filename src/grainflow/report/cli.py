@@ -50,7 +50,9 @@ def register(subparsers):
     r.add_argument("--fits", nargs="*", default=[], help="fit JSON files")
     r.add_argument("--figures", nargs="*", default=[], help="figure PNG files")
     r.add_argument("--metadata", default=".snakemake/metadata", help="Snakemake's metadata folder (job times)")
-    r.add_argument("--results", required=True, help="the preset's results folder (results/PRESET)")
+    r.add_argument("--results", default="",
+                   help="the preset's results folder whose jobs make the cost (default: the folder "
+                        "holding --claims' report/ folder, i.e. results/PRESET)")
     r.add_argument("--threads", type=int, default=1, help="threads per job of the preset")
     r.add_argument("--config-hash", required=True, help="hash of the resolved preset and config")
     r.add_argument("--out", required=True, help="output folder (reference/PRESET)")
@@ -66,8 +68,11 @@ def run_reference(args):
     from grainflow.io.provenance import CODE_OF, git_commit, stage_hash
     from grainflow.report import reference
 
+    import os
+
     rows = reference.read_claims(args.claims)
-    cost = reference.cost_summary(reference.snakemake_jobs(args.metadata, args.results), args.threads)
+    results = args.results or os.path.dirname(os.path.dirname(os.path.normpath(args.claims)))
+    cost = reference.cost_summary(reference.snakemake_jobs(args.metadata, results), args.threads)
     summary = reference.make_summary(args.preset_name, rows, cost, git_commit(),
                                      {stage: stage_hash(stage) for stage in CODE_OF}, args.config_hash)
     reference.write_reference(args.out, args.claims, args.fits, args.figures, summary)
