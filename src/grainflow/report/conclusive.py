@@ -8,23 +8,14 @@ precision, whatever the value).
 """
 
 import base64
-import html
 import io
 import math
 
+from grainflow.report.markup import badge as _badge
+from grainflow.report.markup import esc as _esc
 from grainflow.report.reference import PRESET_ORDER, family_ratios, settling_ratio
 
-BADGE_COLOUR = {"agree": "#2e7d32", "disagree": "#c62828", "inconclusive": "#a66a00", "not-run": "#707070"}
 CONCLUSIVE_TITLE = "Cost to conclusive: every claim at every preset"
-
-
-def _esc(x):
-    return html.escape(str(x), quote=True)
-
-
-def _badge(verdict):
-    colour = BADGE_COLOUR.get(verdict, "#707070")
-    return f'<span class="badge" style="background:{colour}">{_esc(verdict)}</span>'
 
 
 def _ratio_text(x):

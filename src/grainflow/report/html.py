@@ -7,7 +7,6 @@ external src/href), plus the claims CSV.
 import base64
 import csv
 import datetime
-import html
 import json
 import math
 import os
@@ -24,13 +23,14 @@ from grainflow.report.causes import load_causes
 from grainflow.report.claims import evaluate, threshold_context, write_claims_csv
 from grainflow.report.conclusive import CONCLUSIVE_TITLE, conclusive_section, reference_cell, stale_text
 from grainflow.report.derived import derived_metrics
+from grainflow.report.markup import badge
+from grainflow.report.markup import esc as _esc
 from grainflow.report.reference import load_references
 from grainflow.report.sensitivity import claim_notes, load_lammps_reference, sensitivity_rows
 
 #: the verdicts of the claims table's ``verdict`` column: row colour, badge colour
 VERDICTS = ("agree", "disagree", "inconclusive", "not-run")
 VERDICT_COLOUR = {"agree": "#dff3df", "disagree": "#f8dada", "inconclusive": "#fbefd0", "not-run": "#efefef"}
-BADGE_COLOUR = {"agree": "#2e7d32", "disagree": "#c62828", "inconclusive": "#a66a00", "not-run": "#707070"}
 #: attributes that record decisions or deviations, collected from every input file
 DECISION_ATTRS = ("deviations", "decisions", "warnings")
 #: heading of the deep layer's sensitivity table
@@ -65,10 +65,6 @@ figcaption{font-size:0.95em}
 pre{background:#f6f6f6;padding:0.5em;overflow-x:auto;font-size:0.85em;max-height:30em;white-space:pre-wrap}
 .summary span{display:inline-block;padding:2px 8px;margin-right:6px;border-radius:3px}
 """
-
-
-def _esc(x):
-    return html.escape(str(x), quote=True)
 
 
 def _fmt(x, digits=DIGITS):
@@ -108,11 +104,6 @@ def check_claim_rows(rows):
         if r["verdict"] not in VERDICTS:
             raise ValueError(f"claims row {r.get('id', '?')!r}: verdict = {r['verdict']!r} is not one of "
                              f"{', '.join(VERDICTS)}")
-
-
-def badge(verdict):
-    """A coloured verdict label."""
-    return f'<span class="badge" style="background:{BADGE_COLOUR[verdict]}">{_esc(verdict)}</span>'
 
 
 def _ours(r):

@@ -223,7 +223,7 @@ def _num(x):
         v = float(x)
     except (TypeError, ValueError):
         return None
-    return v if math.isfinite(v) or math.isinf(v) else None
+    return None if math.isnan(v) else v  # inf stays: an undetermined uncertainty
 
 
 def settling_ratio(row):
