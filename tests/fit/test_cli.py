@@ -65,3 +65,33 @@ def test_no_bootstrap_when_n_boot_is_zero(thin_files, tmp_path):
     assert rec["bootstrap"]["n_boot"] == 0 and rec["absent"] == ["deep"]
     assert all(c["bootstrap_stderr"] is None for c in rec["constants"].values())
     assert rec["constants"]["mu_f_P40"]["stderr"] > 0
+
+
+@pytest.mark.parametrize("cmd", ["viscosity", "gnu", "q-exponents", "temperature"])
+def test_pooled_deep_fits_leave_out_runs_that_are_not_steady(cmd, thin_files, deep_files, tmp_path):
+    """A fit pooling bed bins over runs takes only the steady ones and names the others;
+    with no steady run left its deep constants are absent, not computed from the others."""
+    from .synthetic import make_deep
+
+    drifting = tmp_path / "P50V50.nc"
+    ds = make_deep("P50V50", seed=3, sigma_yx=25.0, P_e=50.0)
+    ds.attrs["steady"] = 0
+    ds.to_netcdf(drifting)
+    name = FITS[cmd][0]
+    both, alone = tmp_path / f"{name}_both.json", tmp_path / f"{name}_alone.json"
+    assert main(["fit", cmd, "--thin", *thin_files, "--deep", *deep_files, str(drifting),
+                 "--params", PARAMS, "--out", str(both)]) == 0
+    assert main(["fit", cmd, "--thin", *thin_files, "--deep", *deep_files,
+                 "--params", PARAMS, "--out", str(alone)]) == 0
+    rec_both, rec_alone = json.loads(both.read_text()), json.loads(alone.read_text())
+    assert rec_both["deep_not_steady"] == ["P50V50"] and rec_alone["deep_not_steady"] == []
+    assert rec_both["constants"] == rec_alone["constants"]
+    only = tmp_path / f"{name}_only.json"
+    assert main(["fit", cmd, "--thin", *thin_files, "--deep", str(drifting),
+                 "--params", PARAMS, "--out", str(only)]) == 0
+    rec_only = json.loads(only.read_text())
+    assert rec_only["deep_not_steady"] == ["P50V50"] and rec_only["absent"] == []
+    none = tmp_path / f"{name}_none.json"
+    assert main(["fit", cmd, "--thin", *thin_files, "--deep", "--params", PARAMS, "--out", str(none)]) == 0
+    deep_keys = set(rec_alone["constants"]) - set(json.loads(none.read_text())["constants"])
+    assert deep_keys and not deep_keys & set(rec_only["constants"])

@@ -129,6 +129,20 @@ def test_not_steady_inputs_are_never_judged(tree):
     assert rows["deep.sigma_yx_P20F10"]["verdict"] == "not-run" and "(it ran away)" in rows["deep.sigma_yx_P20F10"]["why"]
 
 
+def test_pooled_deep_fits_name_the_runs_they_left_out():
+    fits = {"gnu": {"deep_not_steady": ["P10V5", "P20F10"],
+                    "constants": {"rms_log_luding_deep": {"value": 0.2, "stderr": 0.01},
+                                  "rms_log_cs_thin": {"value": 0.05, "stderr": 0.01}}},
+            "viscosity": {"deep_not_steady": ["P10V5"], "constants": {}}}
+    rows = {r["id"]: r for r in evaluate(fits, {}, {})}
+    luding = rows["deep.gnu_luding"]
+    assert luding["verdict"] == "agree" and luding["why"].endswith(
+        "over the steady runs only (P10V5, P20F10 left out: not steady)")
+    assert "steady runs" not in rows["thin.gnu_cs"]["why"]  # a thin claim of the same fit
+    assert rows["deep.full_viscosity_diverges"]["verdict"] == "not-run"
+    assert "no steady run gives it (P10V5 not steady)" in rows["deep.full_viscosity_diverges"]["why"]
+
+
 def test_values_come_from_fits_continuum_and_derived(tree):
     import xarray as xr
 

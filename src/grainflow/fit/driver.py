@@ -13,7 +13,9 @@ import numpy as np
 
 from grainflow.fit.common import bootstrap, constant, record
 from grainflow.fit.io import open_reduced, write_json_atomic
+from grainflow.fit.data import deep_run
 from grainflow.io.provenance import stage_hash
+from grainflow.reduce.steady import is_not_steady
 
 __all__ = ["Core", "Value", "load_group", "run_fit", "FIT_PARAM_DEFAULTS"]
 
@@ -57,6 +59,13 @@ def load_group(paths):
     return out
 
 
+def steady_runs(deep):
+    """(the deep datasets whose ``steady`` attribute does not say not steady, the run ids
+    of the others in order): a fit that pools bed bins over runs takes only steady ones."""
+    keep = [ds for ds in deep if not is_not_steady(ds.attrs.get("steady"))]
+    return keep, [deep_run(ds) for ds in deep if is_not_steady(ds.attrs.get("steady"))]
+
+
 def check_params(params, allowed):
     """Fill FIT_PARAM_DEFAULTS and ``allowed`` (name -> default); unknown keys are an error."""
     defaults = {**FIT_PARAM_DEFAULTS, **allowed}
@@ -72,13 +81,19 @@ def check_params(params, allowed):
     return p
 
 
-def run_fit(name, core, thin_paths, deep_paths, params, method, out, log=None, groups=("thin", "deep")):
+def run_fit(name, core, thin_paths, deep_paths, params, method, out, log=None, groups=("thin", "deep"),
+            steady_deep_only=False):
     """Fit, bootstrap and write ``out``; returns the record (dict).
 
     groups: the groups of files the fit reads; those given no files are listed as ``absent``.
+    steady_deep_only: leave out the deep files that are not steady (a fit pooling bed bins
+    over runs), naming them under ``deep_not_steady``.
     """
     thin = load_group(thin_paths)
     deep = load_group(deep_paths)
+    left_out = []
+    if steady_deep_only:
+        deep, left_out = steady_runs(deep)
     base = core(thin, deep, params)
     n_boot = params["n_boot"]
     boot_params = {**params, **base.extra.pop("_boot_params", {})}
@@ -90,13 +105,15 @@ def run_fit(name, core, thin_paths, deep_paths, params, method, out, log=None, g
     constants = {k: constant(v.value, v.stderr, boot.get(k) if v.boot else None, v.units, v.description,
                              v.steady, v.note)
                  for k, v in base.values.items()}
-    absent = [g for g, data in (("thin", thin), ("deep", deep)) if g in groups and not data]
+    absent = [g for g, data in (("thin", thin), ("deep", deep)) if g in groups and not data and
+              not (g == "deep" and left_out)]
     rec = record(name, list(thin_paths or []) + list(deep_paths or []), stage_hash("fit"), method,
                  constants, base.data_range, base.residuals, base.n_points,
                  bootstrap={"n_boot": n_boot, "good_replicates": good, "seed": params["seed"],
                             "scheme": "time blocks resampled with replacement (per ramp step for thin "
                                       "files, shared by all bins for deep files); categorical selections fixed"},
-                 absent=absent, params=params, **base.extra)
+                 absent=absent, params=params, **({"deep_not_steady": left_out} if steady_deep_only else {}),
+                 **base.extra)
     write_json_atomic(out, rec)
     if log:
         log(f"fit {name}: {len(constants)} constant(s), {good}/{n_boot} bootstrap replicates -> {out}")

@@ -28,6 +28,8 @@ METHOD = ("G from the equation of state with p_f, nu, T; rms of ln(G/G_model) fo
           "FV (nu >= nu_split) and Luding (all); nu_c of G_FV fitted in log space at nu >= nu_split")
 #: the groups of reduced files this fit reads
 GROUPS = ("thin", "deep")
+#: it pools bed bins over the deep runs, so only steady runs enter (fit.driver.run_fit)
+STEADY_DEEP_ONLY = True
 PARAMS = {"e_thin": 0.92, "e_deep": 0.82, "nu_split": 0.67, "nu_c": 0.82}
 
 

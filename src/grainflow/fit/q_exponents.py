@@ -27,6 +27,8 @@ METHOD = ("weighted least squares (effective variance, errors in rho and in the 
           "deep: bed bins")
 #: the groups of reduced files this fit reads
 GROUPS = ("thin", "deep")
+#: it pools bed bins over the deep runs, so only steady runs enter (fit.driver.run_fit)
+STEADY_DEEP_ONLY = True
 PARAMS = {"thin_branch": "down"}
 
 

@@ -17,6 +17,8 @@ __all__ = ["core", "METHOD", "PARAMS", "GROUPS", "sqrt_T"]
 
 #: the groups of reduced files this fit reads
 GROUPS = ("thin", "deep")
+#: it pools bed bins over the deep runs, so only steady runs enter (fit.driver.run_fit)
+STEADY_DEEP_ONLY = True
 PARAMS = {}
 
 METHOD = ("sqrt(T) = A_T gamma_dot through the origin (errors in both coordinates) over the flowing thin "

@@ -36,6 +36,8 @@ METHOD = ("-sigma^f_yx = mu_f gamma_dot through the origin over the smallest-gam
           "mu_kin(nu, T, G_L); full/fluid viscosity ratio in the densest and most dilute bed bins")
 #: the groups of reduced files this fit reads
 GROUPS = ("thin", "deep")
+#: it pools bed bins over the deep runs, so only steady runs enter (fit.driver.run_fit)
+STEADY_DEEP_ONLY = True
 PARAMS = {"e_thin": 0.92, "small_fraction": 0.5}
 #: area fraction from which a bed bin counts as dense (random close packing is 0.82)
 DENSE_NU = 0.78

@@ -129,6 +129,14 @@ def steady_test(series, tolerance, floors=None, min_tau=MIN_TAU):
                          for name, x in series.items()])
 
 
+def is_not_steady(flag):
+    """True if a ``steady`` flag (bool, 0/1, or the text of a netCDF attribute) says not
+    steady; an absent flag (None) is not a "not steady"."""
+    if isinstance(flag, str):
+        return flag.strip().lower() in ("false", "0", "no")
+    return flag is not None and not bool(flag)
+
+
 def interface_heights(y_bins, rho, level=0.5):
     """Height where the order parameter profile ``rho`` (over bins ``y_bins``)
     first falls below ``level`` coming down from the top [d]; NaN when no bin

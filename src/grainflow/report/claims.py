@@ -37,7 +37,7 @@ from grainflow import paper
 from grainflow.io.atomic import atomic_path
 from grainflow.plots.data import finite_or_none as _finite
 from grainflow.report.causes import cause_text
-from grainflow.report.derived import is_not_steady
+from grainflow.reduce.steady import is_not_steady
 
 COLUMNS = ("id", "section", "quantity", "paper", "reproduced", "uncertainty", "tolerance", "verdict", "why",
            "status", "protocol", "seed_spread", "kind", "figure")
@@ -310,6 +310,10 @@ def lookup(claim, fits, continuum, derived):
         note = entry.get("note", "") if isinstance(entry, dict) else ""
         if unsteady and note:
             unsteady, note = f"{unsteady} ({note})", ""
+        left_out = fit.get("deep_not_steady") or []
+        if claim.section == "deep" and left_out:
+            note = "; ".join(t for t in (note, f"over the steady runs only ({', '.join(left_out)} left out: "
+                                               "not steady)") if t)
         return Found(got[0], got[1], unsteady, note)
     if src[0] == "continuum":
         ds = continuum.get(src[1])
@@ -441,6 +445,10 @@ def evaluate(fits, continuum, derived, claims=None, context=None, notes=None, ca
             why = undetermined_text(continuum[claim.source[1]], claim.source[2]) or why
         elif ours is None and claim.source and claim.source[0] == "fit" and claim.source[1] in fits:
             reason = (fits[claim.source[1]].get("skipped") or {}).get(claim.source[2])
+            left_out = fits[claim.source[1]].get("deep_not_steady") or []
+            if claim.section == "deep" and left_out:
+                reason = (f"{reason}, over the steady runs only ({', '.join(left_out)} left out: not steady)"
+                          if reason else f"no steady run gives it ({', '.join(left_out)} not steady)")
             why = f"the data give no value: {reason}" if reason else why
         elif got is not None and got.unsteady:
             verdict_, why = "not-run", f"not steady: {got.unsteady} is marked steady = false; its number is not judged"

@@ -13,6 +13,7 @@ import numpy as np
 from grainflow.fit.continuum import md_interface_width
 from grainflow.fit.ramps import ends_flowing, flowing_steps, ramp_directions, relaxation_times
 from grainflow.plots.data import var
+from grainflow.reduce.steady import is_not_steady
 
 
 class Metric(NamedTuple):
@@ -217,14 +218,6 @@ def deep_top_layer_P10V50(deep, nu_dilute=0.75):
     if max(others) <= 0:
         return None
     return thickness(deep["P10V50"]) / max(others), None
-
-
-def is_not_steady(flag):
-    """True if a ``steady`` flag (bool, 0/1, or the text of a netCDF attribute) says not
-    steady; an absent flag (None) is not a "not steady"."""
-    if isinstance(flag, str):
-        return flag.strip().lower() in ("false", "0", "no")
-    return flag is not None and not bool(flag)
 
 
 def not_steady(datasets):

@@ -15,7 +15,7 @@ import yaml
 
 from grainflow.fit.continuum import interface_width, md_interface_width
 from grainflow.plots.data import finite_or_none
-from grainflow.report.derived import is_not_steady
+from grainflow.reduce.steady import is_not_steady
 
 #: keys of one LAMMPS reference run
 LAMMPS_KEYS = ("label", "compares_with", "minus_sigma_yx", "interface_width", "rho_inf", "steady")
