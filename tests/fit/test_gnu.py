@@ -32,3 +32,15 @@ def test_bad_params_rejected():
         gnu.core([make_thin()], [], {"e_thin": 0.92, "e_deep": 0.82, "nu_split": 1.5, "nu_c": 0.82})
     with pytest.raises(ValueError, match="e_thin is null"):
         gnu.core([make_thin()], [], check_params({"e_thin": None}, gnu.PARAMS))
+
+
+def test_luding_with_its_own_pole_does_not_depend_on_the_assumed_pole():
+    """Data with their pole at 0.82 compared with G_L whose pole is put at 0.805: the
+    Luding residual grows, the one with the pole the data give does not move."""
+    deep = [make_deep(seed=5, g_model="FV")]
+    off, right = (gnu.core([], deep, check_params({"nu_c": nc}, gnu.PARAMS)).values for nc in (0.805, 0.82))
+    assert abs(off["nu_c_fit_deep"].value - 0.82) < 3 * off["nu_c_fit_deep"].stderr
+    assert off["rms_log_luding_deep"].value > right["rms_log_luding_deep"].value + 0.03
+    assert off["rms_log_luding_own_pole_deep"].value == pytest.approx(right["rms_log_luding_own_pole_deep"].value,
+                                                                      rel=1e-6)
+    assert off["rms_log_luding_own_pole_deep"].value < off["rms_log_luding_deep"].value

@@ -10,7 +10,9 @@ Constants, for data set s in thin/deep: rms_log_cs_s = rms of ln(G/G_CS) over
 nu < nu_split (0.67, where CS should hold), rms_log_fv_s over nu >= nu_split,
 rms_log_luding_s over all points; stderr by the delta method from the se of
 ln G.  nu_c_fit_s: the nu_c of G_FV fitted (log scale, errors in nu and G) to
-the points with nu >= nu_split, bounded below by the largest such nu.
+the points with nu >= nu_split, bounded below by the largest such nu;
+rms_log_luding_own_pole_s: rms of ln(G/G_L) with G_L's pole at that nu_c instead of
+the random close packing nu_c (how much of the Luding residual the pole's position makes).
 Params: e_thin, e_deep (restitution coefficients; null is an error), nu_split,
 nu_c (the pole of G_FV and G_L in the comparisons, default 0.82).
 """
@@ -91,6 +93,12 @@ def _analyse(tag, nu, nu_se, G, G_se, e, split, nu_c, values, residuals, ranges,
                            min_points=2)
         values[f"nu_c_fit_{tag}"] = Value(fit.params[0], fit.stderr[0], "1",
                                           f"nu_c of G_FV fitted to the {tag} points with nu >= {split}")
+        with np.errstate(all="ignore"):
+            r = lnG - np.log(_models(nu, e, fit.params[0])["luding"])
+        if np.isfinite(r).any():
+            rms, err = _rms(r[np.isfinite(r)], lnG_se[np.isfinite(r)])
+            values[f"rms_log_luding_own_pole_{tag}"] = Value(
+                rms, err, "1", f"rms of ln(G/G_LUDING) with its pole at nu_c_fit_{tag} ({tag}, all nu)")
     ranges[tag] = {"nu": finite_range(nu), "G": finite_range(G)}
 
 
