@@ -36,7 +36,7 @@ def _fields(rho, gd, delta_P, nu, e, g_model, sign=-1.0, kinetic_slope=None, iso
     s_yx = sign * delta_P
     f_yx = q * s_yx
     if kinetic_slope is not None:
-        f_yx = sign * kinetic_slope * shear_viscosity(nu, T, g_luding(nu, e)) * gd
+        f_yx = sign * kinetic_slope * shear_viscosity(nu, T, G) * gd  # the layer's own G
     out = {"rho": rho, "gamma_dot": gd, "nu": nu, "T": T, "Z": np.full_like(rho, 3.5), "Z_s": 3.5 * rho,
            "sigma_yx": s_yx, "sigma_xy": s_yx, "sigma_f_yx": f_yx, "sigma_f_xy": f_yx,
            "sigma_f_xx": pf, "sigma_f_yy": pf, "sigma_xx": pf / np.maximum(qy if isotropic else qx, 1e-9),

@@ -31,3 +31,22 @@ def test_kinetic_collapse_slope_recovered():
 def test_bad_fraction_rejected():
     with pytest.raises(ValueError, match="small_fraction"):
         viscosity.core([make_thin()], [], {"e_thin": 0.92, "small_fraction": 0.0})
+
+
+def test_kinetic_slope_with_the_measured_g_is_the_slope_when_g_is_luding():
+    """Synthetic steps obey the equation of state with G_L, so the slope with the G they
+    measure is the slope with G_L."""
+    thin = [make_thin(P, seed=k, kinetic_slope=1.3) for k, P in enumerate((20.0, 40.0))]
+    v = viscosity.core(thin, [], check_params({}, viscosity.PARAMS)).values
+    own, lud = v["kinetic_collapse_slope_own_g"], v["kinetic_collapse_slope"]
+    assert abs(own.value - lud.value) < 0.05 * lud.value and own.stderr < 0.05
+
+
+def test_kinetic_slope_with_the_measured_g_follows_a_g_that_is_not_luding():
+    """Steps whose G is free volume and whose fluid stress is 1.3 mu_kin(that G) gamma_dot:
+    the measured-G slope gives 1.3 back, the G_L one does not."""
+    thin = [make_thin(P, seed=k, kinetic_slope=1.3, g_model="FV") for k, P in enumerate((20.0, 40.0))]
+    v = viscosity.core(thin, [], check_params({}, viscosity.PARAMS)).values
+    own, lud = v["kinetic_collapse_slope_own_g"], v["kinetic_collapse_slope"]
+    assert abs(own.value - 1.3) < 3 * own.stderr + 0.02
+    assert abs(lud.value - 1.3) > 0.1

@@ -11,7 +11,9 @@
   G_L(nu; e_thin) and the measured nu, T (1 means the collapse onto
   mu_kin^-1 sigma^f = gamma_dot); kinetic_collapse_spread and unscaled_spread
   are the relative spread (std/mean) over pressures of the per-pressure slopes
-  with and without the kinetic scaling.
+  with and without the kinetic scaling; kinetic_collapse_slope_own_g: the slope
+  with mu_kin evaluated at the G each step's own p_f, nu, T give (the equation of
+  state, as fit gnu measures it) instead of G_L (the error of G not propagated).
 - mu_f_deep: as mu_f over the bed bins of all deep runs with a significant
   strain rate (gamma_dot > 3 se); full_over_fluid_dense: mean of
   mu/mu_f = sigma_yx/sigma^f_yx (the ratio of the full to the fluid viscosity
@@ -27,7 +29,7 @@ import numpy as np
 from grainflow.fit.common import fit_through_origin, pressure_key, skipping, weighted_fit
 from grainflow.fit.data import STRESS_UNITS, arr, deep_bins, deep_run, se, thin_steps
 from grainflow.fit.driver import Core, Value, finite_range
-from grainflow.theory.kinetic import g_luding, shear_viscosity
+from grainflow.theory.kinetic import g_luding, g_measured, shear_viscosity
 
 __all__ = ["core", "METHOD", "PARAMS", "GROUPS", "small_points"]
 
@@ -64,6 +66,7 @@ def _thin(thin, params, values, residuals, ranges, n_points, skipped):
         raise ValueError(f"small_fraction = {frac!r} out of range: allowed 0 < small_fraction <= 1")
     pool = {k: [] for k in ("x", "sx", "y", "sy")}
     scaled = {k: [] for k in ("x", "sx", "y", "sy", "P")}
+    scaled_own_g = {k: [] for k in ("x", "sx", "y", "sy")}
     per_P_scaled, per_P_raw = [], []
     for ds in thin:
         lab = thin_steps(ds)
@@ -99,6 +102,15 @@ def _thin(thin, params, values, residuals, ranges, n_points, skipped):
         ok = flowing & np.isfinite(y) & np.isfinite(sy) & (mu_kin > 0)
         for k, v in (("x", gd), ("sx", gd_se), ("y", y), ("sy", sy)):
             scaled[k].append(v[ok])
+        with np.errstate(all="ignore"):
+            p_f = 0.5 * (arr(ds, "sigma_f_xx") + arr(ds, "sigma_f_yy"))
+            mu_own = shear_viscosity(np.clip(nu, 0, None), np.clip(T, 0, None),
+                                     g_measured(p_f, nu, T, params["e_thin"]))
+            y_own = sf / mu_own
+            sy_own = np.abs(y_own) * np.abs(sf_se / sf)
+        own = flowing & np.isfinite(y_own) & np.isfinite(sy_own) & (mu_own > 0)
+        for k, v in (("x", gd), ("sx", gd_se), ("y", y_own), ("sy", sy_own)):
+            scaled_own_g[k].append(v[own])
         scaled["P"].append(np.full(int(ok.sum()), lab["P"]))
         with skipping(skipped, f"kinetic_slope_P{key}"):
             a = fit_through_origin(gd[ok], y[ok], sy[ok], gd_se[ok]).params[0]
@@ -121,6 +133,13 @@ def _thin(thin, params, values, residuals, ranges, n_points, skipped):
                                          "P": P[fit.mask].tolist(), "birge_ratio": fit.birge}
         ranges["kinetic_collapse"] = {"gamma_dot": finite_range(x)}
         n_points["kinetic_collapse"] = fit.n
+    with skipping(skipped, "kinetic_collapse_slope_own_g"):
+        x, sx, y, sy = (np.concatenate(scaled_own_g[k] or [np.array([])]) for k in ("x", "sx", "y", "sy"))
+        fit = fit_through_origin(x, y, sy, sx)
+        values["kinetic_collapse_slope_own_g"] = Value(
+            fit.params[0], fit.stderr[0], "1",
+            "slope of -sigma^f_yx / mu_kin(nu, T, G measured from the equation of state) vs gamma_dot, "
+            "all flowing steps (how much of the kinetic slope is G_L's)")
     if len(per_P_scaled) >= 2:
         a, b = np.asarray(per_P_scaled), np.asarray(per_P_raw)
         values["kinetic_collapse_spread"] = Value(float(np.std(a, ddof=1) / np.mean(a)), None, "1",
