@@ -20,3 +20,38 @@ causes:
       the same evidence as sigma_2: LAMMPS with the same contact law gave 14.7 +- 0.8 and our
       engine configured to it 14.5 +- 0.9 (issue 14); the protocol knob's variants stay
       within the seed spread (sd about 1.3 over four seeds).
+  thin.full_stress_finite:
+    category: real disagreement
+    evidence: >-
+      it is the flow-stop threshold again: the slowest flowing step sits just above the
+      stop, so |sigma_yx|/P there is the stop's stress ratio. The paper's 0.235 is its
+      sigma_2/P = 9.4/40; ours (0.32 at the paper scale) is our sigma_2/P, 0.30-0.32 at
+      P = 20, 30, 40 (fits/thin_thresholds.json), which the independent LAMMPS ramp
+      confirms (11.6 +- 0.2 at P = 40, 0.29; see thin.sigma_2_P40).
+  thin.delta_star:
+    category: protocol
+    evidence: >-
+      the ramp mixes two flowing states (docs/investigations/flowing_states.md): loaded
+      from rest, the P = 40 layer flows steadily at rho 0.11 (delta 0.42) and 0.22
+      (0.39), four seeds; after flowing at delta 0.5 it stays fast and dilute at the same
+      delta (rho 0.005-0.02, gamma_dot 3-3.9 and rising). Up steps are the first state,
+      down steps the second, so the one fitted branch must fall from rho_* to ~0 within
+      0.03 of delta_*, which puts delta_* at 0.35, between our up and down branches,
+      instead of the paper's 0.26. The paper's step length and branch are not stated.
+  thin.A:
+    category: protocol
+    evidence: >-
+      the same two flowing states as delta_* (docs/investigations/flowing_states.md): the
+      steep fall of the fitted branch (A = 66 against 25) is the jump from the up steps'
+      steady flow (rho 0.1-0.3) to the down steps' fast dilute state (rho ~ 0.01) at the
+      same delta; one branch F(rho, delta) = 0 through both (Birge ratio 1.9) describes
+      the ramp's history, not one state.
+  thin.rho_jump_P40:
+    category: protocol
+    evidence: >-
+      the first flowing up step averages the fluidisation transient: after a sudden load
+      rho falls from 0.46-0.59 (first 5 units) to its steady value within about 15 units,
+      the length of a ramp step (5 + 10), hence 0.26-0.63 over the paper preset's seeds
+      and protocol variants. The steady flowing rho just above our yield, 0.21-0.22 at
+      delta = 0.39 over four seeds (docs/investigations/flowing_states.md), is within
+      the tolerance 0.1 of the paper's 0.15.
