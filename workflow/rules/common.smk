@@ -38,6 +38,10 @@ RES = f"results/{FID}"
 ENV = "../envs/grainflow.yaml"
 THREADS = PRESET["threads"]
 RUNTIME = PRESET["runtime"]
+# Scheduling order among ready jobs (higher first): the deep chains are the longest path
+# (prep, run, reduce, continuum, fits, report), so they start before the thin ramps and
+# the study knobs, which fill the other cores around them.
+PRIORITY = {"deep": 20, "thin": 10}
 
 PRESSURES = [gfconfig.fmt_pressure(p) for p in config["thin"]["pressures"]]
 RELAX_P = gfconfig.fmt_pressure(config["thin"]["relax_pressure"])

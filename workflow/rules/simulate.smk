@@ -32,6 +32,7 @@ rule simulate_thin_prep:
     params:
         scene=thin_prep_scene,
         code=code_of("simulate"),
+    priority: PRIORITY["thin"]
     threads: THREADS
     resources:
         runtime=RUNTIME["prep"],
@@ -54,6 +55,7 @@ rule simulate_thin_ramp:
     params:
         scene=thin_ramp_scene,
         code=code_of("simulate"),
+    priority: PRIORITY["thin"]
     threads: THREADS
     resources:
         runtime=RUNTIME["thin_ramp"],
@@ -98,6 +100,7 @@ rule simulate_deep_prep:
     params:
         scene=deep_prep_scene,
         code=code_of("simulate"),
+    priority: PRIORITY["deep"]
     threads: THREADS
     resources:
         runtime=RUNTIME["prep"],
@@ -120,6 +123,7 @@ rule simulate_deep:
     params:
         scene=deep_run_scene,
         code=code_of("simulate"),
+    priority: PRIORITY["deep"]
     threads: THREADS
     resources:
         runtime=RUNTIME["deep"],
