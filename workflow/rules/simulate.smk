@@ -11,6 +11,7 @@ rule warm_numba_cache:
         f"{RES}/logs/warm_numba_cache.log",
     params:
         code=code_of("warm"),
+    priority: PRIORITY["deep"]  # every simulation waits for it
     threads: 1
     resources:
         runtime=15,
