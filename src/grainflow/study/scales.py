@@ -83,7 +83,9 @@ SCALES = {
     "quick": {
         "timestep": {"ratios": DT_RATIOS, "integrators": ("verlet", "gear"),
                      "drift": {"n_grains": 120, "Lx": 20.0, "Ly": 10.0, "time": 5.0, "v_rms": 0.5},
-                     "probe": _probe(250, 24, 10.0, 2.0, 40.0, 0.05), "probe_ratios": DT_RATIOS[:5]},
+                     # 10 units: at this size the probe resolves no dt bias at any length (its
+                     # block errors are 30-300 %, see _probe), so it only checks that each dt runs
+                     "probe": _probe(250, 24, 10.0, 2.0, 10.0, 0.05), "probe_ratios": DT_RATIOS[:5]},
         "skin": {"skins": (0.1, 0.2, 0.3, 0.5, 0.8), "n_grains": 500, "Lx": 50.0, "prep_time": 10.0,
                  "steps": 20000},
         # delta_step 0.025 as the quick preset: one ramp step (1.0 in sigma at P = 40, 9 % of
