@@ -75,11 +75,11 @@ CODE_OF = {
     "simulate": ENGINE + ("scenes", "io", "reduce.blocking", "reduce.steady"),  # the steady-state test
     "reduce": ("reduce", "io"),
     "convert": ("io",),
-    "fit": ("fit", "theory", "paper", "io", "reduce.params"),
-    "continuum": ("fit", "theory", "paper", "io", "reduce.params"),
+    "fit": ("fit", "theory", "paper", "io", "reduce.params", "reduce.steady"),  # is_not_steady
+    "continuum": ("fit", "theory", "paper", "io", "reduce.params", "reduce.steady"),
     "plot": ("plots", "theory", "paper", "io", "fit.ramps", "fit.common", "reduce.params"),
     "report": ("report", "plots", "theory", "paper", "io", "fit.ramps", "fit.common", "fit.continuum", "reduce.params",
-               "study.common", "study.recommend", "study.scales"),
+               "reduce.steady", "study.common", "study.recommend", "study.scales"),
     "study": ENGINE + ("scenes", "reduce", "fit", "theory", "paper", "study", "io", "config", "cli"),
     "recommend": ("study",),
 }
