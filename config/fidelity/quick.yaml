@@ -50,11 +50,15 @@ basis:
     are within the realisation noise and L_x = 24 is supported. Kept at 50: the claims compare
     with the paper's own system.
   deep.run.window: >-
-    15, three times the 5 the study's deep_length knob supports at the quick budget (P10V5 at a
-    quarter of its grains: profiles of u and rho within 4 % of the 80-unit window after 5):
-    kept, because that criterion measures the profiles' bias, not the precision that the D fits
-    and the Table 1 stress claims need (their standard errors at 15 units are already at the
-    tolerances).
+    40 units of averaging: the Table 1 stresses then have 2 se of 0.14-0.56 against
+    tolerances of 0.75-3.75 (reference/quick, 2026-12-16), and the study's deep_length knob
+    finds the profiles' bias below 4 % after 5 (P10V5 at a quarter of its grains); the D fits
+    are limited by their objectives' spread, not by the window.
+  deep.run.steady_window: >-
+    40, the window's own length, so that the transient's halves test has the power of the
+    window's: with 30, P10V5 passed its transient test after 38 units of driving and then
+    failed the window's (the mean bed velocity fell 0.14 -> 0.10 over the 40 units; quick
+    run of 2026-12-21, 16:43-17:05 UTC).
 thin:
   geometry: {n_grains: 500, Lx: 50, Ly: 10}
   prep: {time: 20.0}
@@ -69,7 +73,7 @@ deep:
   size_scale: 1.0
   prep: {time: 40.0, settle_fraction: 0.4}
   run: {block_time: 5.0, max_time: 150.0, window: 40.0, sample_interval: 0.25,
-        steady_window: 30.0, steady_tolerance: 2.5, max_plate_speed: 100.0,
+        steady_window: 40.0, steady_tolerance: 2.5, max_plate_speed: 100.0,
         checkpoint_interval: 20.0}
 reduce: {bin_height: 1.0, bulk_margin: 1.5, min_blocks: 8, chunk_frames: 64}
 continuum: {modes: 64, dt: 0.5, tol: 1.0e-8, max_time: 5000.0}
