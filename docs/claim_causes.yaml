@@ -55,3 +55,25 @@ causes:
       and protocol variants. The steady flowing rho just above our yield, 0.21-0.22 at
       delta = 0.39 over four seeds (docs/investigations/flowing_states.md), is within
       the tolerance 0.1 of the paper's 0.15.
+  deep.gnu_luding:
+    category: reading of the paper
+    evidence: >-
+      the pole of G_L: the paper puts it at nu_c = 0.82, "the random close packing limit",
+      but our deep beds (mu = 0.3, polydispersity 0.2) pack to 0.826 in their lower half
+      (deep.nu_bulk) and their bed bins reach 0.816, where G_L is far above the measured G
+      (ln(G/G_L) down to -0.8 at nu 0.80-0.82). With G_L's pole at the pole the deep data
+      give themselves (fits/gnu.json nu_c_fit_deep = 0.828 +- 0.005), the rms is
+      rms_log_luding_own_pole_deep = 0.24 +- 0.13 (paper reference run of 2026-12-21),
+      within the tolerance 0.3; the thin layers (mu = 0.5) give their own pole at 0.809
+      (thin rms 0.24 at 0.82, 0.08 at its own pole): the packing limit depends on the
+      friction, which the paper's single nu_c does not say.
+  thin.kinetic_collapse:
+    category: real disagreement
+    evidence: >-
+      the collapse holds and its slope is set by G: the pressures fall on one line (spread
+      over P 5 %, fits/viscosity.json kinetic_collapse_spread) but mu_kin is evaluated with
+      G_L, and the layers' own G (their equation of state, fit gnu) is above G_L by a factor
+      e^0.13-e^0.47 at nu 0.67-0.80. With mu_kin at the measured G the slope is
+      kinetic_collapse_slope_own_g = 1.12 +- 0.03 (paper reference run of 2026-12-21),
+      within the tolerance 0.2 of 1; so the 28 % is G_L's error at high density in our
+      layers, within the G(nu) claim's own tolerance but amplified by mu_kin ~ nu G there.
