@@ -288,6 +288,18 @@ def undetermined_text(ds, name):
     return f"undetermined: the best D of the scan is {status}{where}, so D is no value"
 
 
+def steady_only_text(left_out):
+    """The clause a claim over several runs carries when runs that are not steady were left
+    out (``left_out``: their names, comma-separated)."""
+    return f"over the steady runs only ({left_out} left out: not steady)"
+
+
+def _deep_left_out(claim, fit):
+    """Comma-separated runs a pooled fit left out as not steady, when ``claim`` is a deep
+    claim of that fit (its thin claims do not depend on them); "" otherwise."""
+    return ", ".join(fit.get("deep_not_steady") or []) if claim.section == "deep" else ""
+
+
 def lookup(claim, fits, continuum, derived):
     """Our number (a :class:`Found`) for a claim from the loaded files, or None if absent.
 
@@ -310,10 +322,9 @@ def lookup(claim, fits, continuum, derived):
         note = entry.get("note", "") if isinstance(entry, dict) else ""
         if unsteady and note:
             unsteady, note = f"{unsteady} ({note})", ""
-        left_out = fit.get("deep_not_steady") or []
-        if claim.section == "deep" and left_out:
-            note = "; ".join(t for t in (note, f"over the steady runs only ({', '.join(left_out)} left out: "
-                                               "not steady)") if t)
+        left_out = _deep_left_out(claim, fit)
+        if left_out:
+            note = "; ".join(t for t in (note, steady_only_text(left_out)) if t)
         return Found(got[0], got[1], unsteady, note)
     if src[0] == "continuum":
         ds = continuum.get(src[1])
@@ -445,10 +456,10 @@ def evaluate(fits, continuum, derived, claims=None, context=None, notes=None, ca
             why = undetermined_text(continuum[claim.source[1]], claim.source[2]) or why
         elif ours is None and claim.source and claim.source[0] == "fit" and claim.source[1] in fits:
             reason = (fits[claim.source[1]].get("skipped") or {}).get(claim.source[2])
-            left_out = fits[claim.source[1]].get("deep_not_steady") or []
-            if claim.section == "deep" and left_out:
-                reason = (f"{reason}, over the steady runs only ({', '.join(left_out)} left out: not steady)"
-                          if reason else f"no steady run gives it ({', '.join(left_out)} not steady)")
+            left_out = _deep_left_out(claim, fits[claim.source[1]])
+            if left_out:
+                reason = (f"{reason}, {steady_only_text(left_out)}" if reason
+                          else f"no steady run gives it ({left_out} not steady)")
             why = f"the data give no value: {reason}" if reason else why
         elif got is not None and got.unsteady:
             verdict_, why = "not-run", f"not steady: {got.unsteady} is marked steady = false; its number is not judged"
@@ -461,7 +472,7 @@ def evaluate(fits, continuum, derived, claims=None, context=None, notes=None, ca
                        f"fit's objectives ({sys_:.3g} against {se_:.2g} statistical): rho and u want different D, "
                        "so more averaging will not settle it")
         if ours is not None and note is not None and getattr(note, "left_out", ""):
-            why = f"{why}; over the steady runs only ({note.left_out} left out: not steady)"
+            why = f"{why}; {steady_only_text(note.left_out)}"
         seed_text = _seed_mean_text(ctx, claim.paper) if ctx and ours is not None else ""
         if seed_text:
             why = f"{why}; {seed_text}"
