@@ -247,3 +247,107 @@ def test_bottom_plate_load_pushes_up():
     sim.run(500)
     M = np.sum(state.mass[state.body == 1])
     assert sim.sample().plate_y[0] == pytest.approx(0.5 * 4.0 / M * sim.time ** 2, rel=1e-9)
+
+
+def _random_pairs(n=300, Lx=12.0, seed=3):
+    """A dense random layer of n grains (periodic in x) and its brute-force half
+    pair list within R_i + R_j + 0.3, as the kernels take them; some pairs touch,
+    some do not, and some not touching carry a stale history that must be cleared."""
+    from grainflow.dem.layout import INVM, NROW, RAD, X0, X1, Y0, Y1, T1
+    rng = np.random.default_rng(seed)
+    pa = np.zeros((NROW, n))
+    pa[X0] = rng.uniform(0, Lx, n)
+    pa[Y0] = rng.uniform(0, n / Lx * 0.75, n)
+    pa[RAD] = rng.uniform(0.45, 0.55, n)
+    pa[INVM] = 1.0 / (4.0 / math.pi * (2 * pa[RAD]) ** 2)
+    pa[X1], pa[Y1], pa[T1] = rng.normal(0, 1, (3, n))
+    start, nbr = [0], []
+    for i in range(n):
+        for j in range(i + 1, n):
+            dx = (pa[X0, i] - pa[X0, j] + Lx / 2) % Lx - Lx / 2
+            if math.hypot(dx, pa[Y0, i] - pa[Y0, j]) < pa[RAD, i] + pa[RAD, j] + 0.3:
+                nbr.append(j)
+        start.append(len(nbr))
+    m = len(nbr)
+    cst = rng.integers(0, 3, m).astype(np.uint8)
+    cdt = np.where(cst != 0, rng.normal(0, 1e-4, m), 0.0)
+    ct0 = np.where(cst != 0, rng.uniform(0, 1, m), 0.0)
+    cfn = np.where(cst != 0, rng.uniform(0, 10, m), 0.0)
+    return pa, np.array(start, np.int64), np.array(nbr, np.int32), (cdt, ct0, cfn, cst), Lx
+
+
+def _direct_pair_forces(pa, start, nbr, hist, Lx, k_n, k_t, gamma_n, mu, h, t_eval, maxov):
+    """The contact law summed pair by pair in plain Python (the reference);
+    also counts the overlaps above maxov (R_i + R_j)."""
+    from grainflow.dem.contact import coulomb_tangential, hooke_normal
+    from grainflow.dem.layout import INVM, RAD, X0, X1, Y0, Y1, T1
+    cdt, ct0, cfn, cst = (a.copy() for a in hist)
+    n = pa.shape[1]
+    f = np.zeros((3, n))
+    nbad = 0
+    for i in range(n):
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            dx = (pa[X0, i] - pa[X0, j] + Lx / 2) % Lx - Lx / 2
+            dy = pa[Y0, i] - pa[Y0, j]
+            r, rsum = math.hypot(dx, dy), pa[RAD, i] + pa[RAD, j]
+            if r >= rsum:
+                cst[k], cdt[k], cfn[k] = 0, 0.0, 0.0
+                continue
+            nbad += rsum - r > maxov * rsum
+            nx, ny = dx / r, dy / r
+            dvx, dvy = pa[X1, i] - pa[X1, j], pa[Y1, i] - pa[Y1, j]
+            vt = dvx * ny - dvy * nx + pa[RAD, i] * pa[T1, i] + pa[RAD, j] * pa[T1, j]
+            m_e = 1.0 / (pa[INVM, i] + pa[INVM, j])
+            fn = hooke_normal(rsum - r, dvx * nx + dvy * ny, m_e, k_n, gamma_n, True)
+            if cst[k] == 0:
+                ct0[k], cdt[k] = t_eval, 0.0
+            cdt[k], ft, sliding = coulomb_tangential(cdt[k], vt, h, k_t, mu, fn)
+            cfn[k], cst[k] = fn, 2 if sliding else 1
+            fxk, fyk = fn * nx + ft * ny, fn * ny - ft * nx
+            f[:, i] += (fxk, fyk, pa[RAD, i] * ft)
+            f[:, j] += (-fxk, -fyk, pa[RAD, j] * ft)
+    return f, (cdt, ct0, cfn, cst), nbad
+
+
+def test_pair_forces_match_the_contact_law_summed_pair_by_pair():
+    """The two-pass force kernel (touching pairs sorted out first) against a
+    plain loop over the pairs: forces, torques and every pair's history."""
+    from grainflow.dem import kernels as K
+    pa, start, nbr, hist, Lx = _random_pairs()
+    law = (2e5, 2e5 / 3, 16.7, 0.3)
+    want, want_hist, want_bad = _direct_pair_forces(pa, start, nbr, hist, Lx, *law, 1e-4, 2.5, 0.1)
+    got_hist = tuple(a.copy() for a in hist)
+    f = np.zeros((3, pa.shape[1]))
+    nbad = K.pair_forces(0, pa.shape[1], pa, start, nbr, *got_hist, f[0], f[1], f[2], Lx, *law,
+                         True, 1e-4, 2.5, 0.1, K.pair_scratch(nbr.shape[0]))
+    touching = want_hist[3] != 0
+    assert 50 < touching.sum() < 0.8 * nbr.shape[0]
+    assert nbad == want_bad and 0 < nbad < touching.sum()
+    assert (hist[3][~touching] != 0).sum() > 10  # stale histories were there to clear
+    np.testing.assert_allclose(f, want, rtol=1e-10, atol=1e-9)
+    np.testing.assert_array_equal(got_hist[3], want_hist[3])
+    for got, ref in zip(got_hist[:3], want_hist[:3]):
+        np.testing.assert_allclose(got, ref, rtol=1e-10, atol=1e-15)
+
+
+def test_pair_forces_split_over_row_ranges_sum_to_the_whole():
+    """Two row ranges into two buffers (the threaded loop's split) give the
+    forces of one range over all rows, sharing one scratch."""
+    from grainflow.dem import kernels as K
+    from grainflow.dem.neighbors import chunk_bounds
+    pa, start, nbr, hist, Lx = _random_pairs(seed=5)
+    law = (2e5, 2e5 / 3, 16.7, 0.3, True, 1e-4, 2.5, 0.5)
+    n = pa.shape[1]
+    whole, hw = np.zeros((3, n)), tuple(a.copy() for a in hist)
+    K.pair_forces(0, n, pa, start, nbr, *hw, whole[0], whole[1], whole[2], Lx, *law,
+                  K.pair_scratch(nbr.shape[0]))
+    parts, hp = np.zeros((2, 3, n)), tuple(a.copy() for a in hist)
+    scratch = K.pair_scratch(nbr.shape[0])
+    b = chunk_bounds(start, 2)
+    for c in range(2):
+        K.pair_forces(b[c], b[c + 1], pa, start, nbr, *hp, parts[c, 0], parts[c, 1], parts[c, 2],
+                      Lx, *law, scratch)
+    np.testing.assert_allclose(parts.sum(axis=0), whole, rtol=1e-12, atol=1e-9)
+    for a, w in zip(hp, hw):
+        np.testing.assert_array_equal(a, w)

@@ -42,17 +42,11 @@ def coulomb_tangential(delta_t, v_t, h, k_t, mu, f_n):
     d = delta_t + v_t * h
     ft = -k_t * d
     limit = mu * f_n if f_n > 0.0 else 0.0
-    if abs(ft) > limit:
-        if d > 0.0:
-            ft = -limit
-        else:
-            ft = limit
-        if k_t > 0.0:
-            d = -ft / k_t
-        else:
-            d = 0.0
-        return d, ft, True
-    return d, ft, False
+    # selects, not branches: whether a contact slides is unpredictable
+    sliding = abs(ft) > limit
+    ft_slide = -limit if d > 0.0 else limit
+    d_slide = -ft_slide / k_t if k_t > 0.0 else 0.0
+    return (d_slide if sliding else d), (ft_slide if sliding else ft), sliding
 
 
 #: the pieces the kernels call (rebind here to swap the law)

@@ -38,15 +38,102 @@ I_INTEG, I_CLAMP = range(2)
 U = np.uint64
 
 
+#: scratch rows of the force kernel (uint32, shape (3, pairs)): compacted
+#: touching pairs, their rows i, and the listed pairs not touching
+SCRATCH_ROWS = 3
+
+
+@jit
+def pair_scratch(npairs):
+    """Scratch of ``pair_forces`` for a pair list of npairs pairs."""
+    return np.empty((SCRATCH_ROWS, max(npairs, 1)), np.uint32)
+
+
 @jit
 def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
-                Lx, k_n, k_t, gamma_n, mu, clamp, h, t_eval, maxov):
+                Lx, k_n, k_t, gamma_n, mu, clamp, h, t_eval, maxov, scratch):
     """Contact forces of the pairs in rows lo..hi-1, added into fx, fy, tq.
 
     Updates the history (delta_t, start time, last F_n, state) of each pair;
     h is the history time increment (dt, or 0 for an evaluation that does not
-    advance it).  Returns the number of overlaps above maxov * (R_i + R_j).
+    advance it).  scratch: ``pair_scratch`` of the pair list (rows lo..hi-1
+    use only its columns start[lo]..start[hi]-1).  Returns the number of
+    overlaps above maxov * (R_i + R_j).
+
+    Two passes: the first sorts the listed pairs into touching and not
+    touching without a data-dependent branch, the second computes the
+    touching ones.  A single loop branching on "touching?" mispredicts on
+    about every other pair, and each misprediction also stops the long
+    latency chains of consecutive contacts (sqrt, division) from
+    overlapping.  Every force is summed in the order of the single loop
+    (a row's own contributions first, then added to its total), so the
+    result is bitwise the same.
     """
+    base = U(start[lo])
+    nc, nn = _sort_pairs(lo, hi, pa, start, nbr, Lx, base, scratch)
+    _end_contacts(scratch[2], base, nn, cdt, cfn, cst)
+    return _contact_forces(pa, nbr, cdt, ct0, cfn, cst, fx, fy, tq, Lx, k_n, k_t, gamma_n,
+                           mu, clamp, h, t_eval, maxov, scratch[0], scratch[1], base, nc, U(lo))
+
+
+@jit
+def _sort_pairs(lo, hi, pa, start, nbr, Lx, base, scratch):
+    """Listed pairs of rows lo..hi-1 into touching (pair index and row into
+    scratch[0], scratch[1]) and not touching (scratch[2]), each list from
+    column base on; returns their lengths."""
+    x = pa[X0]
+    y = pa[Y0]
+    rad = pa[RAD]
+    ck = scratch[0]
+    ci = scratch[1]
+    cn = scratch[2]
+    hLx = 0.5 * Lx
+    one = U(1)
+    nc = base
+    nn = base
+    for i in range(U(lo), U(hi)):
+        xi = x[i]
+        yi = y[i]
+        ri = rad[i]
+        for k in range(U(start[i]), U(start[i + one])):
+            j = U(nbr[k])
+            dx = xi - x[j]
+            if dx > hLx:
+                dx -= Lx
+            elif dx < -hLx:
+                dx += Lx
+            dy = yi - y[j]
+            rsum = ri + rad[j]
+            touching = U(not dx * dx + dy * dy >= rsum * rsum)
+            # branch-free: write both slots, advance the list the pair belongs to
+            ck[nc] = k
+            ci[nc] = i
+            cn[nn] = k
+            nc += touching
+            nn += one - touching
+    return nc - base, nn - base
+
+
+@jit
+def _end_contacts(cn, base, nn, cdt, cfn, cst):
+    """Clear the history of the listed pairs cn[base:base+nn] that touched
+    at the last evaluation and touch no more."""
+    for c in range(base, base + nn):
+        k = U(cn[c])
+        if cst[k] != 0:
+            cst[k] = 0
+            cdt[k] = 0.0
+            cfn[k] = 0.0
+
+
+@jit
+def _contact_forces(pa, nbr, cdt, ct0, cfn, cst, fx, fy, tq, Lx, k_n, k_t, gamma_n, mu,
+                    clamp, h, t_eval, maxov, ck, ci, base, nc, first_row):
+    """Forces of the touching pairs ck[base:base+nc] (rows ci), in list order.
+
+    A row's contributions accumulate in registers and are added to its total
+    when the next row starts, without a branch (adding 0.0 otherwise, which
+    changes no float: no total here can be -0.0)."""
     x = pa[X0]
     y = pa[Y0]
     vx = pa[X1]
@@ -56,73 +143,63 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
     invm = pa[INVM]
     hLx = 0.5 * Lx
     nbad = 0
-    one = U(1)
-    for i in range(U(lo), U(hi)):
-        k0 = U(start[i])
-        k1 = U(start[i + one])
-        if k0 == k1:
-            continue
-        xi = x[i]
-        yi = y[i]
-        vxi = vx[i]
-        vyi = vy[i]
-        wi = w[i]
+    cur = first_row
+    fxi = 0.0
+    fyi = 0.0
+    tqi = 0.0
+    for c in range(base, base + nc):
+        k = U(ck[c])
+        i = U(ci[c])
+        new_row = i != cur
+        fx[cur] += fxi if new_row else 0.0
+        fy[cur] += fyi if new_row else 0.0
+        tq[cur] += tqi if new_row else 0.0
+        fxi = 0.0 if new_row else fxi
+        fyi = 0.0 if new_row else fyi
+        tqi = 0.0 if new_row else tqi
+        cur = i
+        j = U(nbr[k])
+        dx = x[i] - x[j]
+        if dx > hLx:
+            dx -= Lx
+        elif dx < -hLx:
+            dx += Lx
+        dy = y[i] - y[j]
         ri = rad[i]
-        im_i = invm[i]
-        fxi = 0.0
-        fyi = 0.0
-        tqi = 0.0
-        for k in range(k0, k1):
-            j = U(nbr[k])
-            dx = xi - x[j]
-            if dx > hLx:
-                dx -= Lx
-            elif dx < -hLx:
-                dx += Lx
-            dy = yi - y[j]
-            rj = rad[j]
-            rsum = ri + rj
-            r2 = dx * dx + dy * dy
-            if r2 >= rsum * rsum:
-                if cst[k] != 0:
-                    cst[k] = 0
-                    cdt[k] = 0.0
-                    cfn[k] = 0.0
-                continue
-            r = math.sqrt(r2)
-            # one division for both 1/r and m_e = 1/(1/m_i + 1/m_j)
-            sinv = im_i + invm[j]
-            q = 1.0 / (r * sinv)
-            nx = dx * (q * sinv)
-            ny = dy * (q * sinv)
-            delta = rsum - r
-            if delta > maxov * rsum:
-                nbad += 1
-            dvx = vxi - vx[j]
-            dvy = vyi - vy[j]
-            vn = dvx * nx + dvy * ny
-            vt = dvx * ny - dvy * nx + ri * wi + rj * w[j]
-            fn = normal_force(delta, vn, q * r, k_n, gamma_n, clamp)
-            if cst[k] == 0:
-                ct0[k] = t_eval
-                d0 = 0.0
-            else:
-                d0 = cdt[k]
-            d, ft, sliding = tangential_force(d0, vt, h, k_t, mu, fn)
-            cdt[k] = d
-            cfn[k] = fn
-            cst[k] = 2 if sliding else 1
-            fxk = fn * nx + ft * ny
-            fyk = fn * ny - ft * nx
-            fxi += fxk
-            fyi += fyk
-            tqi += ri * ft
-            fx[j] -= fxk
-            fy[j] -= fyk
-            tq[j] += rj * ft
-        fx[i] += fxi
-        fy[i] += fyi
-        tq[i] += tqi
+        rj = rad[j]
+        rsum = ri + rj
+        r = math.sqrt(dx * dx + dy * dy)
+        # one division for both 1/r and m_e = 1/(1/m_i + 1/m_j)
+        sinv = invm[i] + invm[j]
+        q = 1.0 / (r * sinv)
+        nx = dx * (q * sinv)
+        ny = dy * (q * sinv)
+        delta = rsum - r
+        nbad += 1 if delta > maxov * rsum else 0
+        dvx = vx[i] - vx[j]
+        dvy = vy[i] - vy[j]
+        vn = dvx * nx + dvy * ny
+        vt = dvx * ny - dvy * nx + ri * w[i] + rj * w[j]
+        fn = normal_force(delta, vn, q * r, k_n, gamma_n, clamp)
+        state = cst[k]
+        if state == 0:
+            ct0[k] = t_eval
+        d0 = cdt[k] if state != 0 else 0.0
+        d, ft, sliding = tangential_force(d0, vt, h, k_t, mu, fn)
+        cdt[k] = d
+        cfn[k] = fn
+        cst[k] = 2 if sliding else 1
+        fxk = fn * nx + ft * ny
+        fyk = fn * ny - ft * nx
+        fxi += fxk
+        fyi += fyk
+        tqi += ri * ft
+        fx[j] -= fxk
+        fy[j] -= fyk
+        tq[j] += rj * ft
+    fx[cur] += fxi
+    fy[cur] += fyi
+    tq[cur] += tqi
     return nbad
 
 
@@ -474,6 +551,7 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
     integ = iprm[I_INTEG]
     clamp = iprm[I_CLAMP] != 0
     gc = _gear_coefficients(dt)
+    scratch = pair_scratch(nbr.shape[0])
     done = 0
     pending = False  # the free grains' finishing half of the previous step is still to do
     while done < nsteps:
@@ -498,7 +576,7 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
         t_eval = clock[0] + dt
         nbad = pair_forces(0, N, pa, start, nbr, cdt, ct0, cfn, cst, pa[FX], pa[FY], pa[TQ],
                            Lx, prm[P_KN], prm[P_KT], prm[P_GN], prm[P_MU], clamp, dt,
-                           t_eval, prm[P_MAXOV])
+                           t_eval, prm[P_MAXOV], scratch)
         if nbad > 0:
             return BLOWUP_OVERLAP, done, nbad
         if done + 1 < nsteps:
@@ -520,8 +598,9 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
                     buf):
     """``advance`` with the particle and pair loops split over threads.
 
-    bounds (T+1): row ranges of the pair list per thread; buf (T, 3, N):
-    per-thread force buffers, summed in thread order (deterministic).  Two
+    bounds (T+1): row ranges of the pair list per thread; buf (T-1, 3, N):
+    force buffers of threads 1..T-1 (thread 0 adds into the FX, FY, TQ rows),
+    summed in thread order (deterministic).  Two
     parallel regions per step: forces, then (fused) force sum + finishing half
     of this step + first half of the next.
     """
@@ -533,6 +612,7 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
     integ = iprm[I_INTEG]
     clamp = iprm[I_CLAMP] != 0
     gc = _gear_coefficients(dt)
+    scratch = pair_scratch(nbr.shape[0])  # each thread uses its own rows' columns
     pl = np.empty(T + 1, np.int64)
     for c in range(T + 1):
         pl[c] = (N * c) // T
@@ -570,11 +650,15 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
         mid_step = False
         t_eval = clock[0] + dt
         for c in prange(T):
-            b = buf[c]
-            b[:, :] = 0.0
+            if c == 0:  # the first thread adds into the grains' own (zeroed) force rows
+                fxc, fyc, tqc = pa[FX], pa[FY], pa[TQ]
+            else:
+                b = buf[c - 1]
+                b[:, :] = 0.0
+                fxc, fyc, tqc = b[0], b[1], b[2]
             nbadc[c] = pair_forces(bounds[c], bounds[c + 1], pa, start, nbr, cdt, ct0, cfn, cst,
-                                   b[0], b[1], b[2], Lx, prm[P_KN], prm[P_KT], prm[P_GN],
-                                   prm[P_MU], clamp, dt, t_eval, prm[P_MAXOV])
+                                   fxc, fyc, tqc, Lx, prm[P_KN], prm[P_KT], prm[P_GN],
+                                   prm[P_MU], clamp, dt, t_eval, prm[P_MAXOV], scratch)
         nbad = nbadc.sum()
         if nbad > 0:
             return BLOWUP_OVERLAP, done, nbad
@@ -596,13 +680,13 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
 
 @jit
 def _sum_buffers(lo, hi, pa, buf):
-    """Forces and torques of particles lo..hi-1 = sum of the per-thread buffers,
-    in thread order."""
+    """Forces and torques of particles lo..hi-1: the first thread's (already in
+    the FX, FY, TQ rows) plus the other threads' buffers, in thread order."""
     T = buf.shape[0]
     for i in range(U(lo), U(hi)):
-        sx = 0.0
-        sy = 0.0
-        st = 0.0
+        sx = pa[FX, i]
+        sy = pa[FY, i]
+        st = pa[TQ, i]
         for t in range(T):
             sx += buf[t, 0, i]
             sy += buf[t, 1, i]
@@ -623,7 +707,8 @@ def evaluate_forces(pa, start, nbr, cdt, ct0, cfn, cst, prm, iprm, t_eval):
         pa[TQ, i] = 0.0
     return pair_forces(0, N, pa, start, nbr, cdt, ct0, cfn, cst, pa[FX], pa[FY], pa[TQ],
                        prm[P_LX], prm[P_KN], prm[P_KT], prm[P_GN], prm[P_MU],
-                       iprm[I_CLAMP] != 0, 0.0, t_eval, prm[P_MAXOV])
+                       iprm[I_CLAMP] != 0, 0.0, t_eval, prm[P_MAXOV],
+                       pair_scratch(nbr.shape[0]))
 
 
 @jit

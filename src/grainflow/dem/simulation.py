@@ -385,8 +385,8 @@ class Simulation:
         if threads > 1:
             self._bounds = chunk_bounds(self._start, threads)
             n = self._pa.shape[1]
-            if getattr(self, "_buf", None) is None or self._buf.shape != (threads, 3, n):
-                self._buf = np.zeros((threads, 3, n))
+            if getattr(self, "_buf", None) is None or self._buf.shape != (threads - 1, 3, n):
+                self._buf = np.zeros((threads - 1, 3, n))
 
     def _initial_forces(self):
         nbad = K.evaluate_forces(self._pa, self._start, self._nbr, self._cdt, self._ct0, self._cfn,
