@@ -38,15 +38,24 @@ I_INTEG, I_CLAMP = range(2)
 U = np.uint64
 
 
-#: scratch rows of the force kernel (uint32, shape (3, pairs)): compacted
-#: touching pairs, their rows i, and the listed pairs not touching
-SCRATCH_ROWS = 3
+#: integer scratch rows of the force kernel (uint32, (3, pairs)): the touching
+#: pairs, their rows i, and the listed pairs not touching
+S_PAIR, S_ROW, S_APART = range(3)
+#: float scratch rows, one column per touching pair: what the contact law reads
+#: (separation, summed radii and inverse masses, relative velocity, R_i w_i,
+#: R_j w_j, stored delta_t) and what it returns (force on i, F_t, delta_t,
+#: F_n, 1.0 where sliding)
+(C_DX, C_DY, C_RSUM, C_SINV, C_DVX, C_DVY, C_RWI, C_RWJ, C_D0,
+ C_FX, C_FY, C_FT, C_D, C_FN, C_SLIDE) = range(15)
+C_ROWS = 15
 
 
 @jit
 def pair_scratch(npairs):
-    """Scratch of ``pair_forces`` for a pair list of npairs pairs."""
-    return np.empty((SCRATCH_ROWS, max(npairs, 1)), np.uint32)
+    """Scratch of ``pair_forces`` for a pair list of npairs pairs: (uint32
+    (3, npairs), float64 (C_ROWS, npairs))."""
+    n = max(npairs, 1)
+    return np.empty((3, n), np.uint32), np.empty((C_ROWS, n))
 
 
 @jit
@@ -60,20 +69,26 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
     use only its columns start[lo]..start[hi]-1).  Returns the number of
     overlaps above maxov * (R_i + R_j).
 
-    Two passes: the first sorts the listed pairs into touching and not
-    touching without a data-dependent branch, the second computes the
-    touching ones.  A single loop branching on "touching?" mispredicts on
-    about every other pair, and each misprediction also stops the long
-    latency chains of consecutive contacts (sqrt, division) from
-    overlapping.  Every force is summed in the order of the single loop
-    (a row's own contributions first, then added to its total), so the
-    result is bitwise the same.
+    In passes, each a simple loop the processor can overlap: sort the listed
+    pairs into touching and not touching without a data-dependent branch
+    (a loop branching on "touching?" mispredicts on about every other pair);
+    clear the history of pairs that stopped touching; gather what the law
+    needs of each touching pair into contiguous rows; apply the contact law
+    to those rows (a loop without indirection, which the compiler
+    vectorises); add the forces to the grains and store the history.  The
+    same floating-point operations in the same order as a single loop over
+    the pairs, so the result is bitwise the same.
     """
+    iscr, fscr = scratch
     base = U(start[lo])
-    nc, nn = _sort_pairs(lo, hi, pa, start, nbr, Lx, base, scratch)
-    _end_contacts(scratch[2], base, nn, cdt, cfn, cst)
-    return _contact_forces(pa, nbr, cdt, ct0, cfn, cst, fx, fy, tq, Lx, k_n, k_t, gamma_n,
-                           mu, clamp, h, t_eval, maxov, scratch[0], scratch[1], base, nc, U(lo))
+    nc, nn = _sort_pairs(lo, hi, pa, start, nbr, Lx, base, iscr)
+    _end_contacts(iscr[S_APART], base, nn, cdt, cfn, cst)
+    end = base + nc
+    _gather_contacts(pa, nbr, cdt, ct0, cst, Lx, t_eval, iscr[S_PAIR], iscr[S_ROW], fscr, base, end)
+    nbad = _contact_law(fscr, base, end, k_n, k_t, gamma_n, mu, clamp, h, maxov)
+    _scatter_contacts(pa, nbr, cdt, cfn, cst, fx, fy, tq, iscr[S_PAIR], iscr[S_ROW], fscr,
+                      base, end, U(lo))
+    return nbad
 
 
 @jit
@@ -127,13 +142,10 @@ def _end_contacts(cn, base, nn, cdt, cfn, cst):
 
 
 @jit
-def _contact_forces(pa, nbr, cdt, ct0, cfn, cst, fx, fy, tq, Lx, k_n, k_t, gamma_n, mu,
-                    clamp, h, t_eval, maxov, ck, ci, base, nc, first_row):
-    """Forces of the touching pairs ck[base:base+nc] (rows ci), in list order.
-
-    A row's contributions accumulate in registers and are added to its total
-    when the next row starts, without a branch (adding 0.0 otherwise, which
-    changes no float: no total here can be -0.0)."""
+def _gather_contacts(pa, nbr, cdt, ct0, cst, Lx, t_eval, ck, ci, fscr, lo, hi):
+    """What the contact law reads of the touching pairs ck[lo:hi] (rows ci),
+    into the C_DX..C_D0 rows of fscr; a pair that starts touching gets its
+    start time t_eval and delta_t = 0."""
     x = pa[X0]
     y = pa[Y0]
     vx = pa[X1]
@@ -142,14 +154,101 @@ def _contact_forces(pa, nbr, cdt, ct0, cfn, cst, fx, fy, tq, Lx, k_n, k_t, gamma
     rad = pa[RAD]
     invm = pa[INVM]
     hLx = 0.5 * Lx
+    for c in range(lo, hi):
+        k = U(ck[c])
+        i = U(ci[c])
+        j = U(nbr[k])
+        dx = x[i] - x[j]
+        if dx > hLx:
+            dx -= Lx
+        elif dx < -hLx:
+            dx += Lx
+        fscr[C_DX, c] = dx
+        fscr[C_DY, c] = y[i] - y[j]
+        ri = rad[i]
+        rj = rad[j]
+        fscr[C_RSUM, c] = ri + rj
+        fscr[C_SINV, c] = invm[i] + invm[j]
+        fscr[C_DVX, c] = vx[i] - vx[j]
+        fscr[C_DVY, c] = vy[i] - vy[j]
+        fscr[C_RWI, c] = ri * w[i]
+        fscr[C_RWJ, c] = rj * w[j]
+        state = cst[k]
+        if state == 0:
+            ct0[k] = t_eval
+        fscr[C_D0, c] = cdt[k] if state != 0 else 0.0
+
+
+@jit
+def _contact_law(fscr, lo, hi, k_n, k_t, gamma_n, mu, clamp, h, maxov):
+    """The contact law on columns lo..hi-1 of fscr (see C_DX..C_SLIDE);
+    returns the number of overlaps above maxov * (R_i + R_j)."""
+    dx_ = fscr[C_DX]
+    dy_ = fscr[C_DY]
+    rsum_ = fscr[C_RSUM]
+    sinv_ = fscr[C_SINV]
+    dvx_ = fscr[C_DVX]
+    dvy_ = fscr[C_DVY]
+    rwi_ = fscr[C_RWI]
+    rwj_ = fscr[C_RWJ]
+    d0_ = fscr[C_D0]
+    fx_ = fscr[C_FX]
+    fy_ = fscr[C_FY]
+    ft_ = fscr[C_FT]
+    d_ = fscr[C_D]
+    fn_ = fscr[C_FN]
+    slide_ = fscr[C_SLIDE]
     nbad = 0
+    for c in range(lo, hi):
+        dx = dx_[c]
+        dy = dy_[c]
+        rsum = rsum_[c]
+        r = math.sqrt(dx * dx + dy * dy)
+        # one division for both 1/r and m_e = 1/(1/m_i + 1/m_j)
+        sinv = sinv_[c]
+        q = 1.0 / (r * sinv)
+        nx = dx * (q * sinv)
+        ny = dy * (q * sinv)
+        delta = rsum - r
+        nbad += 1 if delta > maxov * rsum else 0
+        dvx = dvx_[c]
+        dvy = dvy_[c]
+        vn = dvx * nx + dvy * ny
+        vt = dvx * ny - dvy * nx + rwi_[c] + rwj_[c]
+        fn = normal_force(delta, vn, q * r, k_n, gamma_n, clamp)
+        d, ft, sliding = tangential_force(d0_[c], vt, h, k_t, mu, fn)
+        fx_[c] = fn * nx + ft * ny
+        fy_[c] = fn * ny - ft * nx
+        ft_[c] = ft
+        d_[c] = d
+        fn_[c] = fn
+        slide_[c] = 1.0 if sliding else 0.0
+    return nbad
+
+
+@jit
+def _scatter_contacts(pa, nbr, cdt, cfn, cst, fx, fy, tq, ck, ci, fscr, lo, hi, first_row):
+    """Add the forces of the touching pairs ck[lo:hi] (rows ci) to the grains
+    (fx, fy, tq) and store their history, in list order.
+
+    A row's contributions accumulate in registers and are added to its total
+    when the next row starts, without a branch (adding 0.0 otherwise, which
+    changes no float: no total here can be -0.0)."""
+    rad = pa[RAD]
+    fx_ = fscr[C_FX]
+    fy_ = fscr[C_FY]
+    ft_ = fscr[C_FT]
+    d_ = fscr[C_D]
+    fn_ = fscr[C_FN]
+    slide_ = fscr[C_SLIDE]
     cur = first_row
     fxi = 0.0
     fyi = 0.0
     tqi = 0.0
-    for c in range(base, base + nc):
+    for c in range(lo, hi):
         k = U(ck[c])
         i = U(ci[c])
+        j = U(nbr[k])
         new_row = i != cur
         fx[cur] += fxi if new_row else 0.0
         fy[cur] += fyi if new_row else 0.0
@@ -158,49 +257,21 @@ def _contact_forces(pa, nbr, cdt, ct0, cfn, cst, fx, fy, tq, Lx, k_n, k_t, gamma
         fyi = 0.0 if new_row else fyi
         tqi = 0.0 if new_row else tqi
         cur = i
-        j = U(nbr[k])
-        dx = x[i] - x[j]
-        if dx > hLx:
-            dx -= Lx
-        elif dx < -hLx:
-            dx += Lx
-        dy = y[i] - y[j]
-        ri = rad[i]
-        rj = rad[j]
-        rsum = ri + rj
-        r = math.sqrt(dx * dx + dy * dy)
-        # one division for both 1/r and m_e = 1/(1/m_i + 1/m_j)
-        sinv = invm[i] + invm[j]
-        q = 1.0 / (r * sinv)
-        nx = dx * (q * sinv)
-        ny = dy * (q * sinv)
-        delta = rsum - r
-        nbad += 1 if delta > maxov * rsum else 0
-        dvx = vx[i] - vx[j]
-        dvy = vy[i] - vy[j]
-        vn = dvx * nx + dvy * ny
-        vt = dvx * ny - dvy * nx + ri * w[i] + rj * w[j]
-        fn = normal_force(delta, vn, q * r, k_n, gamma_n, clamp)
-        state = cst[k]
-        if state == 0:
-            ct0[k] = t_eval
-        d0 = cdt[k] if state != 0 else 0.0
-        d, ft, sliding = tangential_force(d0, vt, h, k_t, mu, fn)
-        cdt[k] = d
-        cfn[k] = fn
-        cst[k] = 2 if sliding else 1
-        fxk = fn * nx + ft * ny
-        fyk = fn * ny - ft * nx
+        fxk = fx_[c]
+        fyk = fy_[c]
+        ft = ft_[c]
+        cdt[k] = d_[c]
+        cfn[k] = fn_[c]
+        cst[k] = 2 if slide_[c] != 0.0 else 1
         fxi += fxk
         fyi += fyk
-        tqi += ri * ft
+        tqi += rad[i] * ft
         fx[j] -= fxk
         fy[j] -= fyk
-        tq[j] += rj * ft
+        tq[j] += rad[j] * ft
     fx[cur] += fxi
     fy[cur] += fyi
     tq[cur] += tqi
-    return nbad
 
 
 @jit
