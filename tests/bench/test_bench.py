@@ -278,7 +278,21 @@ def test_profile_and_kernel_breakdown():
     for key in ("step", "forces", "drift", "kick", "rebuild"):
         assert k[key] > 0, key
     assert k["pairs_per_grain"] >= k["contacts_per_grain"] >= 0
+    assert set(k["force_passes"]) == {"sort", "clear", "gather", "law", "scatter"}
+    assert all(us >= 0 for us in k["force_passes"].values())
     assert r["cpu_seconds"] > 0 and r["particle_steps_per_cpu_s"] == pytest.approx(500 * 50 / r["cpu_seconds"])
+
+
+@needs_engine
+@pytest.mark.skipif(not BED500.is_file(), reason="shared/bench beds not present")
+def test_scratch_bytes_is_what_the_force_kernel_allocates():
+    from grainflow.dem import kernels as K
+
+    sim = bench.make_simulation(read_lammps_data(BED500), bench.SCENE)
+    sim.run(2)
+    iscr, fscr = K.pair_scratch(int(sim._start[-1]))
+    assert sim._start[-1] > 100
+    assert bench.scratch_bytes(sim) == iscr.nbytes + fscr.nbytes
 
 
 def test_study_scenes_on_the_bench_geometry():

@@ -84,6 +84,10 @@ def cmd_bench(args):
                       f"{k['rebuilds_per_1000_steps']:.1f} per 1000 steps) + other {k['other']:.1f}; "
                       f"{k['pairs_per_grain']:.2f} listed pairs and {k['contacts_per_grain']:.2f} "
                       "contacts per grain")
+                passes = k.get("force_passes", {})
+                if passes:
+                    print("force kernel passes, microseconds: "
+                          + ", ".join(f"{name} {us:.1f}" for name, us in passes.items()))
     if not any(r["engine"] == "lammps" for r in results):
         print(f"bench: LAMMPS not run: {note}", file=sys.stderr)
     if args.out:

@@ -387,6 +387,15 @@ def array_bytes(obj, _seen=None, _depth=0):
     return sum(array_bytes(v, seen, _depth + 1) for v in items)
 
 
+def scratch_bytes(sim):
+    """Bytes of the force kernel's scratch for ``sim``'s pair list now (the step
+    loop allocates it per call, so ``array_bytes`` does not see it)."""
+    from grainflow.dem import kernels as K
+
+    iscr, fscr = K.pair_scratch(1)
+    return int(sim._start[-1]) * (iscr.shape[0] * iscr.itemsize + fscr.shape[0] * fscr.itemsize)
+
+
 def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profile=0):
     """Time the bench scene in this process; returns the result dict.
 
@@ -402,7 +411,7 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
     ``threads_used`` (fewer than ``threads`` on a bed too small for them to
     pay, see EngineSettings.grains_per_thread),
     ``array_bytes`` and ``bytes_per_grain`` (NumPy arrays held by the
-    Simulation), ``setup_seconds`` (reading, building, first step: compile or
+    Simulation plus the force kernel's scratch, :func:`scratch_bytes`), ``setup_seconds`` (reading, building, first step: compile or
     cache load), ``plate_vx`` (check that the drive held), ``contacts_per_grain``
     (mean contacts of a grain at the end: dense or gas-like).
     """
@@ -417,7 +426,7 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
     sim.run(int(steps))
     seconds, cpu = time.perf_counter() - start, time.process_time() - cpu0
     n = data.n
-    nbytes = array_bytes(sim)
+    nbytes = array_bytes(sim) + scratch_bytes(sim)
     sample = sim.sample(contacts=False)
     out = {"engine": "grainflow", "n": n, "threads": int(threads),
            "threads_used": int(sim.threads_used), "steps": int(steps),
@@ -509,12 +518,53 @@ def kernel_breakdown(sim, reps=200):
     for _ in range(reb_reps):
         rebuild(*args)
     reb = (time.process_time() - t) / reb_reps
+    passes = force_passes(sim, reps)
     us = 1e6
     out = {"step": step * us, "forces": forces * us, "drift": drift_t * us, "kick": kick_t * us,
+           "force_passes": passes,
            "rebuild": reb * us, "rebuild_per_step": reb * rebuild_rate * us,
            "rebuilds_per_1000_steps": 1000 * rebuild_rate,
            "pairs_per_grain": nbr.shape[0] / n, "contacts_per_grain": int((sim._cst != 0).sum()) / n}
     out["other"] = out["step"] - out["forces"] - out["drift"] - out["kick"] - out["rebuild_per_step"]
+    return out
+
+
+def force_passes(sim, reps=200):
+    """CPU microseconds of each pass of the force kernel (``sort``, ``clear``,
+    ``gather``, ``law``, ``scatter``, see ``grainflow.dem.kernels.pair_forces``),
+    each timed alone ``reps`` times on copies of ``sim``'s arrays, one thread."""
+    try:
+        from grainflow.dem import kernels as K
+        from grainflow.dem.layout import FX, FY, TQ
+
+        passes = (K._sort_pairs, K._end_contacts, K._gather_contacts, K._contact_law,
+                  K._scatter_contacts)
+        pa, start, nbr, prm = sim._pa.copy(), sim._start, sim._nbr, sim._prm
+        cdt, ct0, cfn, cst = (a.copy() for a in (sim._cdt, sim._ct0, sim._cfn, sim._cst))
+    except (AttributeError, ImportError) as err:
+        raise RuntimeError(f"force passes need engine internals that are gone: {err}") from err
+    n, Lx = pa.shape[1], prm[K.P_LX]
+    iscr, fscr = K.pair_scratch(nbr.shape[0])
+    u0 = np.uint64(0)
+    nc, nn = K._sort_pairs(0, n, pa, start, nbr, Lx, u0, iscr)
+    end = np.uint64(nc)
+    calls = {
+        "sort": (passes[0], (0, n, pa, start, nbr, Lx, u0, iscr)),
+        "clear": (passes[1], (iscr[K.S_APART], u0, nn, cdt, cfn, cst)),
+        "gather": (passes[2], (pa, nbr, cdt, ct0, cst, Lx, 0.0, iscr[K.S_PAIR], iscr[K.S_ROW],
+                               fscr, u0, end)),
+        "law": (passes[3], (fscr, u0, end, prm[K.P_KN], prm[K.P_KT], prm[K.P_GN], prm[K.P_MU],
+                            sim.material.clamp_fn, 0.0, prm[K.P_MAXOV])),
+        "scatter": (passes[4], (pa, nbr, cdt, cfn, cst, pa[FX], pa[FY], pa[TQ],
+                                iscr[K.S_PAIR], iscr[K.S_ROW], fscr, u0, end, u0)),
+    }
+    out = {}
+    for name, (fn, args) in calls.items():
+        fn(*args)
+        t = time.process_time()
+        for _ in range(reps):
+            fn(*args)
+        out[name] = (time.process_time() - t) / reps * 1e6
     return out
 
 
