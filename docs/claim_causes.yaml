@@ -77,3 +77,29 @@ causes:
       kinetic_collapse_slope_own_g = 1.12 +- 0.03 (paper reference run of 2026-12-21),
       within the tolerance 0.2 of 1; so the 28 % is G_L's error at high density in our
       layers, within the G(nu) claim's own tolerance but amplified by mu_kin ~ nu G there.
+  thin.rho_star:
+    category: protocol
+    evidence: >-
+      rho_* is the third parameter of the fit that gives delta_* and A (one fluid branch
+      F(rho, delta) = 0 through every flowing step of the ramps), and the same two flowing
+      states set it (docs/investigations/flowing_states.md). The branch meets rho_* at its
+      lowest delta, where the only flowing points are the first up steps after the layer
+      fluidises; their rho averages the fluidisation transient, which takes about 15 time
+      units (rho falling from 0.46-0.59 to its steady 0.1-0.2), longer than a quick ramp
+      step (3 + 6 units) and as long as a paper one (5 + 10). Quick gives 0.468 +- 0.031,
+      the paper preset 0.508 +- 0.032 (2026-12-21), the same within their errors and
+      both below 0.6; the paper's ramp protocol is not stated.
+  deep.rho_rms_P50V50:
+    category: protocol
+    evidence: >-
+      not the interface width: in the quick run of 2026-12-21 the rms is 0.144 at our D
+      (26) and 0.147 at the paper's D (10), and the fit's objective changes by less than
+      0.01 over D = 0.01-100 (results/quick/continuum/P50V50.nc, D_scan). The misfit is
+      the whole fluid layer of this most fluidised run: the model's rho falls below the
+      MD's at every height above the interface (at delta = 0.26-0.35 the model gives
+      0.55-0.10, the bed 0.70-0.34, its rho normalised by its plateau 0.927). The model's
+      local relation F(rho, delta) = 0 is the one fitted on the thin ramps, whose fluid
+      branch runs through the ramps' fast dilute down steps (see thin.A and
+      thin.delta_star); the deep bed's fluid layer is in the denser state a layer reaches
+      when sheared from rest. The runs with a thin fluid layer (P10V5, P10V50, P50V5)
+      fit to rms 0.035-0.040.
