@@ -411,8 +411,8 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
     ``threads_used`` (fewer than ``threads`` on a bed too small for them to
     pay, see EngineSettings.grains_per_thread),
     ``array_bytes`` and ``bytes_per_grain`` (NumPy arrays held by the
-    Simulation plus the force kernel's scratch, :func:`scratch_bytes`), ``setup_seconds`` (reading, building, first step: compile or
-    cache load), ``plate_vx`` (check that the drive held), ``contacts_per_grain``
+    Simulation plus the force kernel's scratch, :func:`scratch_bytes`),
+    ``setup_seconds`` (reading, building, first step: compile or cache load), ``plate_vx`` (check that the drive held), ``contacts_per_grain``
     (mean contacts of a grain at the end: dense or gas-like).
     """
     t0 = time.perf_counter()
@@ -537,8 +537,6 @@ def force_passes(sim, reps=200):
         from grainflow.dem import kernels as K
         from grainflow.dem.layout import FX, FY, TQ
 
-        passes = (K._sort_pairs, K._end_contacts, K._gather_contacts, K._contact_law,
-                  K._scatter_contacts)
         pa, start, nbr, prm = sim._pa.copy(), sim._start, sim._nbr, sim._prm
         cdt, ct0, cfn, cst = (a.copy() for a in (sim._cdt, sim._ct0, sim._cfn, sim._cst))
     except (AttributeError, ImportError) as err:
@@ -549,14 +547,14 @@ def force_passes(sim, reps=200):
     nc, nn = K._sort_pairs(0, n, pa, start, nbr, Lx, u0, iscr)
     end = np.uint64(nc)
     calls = {
-        "sort": (passes[0], (0, n, pa, start, nbr, Lx, u0, iscr)),
-        "clear": (passes[1], (iscr[K.S_APART], u0, nn, cdt, cfn, cst)),
-        "gather": (passes[2], (pa, nbr, cdt, ct0, cst, Lx, 0.0, iscr[K.S_PAIR], iscr[K.S_ROW],
-                               fscr, u0, end)),
-        "law": (passes[3], (fscr, u0, end, prm[K.P_KN], prm[K.P_KT], prm[K.P_GN], prm[K.P_MU],
-                            sim.material.clamp_fn, 0.0, prm[K.P_MAXOV])),
-        "scatter": (passes[4], (pa, nbr, cdt, cfn, cst, pa[FX], pa[FY], pa[TQ],
-                                iscr[K.S_PAIR], iscr[K.S_ROW], fscr, u0, end, u0)),
+        "sort": (K._sort_pairs, (0, n, pa, start, nbr, Lx, u0, iscr)),
+        "clear": (K._end_contacts, (iscr[K.S_APART], u0, nn, cdt, cfn, cst)),
+        "gather": (K._gather_contacts, (pa, nbr, cdt, ct0, cst, Lx, 0.0, iscr[K.S_PAIR],
+                                        iscr[K.S_ROW], fscr, u0, end)),
+        "law": (K._contact_law, (fscr, u0, end, prm[K.P_KN], prm[K.P_KT], prm[K.P_GN],
+                                 prm[K.P_MU], sim.material.clamp_fn, 0.0, prm[K.P_MAXOV])),
+        "scatter": (K._scatter_contacts, (pa, nbr, cdt, cfn, cst, pa[FX], pa[FY], pa[TQ],
+                                          iscr[K.S_PAIR], iscr[K.S_ROW], fscr, u0, end, u0)),
     }
     out = {}
     for name, (fn, args) in calls.items():
