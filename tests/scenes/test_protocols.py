@@ -87,9 +87,9 @@ def test_deep_run_has_a_transient_then_a_production_window(tmp_path, deep_prep):
     np.testing.assert_allclose(t[:n0] - t0, 0.2 * np.arange(1, n0 + 1), atol=1e-9)
     assert ds.attrs["steady_time"] == pytest.approx(t[n0 - 1])
     assert ds.attrs["transient_blocks"] == n0 and ds.attrs["steady_reached"] == 0  # max_time ended it
-    assert ds.attrs["steady"] == 0  # a run not steady by its cap says so
     test = json.loads(ds.attrs["steady_test"])
-    assert set(test) == {"transient", "window"} and test["window"]["steady"] is False
+    assert set(test) == {"transient", "window"} and isinstance(test["window"]["steady"], bool)
+    assert ds.attrs["steady"] == 0  # not steady by its cap: the file says so, whatever the window gave
     assert set(test["transient"]) >= {"sigma_yx_plate", "plate_height", "bed_velocity", "fluid_thickness",
                                       "interface_height"}
     series = json.loads(ds.attrs["window_series"])
@@ -189,3 +189,32 @@ def test_a_preparation_stops_once_settled_and_says_so(tmp_path):
     notes = prep_notes(out)
     assert notes["settled"] is False and notes["settled_time"] is None
     assert notes["prep_time"] == pytest.approx(3.0, abs=1e-3)
+
+
+def _creeping_bed(rng, flux_step, n=400, V=5.0, H=100.0):
+    """Synthetic deep-run series: a creeping bed whose mean velocity steps by
+    ``flux_step`` bins of flux thickness (int u dy / V) between the halves."""
+    bed = 0.1 + 0.005 * rng.standard_normal(n)
+    bed[n // 2:] += flux_step * V / H
+    return {"bed_velocity": bed, "plate_height": H + 0.01 * rng.standard_normal(n),
+            "sigma_yx_plate": -5.0 + 0.1 * rng.standard_normal(n)}
+
+
+def test_bed_velocity_is_resolved_to_one_bin_of_flux_thickness():
+    from grainflow.reduce.steady import steady_test
+    from grainflow.scenes.protocols import steady_floors
+
+    rng = np.random.default_rng(3)
+    series = _creeping_bed(rng, 0.0)
+    floors = steady_floors(series, 5.0, 1.0)
+    assert floors["bed_velocity"] == pytest.approx(5.0 / np.mean(series["plate_height"]))
+    assert floors["sigma_yx_plate"] == pytest.approx(0.01 * abs(np.mean(series["sigma_yx_plate"])))
+    # force-driven: the plate's own mean speed sets the scale
+    forced = {**series, "plate_vx": np.full(400, -12.0)}
+    assert steady_floors(forced, None, 2.0)["bed_velocity"] == pytest.approx(
+        24.0 / np.mean(series["plate_height"]))
+    # a change of half a bin of flux thickness is below the resolution; five bins are a drift
+    assert steady_test(_creeping_bed(rng, 0.5), 2.5, steady_floors(_creeping_bed(rng, 0.5), 5.0, 1.0)).steady
+    drifting = _creeping_bed(rng, 5.0)
+    res = steady_test(drifting, 2.5, steady_floors(drifting, 5.0, 1.0))
+    assert res.failing == ["bed_velocity"]

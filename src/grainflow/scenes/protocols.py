@@ -607,9 +607,31 @@ def deep_observables(sample, body, Lx, bin_height, drive):
 #: profile resolve one bin (1 d) and the plate a quarter grain; stresses and velocities 1-2 %.
 #: Slow compaction under shear goes on for hundreds of time units (the plate sinks by a fraction
 #: of a grain); with no floor the test would call every affordable run unsteady for it.
+#: bed_velocity has its own floor (:func:`steady_floors`).
 STEADY_RESOLUTION = {"sigma_yx_plate": (0.0, 0.01), "plate_height": (0.25, 0.0),
-                     "bed_velocity": (1e-3, 0.02), "fluid_thickness": (1.0, 0.0),
-                     "interface_height": (1.0, 0.0), "plate_vx": (1e-3, 0.01)}
+                     "fluid_thickness": (1.0, 0.0), "interface_height": (1.0, 0.0),
+                     "plate_vx": (1e-3, 0.01)}
+
+
+def steady_floors(series, drive_speed, bin_height):
+    """Resolution of each observable of the steady-state test (name -> floor, its units).
+
+    series: name -> 1-D array of :func:`deep_observables`; drive_speed: the top
+    plate's x speed [sqrt(g d)], V of a velocity-driven run, None for a force-driven
+    one (then the mean |plate_vx| of the series); bin_height [d].  The floors of
+    :data:`STEADY_RESOLUTION`, and for bed_velocity the speed times one bin over the
+    bed height: the mean bed velocity times the bed height over the drive speed is
+    the thickness of a layer moving with the plate that carries the same flux,
+    int u dy / V [d], and like the other profile positions it is resolved to one
+    bin.  (A floor relative to the bed velocity itself would ask a creeping bed,
+    whose mean is 2 % of V, for a resolution of 0.04 % of V.)
+    """
+    floors = {name: STEADY_RESOLUTION[name][0] + STEADY_RESOLUTION[name][1] * abs(float(np.nanmean(x)))
+              for name, x in series.items() if name in STEADY_RESOLUTION}
+    if "bed_velocity" in series:
+        speed = drive_speed if drive_speed is not None else abs(float(np.nanmean(series["plate_vx"])))
+        floors["bed_velocity"] = abs(float(speed)) * bin_height / float(np.nanmean(series["plate_height"]))
+    return floors
 
 
 class DeepRun(Protocol):
@@ -722,9 +744,10 @@ class DeepRun(Protocol):
 
     def _test(self, key, n):
         series = {name: np.asarray(v[-n:]) for name, v in self.pos[key].items()}
-        floors = {name: STEADY_RESOLUTION[name][0] + STEADY_RESOLUTION[name][1] * abs(float(np.nanmean(x)))
-                  for name, x in series.items()}
-        return steady_test(series, self.scene["protocol"]["steady_tolerance"], floors)
+        p = self.scene["protocol"]
+        speed = self.scene["geometry"]["V"] if self.drive == "velocity" else None
+        floors = steady_floors(series, speed, p["bin_height"])
+        return steady_test(series, p["steady_tolerance"], floors)
 
     def advance(self):
         pos = self.pos
