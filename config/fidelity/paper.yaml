@@ -29,8 +29,9 @@ basis:
     5 + 10 per step (settle, sample), the protocol of the independent LAMMPS ramp that our
     engine matched within the seed spread (sigma_1 14.7 +- 0.8 against 14.5 +- 0.9 at P = 40),
     instead of the paper's 20 + 50: at 20 + 50 one ramp costs 19 core-minutes and the thresholds'
-    seed spread (the protocol knob's four seeds of this same ramp) could not be afforded; the
-    protocol knob's settle variant (10 + 10) measures what a longer settle moves.
+    seeds (the protocol knob's twelve seeds of this same ramp, whose mean the threshold claims
+    are: one ramp's sigma_1 scatters by 1.3 over seeds, above its tolerance of 1) could not be
+    afforded; the protocol knob's settle variant (10 + 10) measures what a longer settle moves.
   thin.ramp.sample_time: >-
     10, see thin.ramp.settle_time.
   thin.prep.time: >-

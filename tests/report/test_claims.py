@@ -212,15 +212,27 @@ def test_thresholds_carry_their_protocol_and_seed_spread(tmp_path):
     with_ctx = {r["id"]: r for r in evaluate(fits, {}, {}, context=ctx)}
     assert plain["thin.sigma_1_P40"]["verdict"] == "agree" and plain["thin.sigma_1_P40"]["protocol"] == ""
     row = with_ctx["thin.sigma_1_P40"]
-    assert row["uncertainty"] == pytest.approx(math.hypot(0.25, c["seed_sd"]))
-    # one realisation scatters by 1.15 over seeds: too uncertain for a tolerance of 1
-    assert row["verdict"] == "inconclusive" and "needs ~6x the averaging" in row["why"]
+    # the claim is the mean over the seeds of its own protocol, with sd / sqrt(n)
+    assert c["claims_protocol"] and row["reproduced"] == pytest.approx(np.mean([13, 15, 15]))
+    assert row["uncertainty"] == pytest.approx(c["seed_sd"] / math.sqrt(3))
+    assert row["verdict"] == "inconclusive" and "needs ~2x the averaging" in row["why"]
     assert "over 3 seeds" in row["seed_spread"] and row["protocol"] == c["protocol"]
-    # the reason sets the seed mean against the paper and names what the variants gave
-    assert "mean over 3 seeds 14.33 +- 0.67 is +1.73 from the paper (2.6 se)" in row["why"]
+    # the reason names the ensemble, the figures' own ramp and what the variants gave
+    assert "the mean over 3 seeds of the claims' ramp protocol" in row["why"]
+    assert "the ramp in the figures gave 12.6 +- 0.25" in row["why"]
     assert c["variants"] == {"step": 30.0} and "step: 30" in row["why"]
+    # five seeds agreeing closely settle it: the seed mean is judged like any number
+    many = threshold_context(_protocol_files(tmp_path / "many", sigma_1=(12.5, 12.7, 12.6, 12.4, 12.8)))
+    settled = {r["id"]: r for r in evaluate(fits, {}, {}, context=many)}["thin.sigma_1_P40"]
+    assert settled["verdict"] == "agree" and settled["reproduced"] == pytest.approx(12.6)
     assert threshold_context(tmp_path / "absent.csv") == {}
     other = tmp_path / "other"
     other.mkdir()
-    assert "study's own scale" in threshold_context(
-        _protocol_files(other, source="study scale"))["thin.sigma_1_P40"]["protocol"]
+    study_scale = threshold_context(_protocol_files(other, source="study scale"))
+    assert "study's own scale" in study_scale["thin.sigma_1_P40"]["protocol"]
+    # seeds of another protocol are no sample of the claim's: one realisation keeps its
+    # value and gets their spread in quadrature
+    row = {r["id"]: r for r in evaluate(fits, {}, {}, context=study_scale)}["thin.sigma_1_P40"]
+    assert row["reproduced"] == 12.6 and row["uncertainty"] == pytest.approx(math.hypot(0.25, c["seed_sd"]))
+    assert row["verdict"] == "inconclusive" and "needs ~6x the averaging" in row["why"]
+    assert "mean over 3 seeds 14.33 +- 0.67 is +1.73 from the paper (2.6 se)" in row["why"]

@@ -361,7 +361,9 @@ def threshold_context(protocol_csv):
 
     protocol_csv: ``results/{fid}/study/protocol.csv`` (its ``protocol.json`` beside
     it gives the base run).  Returns {claim id: {"protocol": text, "seed_sd": float,
-    "seeds": int, "seed_mean": float}}; {} if the file is absent.
+    "seeds": int, "seed_mean": float, "variants": {setting: value}, "claims_protocol": bool
+    (the seeds ran the claims' own ramp protocol, not the study's scale)}}; {} if the file
+    is absent.
     """
     import json
 
@@ -375,7 +377,8 @@ def threshold_context(protocol_csv):
         return {}
     notes = json.loads(side.read_text())["notes"]
     base = notes["base"]
-    text = _protocol_text(base, notes.get("base_source", "study scale"))
+    source = notes.get("base_source", "study scale")
+    text = _protocol_text(base, source)
     frame = pd.read_csv(path)
     runs = frame[frame["variant"].isin(["base", "seed"])]
     others = frame[~frame["variant"].isin(["base", "seed"]) & (frame["setting"] != "seed spread")]
@@ -388,20 +391,46 @@ def threshold_context(protocol_csv):
                     for _, r in others[others["observable"] == obs].iterrows()}
         out[pattern.format(P=f"{base['P']:g}")] = {
             "protocol": text, "seed_sd": sd, "seeds": int(len(vals)),
-            "seed_mean": float(vals.mean()) if len(vals) else math.nan, "variants": variants}
+            "seed_mean": float(vals.mean()) if len(vals) else math.nan, "variants": variants,
+            "claims_protocol": source.startswith("thin_base")}
     return out
 
 
-def _seed_mean_text(ctx, paper_value):
-    """How the mean over the protocol's seeds stands against the paper, and what the
-    protocol variants gave (the study's evidence on why a threshold differs)."""
+def seed_ensemble(ctx):
+    """(mean, standard error) over the seeds of the claims' own ramp protocol, or None.
+
+    A threshold is a property of the protocol, and one ramp is one realisation of
+    it (the seeds of the paper preset's P = 40 ramp spread sigma_1 by 1.3, more than
+    its tolerance), so where the protocol knob ran at least two seeds of the claims'
+    protocol the claim is their mean, with the standard error sd / sqrt(n).
+    """
+    if not ctx or not ctx.get("claims_protocol") or ctx["seeds"] < 2:
+        return None
+    mean, sd = ctx["seed_mean"], ctx["seed_sd"]
+    if not (math.isfinite(mean) and math.isfinite(sd)):
+        return None
+    return mean, sd / math.sqrt(ctx["seeds"])
+
+
+def _seed_mean_text(ctx, paper_value, single=None):
+    """How the mean over the protocol's seeds stands against the paper, what the
+    claims' own ramp gave (``single``: its (value, error) when the claim is the seed
+    mean) and what the protocol variants gave (the study's evidence on why a
+    threshold differs)."""
     n, mean, sd = ctx["seeds"], ctx["seed_mean"], ctx["seed_sd"]
     if n < 2 or not (math.isfinite(mean) and math.isfinite(sd)) or _finite(paper_value) is None:
         return ""
     se = sd / math.sqrt(n)
-    diff = mean - float(paper_value)
-    text = (f"mean over {n} seeds {mean:.4g} +- {se:.2g} is {diff:+.3g} from the paper"
-            + (f" ({abs(diff) / se:.1f} se)" if se > 0 else ""))
+    if single is not None:
+        value, err = single
+        text = (f"the mean over {n} seeds of the claims' ramp protocol (study protocol knob, sd {sd:.3g})"
+                + (f"; the ramp in the figures gave {value:.4g}"
+                   + (f" +- {err:.2g}" if _finite(err) is not None else "") if _finite(value) is not None
+                   else ""))
+    else:
+        diff = mean - float(paper_value)
+        text = (f"mean over {n} seeds {mean:.4g} +- {se:.2g} is {diff:+.3g} from the paper"
+                + (f" ({abs(diff) / se:.1f} se)" if se > 0 else ""))
     if ctx.get("variants"):
         text += "; protocol variants gave " + ", ".join(
             f"{k}: {v:.4g}" for k, v in ctx["variants"].items() if math.isfinite(v))
@@ -429,8 +458,10 @@ def evaluate(fits, continuum, derived, claims=None, context=None, notes=None, ca
 
     claims: from :func:`build_claims` (default: ``build_claims()``, the paper's
     pressures and this checkout's Table 1); context: {claim id: {"protocol",
-    "seed_sd", "seeds", "seed_mean", "variants"}} from :func:`threshold_context`;
-    a claim in it gets the seed spread added to its uncertainty in quadrature; notes:
+    "seed_sd", "seeds", "seed_mean", "variants", "claims_protocol"}} from
+    :func:`threshold_context`: a claim in it is the mean over the seeds of its own
+    protocol (:func:`seed_ensemble`), or where the seeds ran another protocol gets their
+    spread added to its uncertainty in quadrature; notes:
     {claim id: sentence} appended to that claim's ``why`` (the deep sensitivity set's
     spread, :func:`grainflow.report.sensitivity.claim_notes`); causes: {claim id: {category,
     evidence}} (:func:`grainflow.report.causes.load_causes`), whose cause a disagreeing
@@ -444,7 +475,11 @@ def evaluate(fits, continuum, derived, claims=None, context=None, notes=None, ca
         got = lookup(claim, fits, continuum, derived)
         ours, unc = (got.value, got.unc) if got is not None else (None, None)
         ctx = context.get(claim.id)
-        if ctx and ours is not None and math.isfinite(ctx["seed_sd"]):
+        ensemble, single = seed_ensemble(ctx), None
+        if ensemble is not None:
+            single, (ours, unc) = (ours, unc), ensemble
+            got = got if got is not None else Found(ours, unc)
+        elif ctx and ours is not None and math.isfinite(ctx["seed_sd"]):
             unc = math.hypot(_finite(unc) or 0.0, ctx["seed_sd"])
         verdict_, why = judge(claim.kind, ours, unc, claim.paper, claim.tolerance)
         note = derived.get(claim.source[1]) if claim.source and claim.source[0] == "derived" else None
@@ -473,7 +508,7 @@ def evaluate(fits, continuum, derived, claims=None, context=None, notes=None, ca
                        "so more averaging will not settle it")
         if ours is not None and note is not None and getattr(note, "left_out", ""):
             why = f"{why}; {steady_only_text(note.left_out)}"
-        seed_text = _seed_mean_text(ctx, claim.paper) if ctx and ours is not None else ""
+        seed_text = _seed_mean_text(ctx, claim.paper, single) if ctx and ours is not None else ""
         if seed_text:
             why = f"{why}; {seed_text}"
         if got is not None and got.note and verdict_ != "not-run":

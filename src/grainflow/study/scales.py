@@ -105,8 +105,9 @@ SCALES = {
     },
     # paper: the paper's thin-layer size (500 grains, L_x = 50) and the full deep bed, each knob
     # sized so that the whole study costs under an hour of one core (the preset's budget is 4
-    # core-hours, docs/benchmark.md); the protocol knob takes the preset's own ramp as its base
-    # and adds the time-step test on it (two seeds at dt / 2).
+    # core-hours, docs/benchmark.md); the protocol knob takes the preset's own ramp as its base,
+    # runs it for the seeds the threshold claims are the mean of (docs/paper-preset.md) and adds
+    # the time-step test on it (two seeds at dt / 2).
     "paper": {
         "timestep": {"ratios": DT_RATIOS, "integrators": ("verlet", "gear"),
                      "drift": {"n_grains": 500, "Lx": 50.0, "Ly": 10.0, "time": 10.0, "v_rms": 0.5},
@@ -117,7 +118,7 @@ SCALES = {
                    "windows": (2.5, 5.0, 10.0, 20.0), "settles": (0.0, 2.0, 5.0)},
         "size": {"Lxs": (24, 50, 100), "thin": _thin(500, 50, 20.0, 5.0, 10.0, 0.1, delta_step=0.025)},
         "protocol": {"thin": _thin(500, 50, 20.0, 5.0, 10.0, 0.1, delta_step=0.02),
-                     "delta_steps": (0.02, 0.01), "settle_factors": (1.0, 2.0), "seeds": 4,
+                     "delta_steps": (0.02, 0.01), "settle_factors": (1.0, 2.0), "seeds": 12,
                      "dt_factors": (0.5,), "dt_seeds": 2},
         "deep_length": {"run": "P10V5", "size_scale": 1.0, "prep_time": 40.0, "transient": 60.0,
                         "window": 160.0, "sample_interval": 0.5,
