@@ -28,6 +28,8 @@ def metadata(tmp_path):
     _record(meta, "results/paper/sim/deep/P50V5.nc", "simulate_deep", 1000.5, 8200.5)
     _record(meta, "results/paper/sim/deep/P50V50.nc", "simulate_deep", 5000.0, 5500.0, incomplete=True)
     _record(meta, "results/quick/sim/deep/P10V5.nc", "simulate_deep", 0.0, 100.0)  # another preset
+    # the reference job's own record is the previous reference's, maybe of an earlier run
+    _record(meta, "results/paper/report/reference_summary.json", "reference", 10.0, 12.0)
     (meta / "not-base64!").write_text("{}")
     return meta
 

@@ -46,11 +46,16 @@ class Job:
         return self.end - self.start
 
 
+#: rules that are no part of a run's cost: the job that reads the records (its own record
+#: is the previous reference's, possibly from an earlier run of the preset)
+NOT_COUNTED = ("reference",)
+
+
 def snakemake_jobs(metadata_dir, results):
     """The finished jobs whose outputs lie under ``results`` (e.g. results/paper), from
     Snakemake's metadata folder (one JSON record per output file, its name the
-    base64 of the output's path; the outputs of one job share its ``job_hash``).
-    A missing folder gives no jobs."""
+    base64 of the output's path; the outputs of one job share its ``job_hash``),
+    less the rules of :data:`NOT_COUNTED`.  A missing folder gives no jobs."""
     by_job = {}
     root = Path(metadata_dir)
     if not root.is_dir():
@@ -62,7 +67,7 @@ def snakemake_jobs(metadata_dir, results):
             data = json.loads(record.read_text())
         except (ValueError, UnicodeError, OSError):
             continue  # not a record of Snakemake's format
-        if not output.startswith(prefix) or data.get("incomplete"):
+        if not output.startswith(prefix) or data.get("incomplete") or data.get("rule") in NOT_COUNTED:
             continue
         start, end = data.get("starttime"), data.get("endtime")
         if not isinstance(start, (int, float)) or not isinstance(end, (int, float)):
