@@ -11,7 +11,7 @@ causes:
       law (step 0.01, 5 + 10 units per step, 3 seeds at P = 40) gave 11.6 +- 0.2 and our
       engine configured to it 12.0 +- 0.2 (issue 14); the paper preset's protocol knob
       (results/paper/study/protocol.csv) moves it by at most 1 ramp step over a coarser step,
-      a longer settle, a presheared start and t_c/50, and its four seeds spread by 0.3.
+      a longer settle, a presheared start and t_c/50, and its twelve seeds spread by 0.24 (sd).
       The paper's 9.4 is below every realisation and protocol we ran; its ramp rate and
       preparation are not fully stated.
   thin.sigma_1_P40:
@@ -19,7 +19,19 @@ causes:
     evidence: >-
       the same evidence as sigma_2: LAMMPS with the same contact law gave 14.7 +- 0.8 and our
       engine configured to it 14.5 +- 0.9 (issue 14); the protocol knob's variants stay
-      within the seed spread (sd about 1.3 over four seeds).
+      within the seed spread (sd 1.7 over the paper preset's twelve seeds, whose mean,
+      14.5 +- 0.5, the claim is).
+  deep.D_P10V50:
+    category: real disagreement
+    evidence: >-
+      the MD interface is wider than D = 1 makes it, as in P10V5: rho / rho_inf falls from
+      0.75 to 0.25 over 9.5 +- 2.7 d in P10V50 (paper reference run of 2026-12-21; P10V5
+      9.3 d, its sensitivity set 8.5-10.6 d), where the model with D = 1 gives about 4 d
+      (docs/deep-layer.md). An independent LAMMPS run of P10V5 with the same contact law
+      gave 10.2-10.7 d at two time steps. In the model D sets the interface's width, not its
+      position, so the fitted D (rho objective) is the width the MD has; none of the
+      sensitivity set's changes (plate mass, gamma_n, a second seed, t_c/50) narrows it
+      toward 4 d.
   thin.full_stress_finite:
     category: real disagreement
     evidence: >-
