@@ -214,7 +214,8 @@ def test_bed_velocity_is_resolved_to_one_bin_of_flux_thickness():
     assert steady_floors(forced, None, 2.0)["bed_velocity"] == pytest.approx(
         24.0 / np.mean(series["plate_height"]))
     # a change of half a bin of flux thickness is below the resolution; five bins are a drift
-    assert steady_test(_creeping_bed(rng, 0.5), 2.5, steady_floors(_creeping_bed(rng, 0.5), 5.0, 1.0)).steady
+    small = _creeping_bed(rng, 0.5)
+    assert steady_test(small, 2.5, steady_floors(small, 5.0, 1.0)).steady
     drifting = _creeping_bed(rng, 5.0)
     res = steady_test(drifting, 2.5, steady_floors(drifting, 5.0, 1.0))
     assert res.failing == ["bed_velocity"]

@@ -412,8 +412,9 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
     pay, see EngineSettings.grains_per_thread),
     ``array_bytes`` and ``bytes_per_grain`` (NumPy arrays held by the
     Simulation plus the force kernel's scratch, :func:`scratch_bytes`),
-    ``setup_seconds`` (reading, building, first step: compile or cache load), ``plate_vx`` (check that the drive held), ``contacts_per_grain``
-    (mean contacts of a grain at the end: dense or gas-like).
+    ``setup_seconds`` (reading, building, first step: compile or cache load),
+    ``plate_vx`` (check that the drive held), ``contacts_per_grain`` (mean
+    contacts of a grain at the end: dense or gas-like).
     """
     t0 = time.perf_counter()
     data = read_lammps_data(data_file)

@@ -396,20 +396,25 @@ def threshold_context(protocol_csv):
     return out
 
 
+def _seed_stats(ctx):
+    """(n, mean, sd, se = sd / sqrt(n)) over the protocol knob's seeds, or None when
+    fewer than two seeds give finite values."""
+    n, mean, sd = ctx["seeds"], ctx["seed_mean"], ctx["seed_sd"]
+    if n < 2 or not (math.isfinite(mean) and math.isfinite(sd)):
+        return None
+    return n, mean, sd, sd / math.sqrt(n)
+
+
 def seed_ensemble(ctx):
     """(mean, standard error) over the seeds of the claims' own ramp protocol, or None.
 
     A threshold is a property of the protocol, and one ramp is one realisation of
-    it (the seeds of the paper preset's P = 40 ramp spread sigma_1 by 1.3, more than
+    it (the seeds of the paper preset's P = 40 ramp spread sigma_1 by 1.7, more than
     its tolerance), so where the protocol knob ran at least two seeds of the claims'
     protocol the claim is their mean, with the standard error sd / sqrt(n).
     """
-    if not ctx or not ctx.get("claims_protocol") or ctx["seeds"] < 2:
-        return None
-    mean, sd = ctx["seed_mean"], ctx["seed_sd"]
-    if not (math.isfinite(mean) and math.isfinite(sd)):
-        return None
-    return mean, sd / math.sqrt(ctx["seeds"])
+    stats = _seed_stats(ctx) if ctx and ctx.get("claims_protocol") else None
+    return None if stats is None else (stats[1], stats[3])
 
 
 def _seed_mean_text(ctx, paper_value, single=None):
@@ -417,16 +422,15 @@ def _seed_mean_text(ctx, paper_value, single=None):
     claims' own ramp gave (``single``: its (value, error) when the claim is the seed
     mean) and what the protocol variants gave (the study's evidence on why a
     threshold differs)."""
-    n, mean, sd = ctx["seeds"], ctx["seed_mean"], ctx["seed_sd"]
-    if n < 2 or not (math.isfinite(mean) and math.isfinite(sd)) or _finite(paper_value) is None:
+    stats = _seed_stats(ctx)
+    if stats is None or _finite(paper_value) is None:
         return ""
-    se = sd / math.sqrt(n)
+    n, mean, sd, se = stats
     if single is not None:
-        value, err = single
-        text = (f"the mean over {n} seeds of the claims' ramp protocol (study protocol knob, sd {sd:.3g})"
-                + (f"; the ramp in the figures gave {value:.4g}"
-                   + (f" +- {err:.2g}" if _finite(err) is not None else "") if _finite(value) is not None
-                   else ""))
+        text = f"the mean over {n} seeds of the claims' ramp protocol (study protocol knob, sd {sd:.3g})"
+        value, err = (_finite(x) for x in single)
+        if value is not None:
+            text += f"; the ramp in the figures gave {value:.4g}" + (f" +- {err:.2g}" if err is not None else "")
     else:
         diff = mean - float(paper_value)
         text = (f"mean over {n} seeds {mean:.4g} +- {se:.2g} is {diff:+.3g} from the paper"
