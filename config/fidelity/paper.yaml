@@ -44,8 +44,20 @@ basis:
     100 after a steady state: the quick run's time-averaged plate stress of P10V5 has a standard
     error of about 0.07 over 40 units of window, so 100 units bring every Table 1 stress to 2 se
     far below its 15 % tolerance; the profiles of the D fit and the dense-bin viscosity gain the
-    most from the longer window. The transient (cap 150, halves test on its last 60) is set by the
-    budget: P20F20XL (19200 grains) costs about 25 core-minutes at this length.
+    most from the longer window.
+  deep.run.steady_window: >-
+    100, the window's own length, so that the transient's test has the power of the window's: the
+    force balance (the bed's momentum uptake, which must vanish) has an error of about 0.4 stress
+    units over 100 units of P50V50, and a transient judged on 60 would end where the window then
+    finds the uptake (1.0-1.4 in the third paper run) significant.
+  deep.run.max_time: >-
+    300: a cap, not a length (the transient ends when its test holds). P50V50's bed takes up
+    momentum for long after its profile looks settled: at quick size its uptake fell 8.8 -> 2.8
+    stress units over the first 120 units of driving (a time constant of about 90 units) and
+    reached force balance within quick's error after about 140 (experiment of 2026-12-22,
+    docs/deep-layer.md); with the paper's error it needs about 190. A run that never settles
+    (P20F10_ratio's plate keeps slowing) costs its cap: 300 units of 5000 grains is about
+    7 core-minutes.
   deep.run.max_plate_speed: >-
     100, twice Table 1's fastest velocity-driven plate (V = 50): a force-driven plate faster than
     that has left every regime the paper reports; quick's P20F10 reached 116-177 and kept
@@ -67,8 +79,8 @@ deep:
   sensitivity: [P10V5_heavy, P10V5_gamma, P10V5_s2, P20F10_ratio, P10V5_dt50]
   size_scale: 1.0
   prep: {time: 40.0, settle_fraction: 0.4}
-  run: {block_time: 10.0, max_time: 150.0, window: 100.0, sample_interval: 0.5,
-        steady_window: 60.0, steady_tolerance: 2.5, max_plate_speed: 100.0, checkpoint_interval: 50.0}
+  run: {block_time: 10.0, max_time: 300.0, window: 100.0, sample_interval: 0.5,
+        steady_window: 100.0, steady_tolerance: 2.5, max_plate_speed: 100.0, checkpoint_interval: 50.0}
 reduce: {bin_height: 1.0, bulk_margin: 1.5, min_blocks: 16, chunk_frames: 64}
 continuum: {modes: 128, dt: 0.5, tol: 1.0e-10, max_time: 20000.0}
 runtime: {prep: 120, thin_ramp: 240, relax: 120, deep: 600, reduce: 60, fit: 30, plot: 15}

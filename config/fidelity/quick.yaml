@@ -59,6 +59,11 @@ basis:
     window's: with 30, P10V5 passed its transient test after 38 units of driving and then
     failed the window's (the mean bed velocity fell 0.14 -> 0.10 over the 40 units; quick
     run of 2026-12-21, 16:43-17:05 UTC).
+  deep.run.max_time: >-
+    250: a cap, not a length (the transient ends when its test holds). P50V50's bed takes up
+    momentum long after its profile looks settled: its uptake fell 8.8 -> 2.8 stress units over
+    the first 120 units of driving and reached force balance within the test's error after about
+    140 (experiment of 2026-12-22, docs/deep-layer.md), at the old cap of 150.
 thin:
   geometry: {n_grains: 500, Lx: 50, Ly: 10}
   prep: {time: 20.0}
@@ -72,7 +77,7 @@ deep:
   sensitivity: [P10V5_heavy, P10V5_gamma]
   size_scale: 1.0
   prep: {time: 40.0, settle_fraction: 0.4}
-  run: {block_time: 5.0, max_time: 150.0, window: 40.0, sample_interval: 0.25,
+  run: {block_time: 5.0, max_time: 250.0, window: 40.0, sample_interval: 0.25,
         steady_window: 40.0, steady_tolerance: 2.5, max_plate_speed: 100.0,
         checkpoint_interval: 20.0}
 reduce: {bin_height: 1.0, bulk_margin: 1.5, min_blocks: 8, chunk_frames: 64}

@@ -33,6 +33,9 @@ def frame(x, y, vx=None, vy=None, time=0.0, contacts=None, plate=None):
     return s
 
 
+#: the scene a synthetic file carries unless a test gives its own
+DEFAULT_SCENE = {"protocol": {"steady_tolerance": 2.5}}
+
 #: the global attributes of a steady deep run (grainflow.scenes.protocols.DeepRun)
 DEEP_ATTRS = {"run": "P10V5", "P_e": 10.0, "drive": "velocity", "V": 5.0, "steady": 1, "steady_reached": 1,
               "window_steady": 1, "runaway": 0,
@@ -43,12 +46,13 @@ DEEP_ATTRS = {"run": "P10V5", "P_e": 10.0, "drive": "velocity", "V": 5.0, "stead
 
 def write_trajectory(path, radius, body, Lx, frames, labels=None, scene=None, attrs=None):
     """Write ``frames`` (from :func:`frame`) with per-frame ``labels`` (list of dicts)
-    and extra global ``attrs``."""
+    and extra global ``attrs``; ``scene`` defaults to the one key the deep
+    reduction reads (its force-balance tolerance)."""
     radius = np.asarray(radius, float)
     state = SimpleNamespace(radius=radius, mass=(2 * radius) ** 2,
                             body=np.asarray(body, np.int8), Lx=float(Lx))
     names = tuple(labels[0]) if labels else ()
-    attrs = {"title": "synthetic", "scene": json.dumps(scene or {}), "material": "{}",
+    attrs = {"title": "synthetic", "scene": json.dumps(scene if scene is not None else DEFAULT_SCENE), "material": "{}",
              "engine": "{}", "seed": 0, "code_hash": "test", "t_c": 5e-3, **(attrs or {})}
     w = TrajectoryWriter(str(path), state, attrs, labels=names)
     for k, f in enumerate(frames):

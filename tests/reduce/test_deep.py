@@ -155,7 +155,57 @@ def test_plate_and_bed_readings_and_their_difference_are_reported(synth, tmp_pat
     best = a["sigma_yx_best_source"]
     assert best in ("plate", "bed") and a["sigma_yx_best"] == a[f"sigma_yx_{best}"]
     assert best == "plate"  # no contacts in this file: the bed reading (0 +- 0) is no measurement
-    assert a["steady"] == 1 and a["window_steady"] == 1
+    assert a["window_steady"] == 1  # the halves agree, but the bed carries none of the plate's stress:
+    assert a["force_balanced"] == 0 and a["steady"] == 0 and a["steady_stress"] == 0
+    assert "force balance" in a["unsteady_observables"]
+
+
+def layered_bed_file(synth, path, plate_over_bed, nf=200, Lx=10, H=10.0, seed=1):
+    """Rows of touching grains between plates whose vertical contacts carry a
+    tangential force ft(t) (the bed's sigma_yx = ft per unit cell) while the top plate
+    reads plate_over_bed * ft(t): a bed in force balance when the ratio is 1."""
+    rng = np.random.default_rng(seed)
+    rows_y = np.arange(2.5, H - 1.0, 1.0)
+    x, y, r, body, rows = synth.plate_layer(Lx, H, rows_y)
+    ci = np.concatenate([rows[k + 1] for k in range(len(rows) - 1)])
+    cj = np.concatenate([rows[k] for k in range(len(rows) - 1)])
+    frames = []
+    for k in range(nf):
+        ft = -4.0 + rng.normal(0.0, 0.5)
+        contacts = (ci, cj, np.full(ci.size, 10.0), np.full(ci.size, ft), np.zeros(ci.size, bool))
+        plate = {"plate_y": [1.0, H], "plate_fx": [-plate_over_bed * ft * Lx, plate_over_bed * ft * Lx]}
+        frames.append(synth.frame(x, y, time=0.05 * k, contacts=contacts, plate=plate))
+    labels = [{"phase": 1} for _ in range(nf)]
+    return synth.write(path, r, body, Lx, frames, labels, attrs=synth.deep_attrs)
+
+
+@pytest.mark.parametrize("ratio, balanced", [(1.0, 1), (1.1, 0)])
+def test_a_bed_whose_stress_falls_short_of_the_plate_is_not_steady(synth, tmp_path, ratio, balanced):
+    a = reduce_deep(layered_bed_file(synth, tmp_path / "bed.nc", ratio), {"bulk_margin": 1.5}).attrs
+    assert a["sigma_yx_bed"] == pytest.approx(-4.0, abs=4 * a["sigma_yx_bed_se"])
+    assert 0 < a["sigma_yx_bed_se"] < 0.1  # 200 independent frames of sd 0.5: se 0.035
+    assert a["sigma_yx_plate"] == pytest.approx(ratio * a["sigma_yx_bed"], rel=1e-9)
+    assert a["force_balanced"] == balanced and a["steady"] == balanced
+    assert ("force balance" in a["unsteady_observables"]) == (not balanced)
+
+
+def test_force_balance_needs_the_scene_tolerance(synth, tmp_path):
+    r, body, Lx, frames, labels = _bare_bed(synth)
+    path = synth.write(tmp_path / "old.nc", r, body, Lx, frames, labels, scene={}, attrs=synth.deep_attrs)
+    with pytest.raises(ValueError, match=r"old\.nc: its scene attribute has no protocol\.steady_tolerance"):
+        reduce_deep(path, {"bulk_margin": 1.5})
+
+
+def _bare_bed(synth, Lx=10, H=10.0):
+    x, y, r, body, _ = synth.plate_layer(Lx, H, np.arange(2.5, H - 1.0, 1.0))
+    frames = [synth.frame(x, y, time=0.05 * k, plate={"plate_y": [1.0, H]}) for k in range(20)]
+    return r, body, Lx, frames, [{"phase": 1}] * 20
+
+
+def test_force_balance_verdict():
+    from grainflow.reduce.deep import force_balanced
+    assert force_balanced(2.0, 2.5) and not force_balanced(3.0, 2.5)
+    assert not force_balanced(float("nan"), 2.5)
 
 
 def test_a_deep_file_without_its_run_attributes_is_refused(synth, tmp_path):
@@ -168,14 +218,14 @@ def test_a_deep_file_without_its_run_attributes_is_refused(synth, tmp_path):
 
 
 def test_plate_error_uses_the_plate_series_own_correlation_time():
-    from grainflow.reduce.deep import plate_stress_error
+    from grainflow.reduce.deep import series_error
 
     rng = np.random.default_rng(3)
     x = -5.0 + rng.normal(0, 1.0, 4000)
-    se, tau, reliable = plate_stress_error(x, 5.0, 8)
+    se, tau, reliable = series_error(x, 5.0, 8)
     assert reliable and tau == pytest.approx(1.0, abs=0.3)
     assert se == pytest.approx(1.0 / np.sqrt(4000), rel=0.3)
-    se_short, _, reliable_short = plate_stress_error(x[:20], 5.0, 8)
+    se_short, _, reliable_short = series_error(x[:20], 5.0, 8)
     assert not reliable_short and se_short > se
 
 

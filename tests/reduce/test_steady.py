@@ -80,3 +80,30 @@ def test_interface_height_interpolates_the_last_crossing_from_the_top():
     assert interface_heights(y, rho) == pytest.approx(5.5 + 0.5)
     assert np.isnan(interface_heights(y, np.full(10, 0.1)))
     assert interface_heights(y, np.ones(10)) == pytest.approx(9.5)
+
+
+def test_a_vanishing_series_is_judged_by_its_mean():
+    from grainflow.reduce.steady import vanishes
+
+    rng = np.random.default_rng(8)
+    trials, n = 200, 400
+    passed = {"zero": 0, "offset": 0}
+    for _ in range(trials):
+        x = ar1(rng, n, 0.8)
+        passed["zero"] += vanishes("x", x, 2.5).ok
+        # an offset of 1 sd: eight times the mean's error sd sqrt(tau / n) at tau = 9
+        passed["offset"] += vanishes("x", x + 1.0, 2.5).ok
+    assert passed["zero"] > 0.9 * trials, passed
+    assert passed["offset"] < 0.05 * trials, passed
+    # a constant offset inside its floor is no imbalance; one above it is
+    assert vanishes("x", np.full(100, 0.01), 2.5, floor=0.01).ok
+    assert vanishes("x", np.full(100, 0.1), 2.5, floor=0.01).reason == "drift"
+    assert vanishes("x", ar1(rng, 400, 0.8), 2.5, min_tau=40.0).reason == "too short"
+
+
+def test_the_steady_test_asks_the_vanishing_series_for_a_zero_mean():
+    rng = np.random.default_rng(9)
+    offset = 1.0 + ar1(rng, 500, 0.5)  # its halves agree, its mean is far from zero
+    assert steady_test({"m": offset}, 2.5).steady
+    res = steady_test({"m": offset}, 2.5, vanishing=("m",))
+    assert res.failing == ["m"] and res.to_dict()["m"]["first"] == pytest.approx(offset.mean())

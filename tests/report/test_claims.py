@@ -195,7 +195,7 @@ def _protocol_files(tmp_path, sigma_1=(13.0, 15.0, 15.0), source="thin_base (the
     # a variant that is not a seed of the base protocol must not enter the spread
     t.add(setting="step", observable="sigma_1", units="m g / d", value=30.0, stderr=0.5, reference=14.0,
           variant="step", seed=0, delta_step=0.05, settle_time=3.0, preparation="compacted")
-    t.notes.update(base=base, base_source=source)
+    t.notes.update(base=base, base_source=source, claims_protocol=source.startswith("thin_base"))
     path = tmp_path / "protocol.csv"
     t.write(str(path), {"preset": "tiny"})
     return path

@@ -219,3 +219,18 @@ def test_bed_velocity_is_resolved_to_one_bin_of_flux_thickness():
     drifting = _creeping_bed(rng, 5.0)
     res = steady_test(drifting, 2.5, steady_floors(drifting, 5.0, 1.0))
     assert res.failing == ["bed_velocity"]
+
+
+def test_the_momentum_uptake_is_resolved_like_the_plate_stress():
+    from grainflow.reduce.steady import steady_test
+    from grainflow.scenes.protocols import VANISHING, steady_floors
+
+    rng = np.random.default_rng(4)
+    series = _creeping_bed(rng, 0.0)
+    series["momentum_uptake"] = 0.3 * rng.standard_normal(400)
+    floors = steady_floors(series, 5.0, 1.0)
+    assert floors["momentum_uptake"] == pytest.approx(0.01 * abs(np.mean(series["sigma_yx_plate"])))
+    assert steady_test(series, 2.5, floors, vanishing=VANISHING).steady
+    # a bed still speeding up takes up a fifth of the plate's stress: no force balance
+    series["momentum_uptake"] = series["momentum_uptake"] + 1.0
+    assert steady_test(series, 2.5, floors, vanishing=VANISHING).failing == ["momentum_uptake"]

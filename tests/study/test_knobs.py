@@ -88,6 +88,7 @@ def test_protocol_knob_takes_the_claims_run_as_its_base(tmp_path):
     with open(sidecar_path(str(csv))) as fh:
         notes = json.load(fh)["notes"]
     assert notes["base"] == base and notes["base_source"].startswith("thin_base")
+    assert notes["claims_protocol"] is True
     runs = frame[frame["variant"] == "base"]
     assert set(runs["delta_step"]) == {0.4}
     dt_runs = frame[frame["variant"] == "dt"]  # the tiny scale's time-step test: dt / 2, first seed

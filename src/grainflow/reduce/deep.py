@@ -40,8 +40,9 @@ TAU_KEYS = ("nu", "u", "rho", "Z", "sigma_yx", "sigma_yy")
 RUN_ATTRS = ("run", "P_e", "drive")
 #: the steadiness attributes a deep trajectory carries
 STEADY_ATTRS = ("steady", "steady_reached", "window_steady", "steady_test", "runaway")
-#: what a stress claim rests on: the plate stress and, for a force drive, the plate's velocity
-STRESS_OBSERVABLES = ("sigma_yx_plate", "plate_vx")
+#: what a stress claim rests on: the plate stress, the bed's force balance (no momentum
+#: taken up) and, for a force drive, the plate's velocity
+STRESS_OBSERVABLES = ("sigma_yx_plate", "momentum_uptake", "plate_vx")
 
 
 def unsteady_observables(steady_test):
@@ -74,32 +75,49 @@ def run_attr(hdr, name):
     return hdr.attrs[name]
 
 
-def bed_stress(est, bulk):
-    """Bed average of sigma_yx over the bulk bins, with its standard error from the
-    blocks' bed averages (force balance makes sigma_yx uniform in y in a steady
-    state, so this must equal the top plate's reading)."""
-    blocks = np.asarray(est.blocks["sigma_yx"], dtype=float)[:, bulk]
-    mean = np.asarray(est.mean["sigma_yx"], dtype=float)[bulk]
-    ok = np.isfinite(mean) & np.all(np.isfinite(blocks), axis=0)
-    if not ok.any() or blocks.shape[0] < 2:
-        return float("nan"), float("nan")
-    per_block = blocks[:, ok].mean(axis=1)
-    se_blocks = float(np.std(per_block, ddof=1) / np.sqrt(per_block.size))
-    se_bins = float(np.sqrt(np.sum(np.asarray(est.se["sigma_yx"])[bulk][ok] ** 2)) / ok.sum())
-    return float(mean[ok].mean()), max(se_blocks, se_bins)
+def bed_average_fields(layout, bulk, u_fixed):
+    """The field function of the bed average of sigma_yx over the ``bulk`` bins
+    (force balance makes sigma_yx uniform in y in a steady state, so this must
+    equal the top plate's reading) [m g / d]."""
+    nb = layout.bins.n
+
+    def g(vec):
+        mom, _ = split(vec, nb)
+        syx = fields(fluctuate(mom, u_fixed), layout.bins.area)["sigma_yx"][..., bulk]
+        with np.errstate(invalid="ignore"):
+            return {"sigma_yx_bed": np.nanmean(syx, axis=-1) if syx.shape[-1] else
+                    np.full(syx.shape[:-1], np.nan)}
+
+    return g
 
 
-def plate_stress_error(series, block_factor, min_blocks):
-    """Standard error of the mean of the plate's shear-stress series (one value per frame,
-    each averaged over the steps since the previous frame), from blocks of its own
-    correlation time: the plate force decorrelates far faster than the slowest bin of
-    the profiles, whose time sets the blocks of every profile.  Returns (se, tau in
-    frames, reliable)."""
+def series_error(series, block_factor, min_blocks):
+    """Standard error of the mean of a scalar series (one value per frame), from
+    blocks of its own correlation time: a scalar such as the plate force or the bed
+    average decorrelates far faster than the slowest bin of the profiles, whose time
+    sets the blocks of every profile.  Returns (se, tau in frames, reliable)."""
     x = np.asarray(series, dtype=float)
     tau = float(autocorr_time(x))
     plan = plan_blocks(x.size, tau, block_factor, min_blocks)
     se = float(block_se(block_means(x, plan), plan, frame_values=x))
     return se, tau, bool(plan.reliable)
+
+
+def scene_tolerance(hdr):
+    """The steady-state tolerance (z) of the run's scene (protocol.steady_tolerance),
+    which the force balance is judged against too; a trajectory without it is refused."""
+    try:
+        return float(hdr.scene["protocol"]["steady_tolerance"])
+    except (KeyError, TypeError):
+        raise ValueError(f"deep trajectory {hdr.path}: its scene attribute has no "
+                         "protocol.steady_tolerance (every deep scene sets it)") from None
+
+
+def force_balanced(z, tolerance):
+    """True when the plate and bed readings of sigma_yx agree: their difference is
+    within ``tolerance`` combined standard errors (``z``); a z that is not finite
+    (no error to judge by) is not a balance."""
+    return bool(np.isfinite(z) and z <= tolerance)
 
 
 def profile_fields(layout, bulk, u_fixed):
@@ -142,11 +160,14 @@ def reduce_deep(path, params=None):
     tau_cols = {name: bulk for name in TAU_KEYS}
     tau_cols["sigma_yx_plate"] = None
     est = estimate(store, g, tau_cols, p.block_factor, p.min_blocks)
-    plate = plate_stress_error(plate_extras(hdr)[frames, 0], p.block_factor, p.min_blocks)
-    return _assemble(hdr, layout, p, est, frames, bulk, plate)
+    plate = series_error(plate_extras(hdr)[frames, 0], p.block_factor, p.min_blocks)
+    bed_est = estimate(store, bed_average_fields(layout, bulk, mean_velocity(mom)),
+                       {"sigma_yx_bed": None}, p.block_factor, p.min_blocks)
+    bed = (float(bed_est.mean["sigma_yx_bed"]), float(bed_est.se["sigma_yx_bed"]))
+    return _assemble(hdr, layout, p, est, frames, bulk, plate, bed)
 
 
-def _assemble(hdr, layout, p, est, frames, bulk, plate):
+def _assemble(hdr, layout, p, est, frames, bulk, plate, bed):
     yc = layout.bins.centres
     y_bottom = float(np.mean(layout.bottom[frames]))
     y_top = float(np.mean(layout.top[frames]))
@@ -194,13 +215,19 @@ def _assemble(hdr, layout, p, est, frames, bulk, plate):
     attrs["sigma_yx_plate_se"], tau_plate, reliable = plate
     attrs["sigma_yx_plate_tau"] = tau_plate * dt
     attrs["sigma_yx_plate_se_reliable"] = int(reliable)
-    bed, bed_se = bed_stress(est, bulk)
+    bed, bed_se = bed
     plate, plate_se = attrs["sigma_yx_plate"], attrs["sigma_yx_plate_se"]
     diff_se = float(np.hypot(plate_se, bed_se))
+    z = abs(plate - bed) / diff_se if diff_se > 0 else float("nan")
+    balanced = force_balanced(z, scene_tolerance(hdr))
+    if not balanced:  # a bed still taking up momentum is not a steady state, nor its stress
+        attrs["steady"] = attrs["steady_stress"] = 0
+        attrs["unsteady_observables"] = ", ".join(
+            [n for n in attrs["unsteady_observables"].split(", ") if n] + ["force balance"])
     attrs.update({
         "sigma_yx_bed": bed, "sigma_yx_bed_se": bed_se,
         "sigma_yx_plate_minus_bed": plate - bed, "sigma_yx_plate_minus_bed_se": diff_se,
-        "sigma_yx_balance_z": abs(plate - bed) / diff_se if diff_se > 0 else float("nan"),
+        "sigma_yx_balance_z": z, "force_balanced": int(balanced),
         # the better-determined of the two readings of the same stress (force balance)
         # (a bed error of 0 means no contact or velocity fluctuation was seen: not a measurement)
         "sigma_yx_best_source": "bed" if 0 < bed_se < plate_se else "plate",

@@ -21,6 +21,11 @@ too short is never called steady).  The window is steady when every observable
 agrees.  ``floor`` is an absolute resolution per observable (so that a series
 that is constant up to round-off, or a velocity far below the drive, is not
 judged on a vanishing error).
+
+A series that must vanish in a steady state, such as the momentum a sheared
+bed takes up (the sum of the x forces of its two plates), is judged by
+:func:`vanishes` instead: its window mean against its error,
+z = |mean(x)| / sqrt(se^2 + floor^2) with se = sd(x) sqrt(tau / n).
 """
 
 import math
@@ -116,17 +121,43 @@ def halves(name, x, tolerance, floor=0.0, min_tau=MIN_TAU):
     return HalvesResult(name, z, float(a.mean()), float(b.mean()), se_a, se_b, tau, n, reason)
 
 
-def steady_test(series, tolerance, floors=None, min_tau=MIN_TAU):
+def vanishes(name, x, tolerance, floor=0.0, min_tau=MIN_TAU):
+    """Test that series ``x`` (1-D, samples at a fixed interval) has mean zero.
+
+    Returns a :class:`HalvesResult` whose two means are both the window's mean
+    (and se its error); its reason is "agree" (z within ``tolerance``), "drift",
+    "too short" (the window holds fewer than ``2 min_tau`` correlation times, the
+    halves test's minimum) or "not finite".
+    """
+    x = np.asarray(x, dtype=np.float64)
+    n = x.size
+    if n < 8 or not np.all(np.isfinite(x)):
+        return HalvesResult(name, math.inf, math.nan, math.nan, math.nan, math.nan, math.nan, n,
+                            "not finite" if n >= 8 else "too short")
+    mean = float(x.mean())
+    tau = float(autocorr_time(x - mean))
+    se = float(np.std(x, ddof=1) * math.sqrt(tau / n))
+    err = math.sqrt(se ** 2 + float(floor) ** 2)
+    z = abs(mean) / err if err > 0 else (0.0 if mean == 0 else math.inf)
+    if n < 2 * min_tau * tau:
+        reason = "too short"
+    else:
+        reason = "agree" if z <= tolerance else "drift"
+    return HalvesResult(name, z, mean, mean, se, se, tau, n, reason)
+
+
+def steady_test(series, tolerance, floors=None, min_tau=MIN_TAU, vanishing=()):
     """Halves test of every series in ``series`` (name -> 1-D array, all over the same window).
 
-    ``floors``: name -> absolute resolution of that observable (default 0).
-    Returns a :class:`SteadyResult`.
+    ``floors``: name -> absolute resolution of that observable (default 0);
+    ``vanishing``: the names whose window mean must be zero (:func:`vanishes`)
+    rather than agree between the halves.  Returns a :class:`SteadyResult`.
     """
     if tolerance <= 0:
         raise ValueError(f"steady_tolerance = {tolerance} out of range: allowed > 0")
     floors = floors or {}
-    return SteadyResult([halves(name, x, tolerance, floors.get(name, 0.0), min_tau)
-                         for name, x in series.items()])
+    return SteadyResult([(vanishes if name in vanishing else halves)(
+        name, x, tolerance, floors.get(name, 0.0), min_tau) for name, x in series.items()])
 
 
 def is_not_steady(flag):

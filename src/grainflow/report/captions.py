@@ -84,8 +84,10 @@ DECISIONS = (
      "averaging window agree, within errors from each observable's own correlation time, in plate stress, "
      "plate height, mean bed velocity, fluid-layer thickness and interface height (and plate velocity for a "
      "force drive), each at the resolution that matters to the claims (a bin for positions, a quarter grain "
-     "for the plate, 1-2 % for stresses and velocities). A claim that rests on a run that is not steady is "
-     "not judged."),
+     "for the plate, 1-2 % for stresses and velocities), and when the bed is in force balance: the momentum "
+     "it takes up (the sum of both plates' averaged x forces) is zero within its error over each window, "
+     "and the plate and bed readings of sigma_yx agree within the same tolerance. A claim that rests on a "
+     "run that is not steady is not judged."),
     ("The diffusion constant D", "D is fitted to rho_MD / rho_inf (the MD order parameter saturates near 0.95 at "
      "depth, the model's solid at 1), scanned on a log grid first; a best D next to the value where the model's "
      "fluid layer vanishes, or at a bound, is reported as undetermined. The rho-only fit gives D_fit; the spread "

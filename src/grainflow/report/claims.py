@@ -392,7 +392,7 @@ def threshold_context(protocol_csv):
         out[pattern.format(P=f"{base['P']:g}")] = {
             "protocol": text, "seed_sd": sd, "seeds": int(len(vals)),
             "seed_mean": float(vals.mean()) if len(vals) else math.nan, "variants": variants,
-            "claims_protocol": source.startswith("thin_base")}
+            "claims_protocol": bool(notes.get("claims_protocol", False))}
     return out
 
 

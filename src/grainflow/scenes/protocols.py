@@ -582,8 +582,11 @@ def deep_observables(sample, body, Lx, bin_height, drive):
     velocity of the free grains [sqrt(g d)]; fluid_thickness: integral of
     (1 - rho) over the bins with contacts [d], rho = Z_s/Z per bin of this
     sample; interface_height: where that rho profile last falls below 0.5
-    coming down from the top, above the bottom plate [d]; for a force-driven
-    run also plate_vx, the top plate's x velocity [sqrt(g d)].
+    coming down from the top, above the bottom plate [d]; momentum_uptake:
+    the x momentum the bed takes up per time and length of plate,
+    -(F_top + F_bottom) / Lx from both plates' x forces from the grains averaged
+    over the interval [m g/d], zero in force balance; for a force-driven run also
+    plate_vx, the top plate's x velocity [sqrt(g d)].
     """
     bottom, top = float(sample.plate_y[0]), float(sample.plate_y[1])
     nbins = max(1, int(math.ceil((top - bottom) / bin_height)))
@@ -596,7 +599,8 @@ def deep_observables(sample, body, Lx, bin_height, drive):
            "plate_height": top - bottom,
            "bed_velocity": float(np.mean(np.asarray(sample.vx)[free])),
            "fluid_thickness": float(np.sum(1.0 - rho[has]) * bin_height),
-           "interface_height": interface_heights(yb, rho)}
+           "interface_height": interface_heights(yb, rho),
+           "momentum_uptake": -float(sample.plate_fx_mean[0] + sample.plate_fx_mean[1]) / Lx}
     if drive == "force":
         out["plate_vx"] = float(sample.plate_vx[1])
     return out
@@ -607,7 +611,7 @@ def deep_observables(sample, body, Lx, bin_height, drive):
 #: profile resolve one bin (1 d) and the plate a quarter grain; stresses and velocities 1-2 %.
 #: Slow compaction under shear goes on for hundreds of time units (the plate sinks by a fraction
 #: of a grain); with no floor the test would call every affordable run unsteady for it.
-#: bed_velocity has its own floor (:func:`steady_floors`).
+#: bed_velocity and momentum_uptake have their own floors (:func:`steady_floors`).
 STEADY_RESOLUTION = {"sigma_yx_plate": (0.0, 0.01), "plate_height": (0.25, 0.0),
                      "fluid_thickness": (1.0, 0.0), "interface_height": (1.0, 0.0),
                      "plate_vx": (1e-3, 0.01)}
@@ -624,14 +628,22 @@ def steady_floors(series, drive_speed, bin_height):
     the thickness of a layer moving with the plate that carries the same flux,
     int u dy / V [d], and like the other profile positions it is resolved to one
     bin.  (A floor relative to the bed velocity itself would ask a creeping bed,
-    whose mean is 2 % of V, for a resolution of 0.04 % of V.)
+    whose mean is 2 % of V, for a resolution of 0.04 % of V.)  momentum_uptake, which
+    must vanish, is resolved like the plate stress it is part of (1 % of its mean).
     """
     floors = {name: STEADY_RESOLUTION[name][0] + STEADY_RESOLUTION[name][1] * abs(float(np.nanmean(x)))
               for name, x in series.items() if name in STEADY_RESOLUTION}
     if "bed_velocity" in series:
         speed = drive_speed if drive_speed is not None else abs(float(np.nanmean(series["plate_vx"])))
         floors["bed_velocity"] = abs(float(speed)) * bin_height / float(np.nanmean(series["plate_height"]))
+    if "momentum_uptake" in series:
+        floors["momentum_uptake"] = STEADY_RESOLUTION["sigma_yx_plate"][1] * abs(
+            float(np.nanmean(series["sigma_yx_plate"])))
     return floors
+
+
+#: observables of :func:`deep_observables` that vanish in a steady state (tested by their mean)
+VANISHING = ("momentum_uptake",)
 
 
 class DeepRun(Protocol):
@@ -644,7 +656,8 @@ class DeepRun(Protocol):
     one instant).  The transient writes one frame (phase 0) per block of
     ``block_time``; at the end of each block, once ``steady_window`` of driving
     has passed, the halves test of :mod:`grainflow.reduce.steady` runs on the
-    last ``steady_window`` of every observable.  The transient ends when it
+    last ``steady_window`` of every observable (the bed's momentum uptake, which
+    must vanish, by its mean: force balance).  The transient ends when it
     holds or after ``max_time``; then frames (phase 1) are written every
     sample_interval for ``window``, and the same test runs on the window's own
     halves.  The file's ``steady`` attribute is 1 only when both passed.
@@ -747,7 +760,7 @@ class DeepRun(Protocol):
         p = self.scene["protocol"]
         speed = self.scene["geometry"]["V"] if self.drive == "velocity" else None
         floors = steady_floors(series, speed, p["bin_height"])
-        return steady_test(series, p["steady_tolerance"], floors)
+        return steady_test(series, p["steady_tolerance"], floors, vanishing=VANISHING)
 
     def advance(self):
         pos = self.pos

@@ -123,8 +123,8 @@ def run(params, scale, workdir):
     base_runs = [r for r in results if r[0] in ("base", "seed")]
     ref = {o: float(np.nanmean([r[5][o][0] for r in base_runs])) if any(
         math.isfinite(r[5][o][0]) for r in base_runs) else math.nan for o in OBSERVABLES}
-    table.notes.update(base=base, base_source=base_source, reference="mean over the base seeds",
-                       seeds=seeds)
+    table.notes.update(base=base, base_source=base_source, claims_protocol=bool(params.get("thin_base")),
+                       reference="mean over the base seeds", seeds=seeds)
     for variant, seed, step, settle, preparation, res, n_int, cost, dt in results:
         cols = dict(variant=variant, seed=seed, delta_step=step, settle_time=settle,
                     preparation=preparation, cost=cost, dt=dt)
