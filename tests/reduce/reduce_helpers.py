@@ -52,7 +52,8 @@ def write_trajectory(path, radius, body, Lx, frames, labels=None, scene=None, at
     state = SimpleNamespace(radius=radius, mass=(2 * radius) ** 2,
                             body=np.asarray(body, np.int8), Lx=float(Lx))
     names = tuple(labels[0]) if labels else ()
-    attrs = {"title": "synthetic", "scene": json.dumps(scene if scene is not None else DEFAULT_SCENE), "material": "{}",
+    scene = DEFAULT_SCENE if scene is None else scene
+    attrs = {"title": "synthetic", "scene": json.dumps(scene), "material": "{}",
              "engine": "{}", "seed": 0, "code_hash": "test", "t_c": 5e-3, **(attrs or {})}
     w = TrajectoryWriter(str(path), state, attrs, labels=names)
     for k, f in enumerate(frames):
