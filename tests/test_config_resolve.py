@@ -47,6 +47,20 @@ def test_size_scale_keeps_grain_density(study):
     assert g["n_grains"] / (g["Lx"] * g["Ly"]) == pytest.approx(5000 / (50 * 100))
 
 
+def test_width_scale_narrows_the_box_and_keeps_the_depth(study):
+    config, preset, table = study
+    preset = copy.deepcopy(preset)
+    preset["deep"].update(size_scale=1.0, width_scale=0.5)
+    g = gc.deep_geometry(config, preset, table[0])
+    assert g["Lx"] == 24 and g["n_grains"] == 2400 and g["Ly"] == table[0]["Ly"]  # 25 rounds to even
+    assert g["n_grains"] / g["Lx"] == pytest.approx(5000 / 50)   # grains per unit width: the same depth
+    force = next(r for r in table if r.get("V") is None)
+    assert gc.deep_geometry(config, preset, force)["F_t"] == pytest.approx(force["minus_sigma_yx"] * 24)
+    preset["deep"]["width_scale"] = 0.05
+    with pytest.raises(ValueError, match=r"width_scale = 0\.05 make .* L_x = 2: .*raise size_scale or width_scale"):
+        gc.deep_geometry(config, preset, table[0])
+
+
 def test_prep_scene_shared_and_independent_of_drive(study):
     config, preset, table = study
     rows = {r["run"]: r for r in table}
@@ -134,7 +148,7 @@ def test_odd_table_width_is_refused_not_rounded(study):
 
 def test_a_scale_too_small_for_a_bed_is_refused(study):
     config, _, table = study
-    with pytest.raises(ValueError, match=r"size_scale = 0\.001 makes .* run P10V5 5 grains"):
+    with pytest.raises(ValueError, match=r"size_scale = 0\.001, deep.width_scale = 1 make .* run P10V5 5 grains"):
         gc.deep_geometry(config, {"deep": {"size_scale": 0.001}}, table[0])
 
 

@@ -17,6 +17,7 @@ def study():
     with open(ROOT / "config" / "config.yaml") as fh:
         config = yaml.safe_load(fh)
     preset = gc.load_preset("quick", root=ROOT)
+    preset["deep"]["width_scale"] = 1.0  # the table's own box (quick narrows it)
     table = gc.read_table1(ROOT / "config" / "table1.tsv")
     return config, preset, table
 
@@ -56,6 +57,17 @@ def test_the_force_reading_row_gives_ten_L_x(study):
     assert gc.deep_scene(config, preset, rows["P20F10"], "deep")["geometry"]["F_t"] == pytest.approx(20 * 50)
     prep = gc.deep_scene(config, preset, rows["P20F10_ratio"], "deep_prep")
     assert "F_t" not in prep["geometry"]  # the preparation has no drive
+
+
+def test_per_box_overrides_follow_a_narrowed_box(study):
+    config, preset, table = study
+    rows = gc.deep_rows(table, gc.load_variants(config, table, ROOT))
+    preset["deep"]["width_scale"] = 0.5
+    heavy = gc.deep_scene(config, preset, rows["P10V5_heavy"], "deep")
+    g = heavy["geometry"]
+    assert g["Lx"] == 24 and g["top_plate_mass"] == pytest.approx(500 * 24 / 50)  # still P_e L_x / g
+    ratio = gc.deep_scene(config, preset, rows["P20F10_ratio"], "deep")["geometry"]
+    assert ratio["F_t"] == pytest.approx(10 * 24)
 
 
 def test_solid_age_variant_sets_the_engine(study):

@@ -1,5 +1,6 @@
 # quick: the default. Every figure and claim, the paper's thin-layer size and
-# the deep runs at full size, with shorter ramps and averages than the paper.
+# the deep beds at full depth in half the paper's width, with shorter ramps and
+# averages than the paper.
 name: quick
 description: paper sizes where affordable, short averages; every figure and claim
 engine: {integrator: verlet, dt: 1.9876e-4, skin: 0.5, max_overlap: 0.3}
@@ -49,6 +50,13 @@ basis:
     knob's four seeds at L_x = 50 alone spread sigma_1 over 12.5-16.5 (sd 1.7), so these shifts
     are within the realisation noise and L_x = 24 is supported. Kept at 50: the claims compare
     with the paper's own system.
+  deep.width_scale: >-
+    0.5: the deep beds keep their depth (100 d, 2400 grains) in L_x = 24 instead of 50, half the
+    cost of every deep preparation and run. At full width the preset took 18 min 49 s on 2 cores
+    (2026-12-22 02:12-02:31 UTC, reference/quick of 9a1d4ae), over its 15-minute budget, with the
+    deep jobs 60 % of its 0.62 core-hours. What the width moves is in docs/deep-layer.md (this
+    preset at both widths) and in the report's cost-to-conclusive table (the paper preset runs the
+    full width).
   deep.run.window: >-
     40 units of averaging: the Table 1 stresses then have 2 se of 0.14-0.56 against
     tolerances of 0.75-3.75 (reference/quick, 2026-12-16), and the study's deep_length knob
@@ -76,6 +84,7 @@ deep:
   # variants (config/deep_variants.tsv) beside their bases: what the interface width depends on
   sensitivity: [P10V5_heavy, P10V5_gamma]
   size_scale: 1.0
+  width_scale: 0.5
   prep: {time: 40.0, settle_fraction: 0.4}
   run: {block_time: 5.0, max_time: 250.0, window: 40.0, sample_interval: 0.25,
         steady_window: 40.0, steady_tolerance: 2.5, max_plate_speed: 100.0,

@@ -162,6 +162,9 @@ def deep_geometry(config, preset, row):
 
     ``size_scale`` s multiplies the grain number; L_x and L_y scale with sqrt(s),
     L_x rounded to an even number (the plates are chains of diameter-2 grains).
+    ``width_scale`` w (optional, default 1) then narrows the box alone: L_x x w, rounded
+    to an even number, and the grain number with the L_x so had, so the bed keeps its
+    depth (a cheaper run of the same layer, not a shallower one).
     A force-driven run gets F_t = (-sigma_yx of Table 1) * L_x (docs/physics.md section 5).
     An odd L_x in the table, and a scale leaving fewer than 10 grains or L_x < 4,
     are refused.
@@ -172,12 +175,14 @@ def deep_geometry(config, preset, row):
         raise ValueError(f"{where}: Lx = {row['Lx']:g}: allowed an even number (the plates are "
                          "chains of diameter-2 grains)")
     s = float(preset["deep"]["size_scale"])
-    Lx = 2 * round(float(row["Lx"]) * math.sqrt(s) / 2)
-    n_grains = round(int(row["N"]) * s)
+    w = float(preset["deep"].get("width_scale", 1.0))
+    Lx_sized = 2 * round(float(row["Lx"]) * math.sqrt(s) / 2)
+    Lx = 2 * round(Lx_sized * w / 2)
+    n_grains = round(int(row["N"]) * s * Lx / Lx_sized) if Lx_sized else 0
     if n_grains < MIN_DEEP_GRAINS or Lx < MIN_DEEP_LX:
-        raise ValueError(f"preset deep.size_scale = {s:g} makes {where} {n_grains} grains in "
-                         f"L_x = {Lx}: allowed at least {MIN_DEEP_GRAINS} grains and "
-                         f"L_x >= {MIN_DEEP_LX}; raise size_scale")
+        raise ValueError(f"preset deep.size_scale = {s:g}, deep.width_scale = {w:g} make {where} "
+                         f"{n_grains} grains in L_x = {Lx}: allowed at least {MIN_DEEP_GRAINS} grains "
+                         f"and L_x >= {MIN_DEEP_LX}; raise size_scale or width_scale")
     geometry = {"run": row["run"], "n_grains": n_grains, "Lx": float(Lx),
                 "Ly": float(row["Ly"]) * math.sqrt(s), "P_e": float(row["P_e"])}
     if row.get("V") is not None:
@@ -295,6 +300,11 @@ def deep_rows(table, variants=()):
     return rows
 
 
+#: geometry overrides that are per box, not per length: a variant states them at its table
+#: row's L_x and they scale with the L_x a preset gives the box (size and width scales)
+PER_BOX_OVERRIDES = ("top_plate_mass", "F_t")
+
+
 def _variant_overrides(row, kind):
     """The overrides of a variant row that the scene of ``kind`` has keys for (a
     preparation has no drive and no run protocol), {section: {key: value}}."""
@@ -328,17 +338,25 @@ def deep_scene(config, preset, row, kind, overrides=None):
     if "base" in row:
         at += f" (base of variant {row['run']})"
     scaled = f"(x preset {name} deep.size_scale)"
-    sources = {"geometry": at, "geometry.n_grains": f"{at} N {scaled}",
-               "geometry.Lx": f"{at} Lx {scaled}", "geometry.Ly": f"{at} Ly {scaled}",
+    widened = f"(x preset {name} deep.size_scale and deep.width_scale)"
+    sources = {"geometry": at, "geometry.n_grains": f"{at} N {widened}",
+               "geometry.Lx": f"{at} Lx {widened}", "geometry.Ly": f"{at} Ly {scaled}",
                "geometry.P_e": f"{at} P_e", "geometry.V": f"{at} V",
                "geometry.F_t": f"{at} minus_sigma_yx (x L_x)",
                "geometry.polydispersity": "config material.deep.polydispersity",
                "material": "config material.deep", "engine": f"preset {name} engine",
                "protocol": f"preset {name} deep.{section}"}
     changes = _variant_overrides(row, kind)
+    width = geometry["Lx"] / float(row["Lx"])
+    per_box = [k for k in changes.get("geometry", {}) if k in PER_BOX_OVERRIDES]
+    for k in per_box:
+        if changes["geometry"][k] is not None and width != 1.0:
+            changes["geometry"][k] = changes["geometry"][k] * width
     if "base" in row:
         at = f"{config['deep']['variants']} run {row['run']}"
         sources.update({f"{s}.{k}": f"{at} overrides.{s}.{k}" for s, c in changes.items() for k in c})
+        sources.update({f"geometry.{k}": f"{at} overrides.geometry.{k} (x L_x / {row['Lx']:g})"
+                        for k in per_box if width != 1.0})
         sources.update({s: f"{at} overrides.{s} over {sources[s]}" for s in changes})
     for section, values in (overrides or {}).items():
         changes[section] = {**changes.get(section, {}), **values}

@@ -1,5 +1,6 @@
 """The `grainflow fit ...` subcommands as the workflow calls them, on synthetic reduced files."""
 
+import importlib
 import json
 
 import pytest
@@ -24,8 +25,10 @@ def test_every_fit_writes_its_record(cmd, thin_files, deep_files, tmp_path):
     rec = json.loads(out.read_text())
     assert TOP_KEYS <= set(rec) and rec["name"] == FITS[cmd][0] and rec["absent"] == []
     assert rec["constants"]
-    for c in rec["constants"].values():
-        assert {"value", "stderr", "bootstrap_stderr", "units", "description"} == set(c)
+    replicas = getattr(importlib.import_module(FITS[cmd][1]), "REPLICAS", ())
+    for key, c in rec["constants"].items():
+        extra = {"replica_stderr", "replicas", "replica_values"} if key in replicas else set()
+        assert {"value", "stderr", "bootstrap_stderr", "units", "description"} | extra == set(c), key
     assert not list(out.parent.glob("*.part"))
 
 

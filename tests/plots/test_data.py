@@ -23,6 +23,17 @@ def test_fit_constant_cases():
     assert fit_constant(fits, "gnu", "mu_f") is None
 
 
+def test_a_replica_error_takes_the_place_of_stderr_not_of_the_bootstrap():
+    fits = {"q": {"constants": {
+        "a": {"value": 2.0, "stderr": 0.5, "bootstrap_stderr": 0.02, "replica_stderr": 0.05, "replicas": 3},
+        "b": {"value": 2.0, "stderr": 0.5, "bootstrap_stderr": 0.08, "replica_stderr": 0.05},
+        "c": {"value": 2.0, "stderr": 0.5, "bootstrap_stderr": None, "replica_stderr": None},
+    }}}
+    assert fit_constant(fits, "q", "a") == (2.0, 0.05)
+    assert fit_constant(fits, "q", "b") == (2.0, 0.08)
+    assert fit_constant(fits, "q", "c") == (2.0, 0.5)
+
+
 def test_inputs_are_told_apart(synth):
     inp = load_inputs(synth["thin"] + synth["relax"] + synth["deep"], synth["fits"], synth["continuum"])
     assert sorted(inp.thin) == [20, 30, 40]

@@ -143,6 +143,15 @@ def test_pooled_deep_fits_name_the_runs_they_left_out():
     assert "no steady run gives it (P10V5 not steady)" in rows["deep.full_viscosity_diverges"]["why"]
 
 
+def test_a_replica_error_is_named_in_the_why():
+    fits = {"order_parameter": {"constants": {"rho_star": {
+        "value": 0.62, "stderr": 0.2, "bootstrap_stderr": 0.004, "replica_stderr": 0.01, "replicas": 3,
+        "replica_values": [0.6, 0.62, 0.64]}}}}
+    row = {r["id"]: r for r in evaluate(fits, {}, {})}["thin.rho_star"]
+    assert row["uncertainty"] == pytest.approx(0.01) and row["verdict"] == "agree"
+    assert "spread over 3 independent ramps fitted alone (0.6, 0.62, 0.64" in row["why"]
+
+
 def test_values_come_from_fits_continuum_and_derived(tree):
     import xarray as xr
 

@@ -81,6 +81,11 @@ properties:
         uniqueItems: true
         items: {type: string, pattern: "^[A-Za-z0-9]+(_[A-Za-z0-9]+)*$"}
       size_scale: {type: number, exclusiveMinimum: 0, maximum: 1}
+      width_scale:
+        description: fraction of the size-scaled L_x kept, the bed's depth unchanged (default 1)
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
       prep: {$ref: "#/definitions/prep"}
       run:
         type: object

@@ -53,6 +53,7 @@ def _handler(name, modname):
         params = check_params(params, getattr(module, "PARAMS", {}))
         run_fit(name, module.core, args.thin, args.deep, params, module.METHOD, args.out,
                 log=lambda msg: print(msg, file=sys.stderr), groups=module.GROUPS,
-                steady_deep_only=getattr(module, "STEADY_DEEP_ONLY", False))
+                steady_deep_only=getattr(module, "STEADY_DEEP_ONLY", False),
+                replicas=getattr(module, "REPLICAS", ()))
         return 0
     return run

@@ -13,6 +13,9 @@ Two uncertainties for every fitted constant (interfaces.md 4):
 - ``bootstrap_stderr``: the fit is repeated on reduced data rebuilt from
   resampled time blocks (:func:`resample`) and the spread of the constant is
   taken.  Selections made from categorical labels (flow_state) are kept fixed.
+
+A constant that one thin ramp alone determines can also have ``replica_stderr``,
+from the spread of the fits of each ramp alone (:func:`grainflow.fit.driver.replica_errors`).
 """
 
 import math
@@ -236,10 +239,12 @@ def bootstrap(estimate, groups, n_boot=200, seed=12345):
 # ---------------------------------------------------------------------------
 # records
 
-def constant(value, stderr, bootstrap_stderr, units, description, steady=None, note=""):
+def constant(value, stderr, bootstrap_stderr, units, description, steady=None, note="", replica=None):
     """One entry of a fit file's ``constants`` (interfaces.md 4); ``steady`` (bool) only
     for a value of one run, which the claims do not judge when it is False; ``note``: why
-    (a sentence, e.g. the run ran away), kept only when given."""
+    (a sentence, e.g. the run ran away), kept only when given; ``replica``: the
+    {"stderr", "n", "values"} of :func:`grainflow.fit.driver.replica_errors`, kept as
+    ``replica_stderr``, ``replicas`` and ``replica_values`` when given."""
     f = (lambda v: None if v is None or not np.isfinite(v) else float(v))
     out = {"value": f(value), "stderr": f(stderr), "bootstrap_stderr": f(bootstrap_stderr),
            "units": units, "description": description}
@@ -247,6 +252,9 @@ def constant(value, stderr, bootstrap_stderr, units, description, steady=None, n
         out["steady"] = bool(steady)
     if note:
         out["note"] = note
+    if replica:
+        out.update(replica_stderr=f(replica["stderr"]), replicas=int(replica["n"]),
+                   replica_values=[float(v) for v in replica["values"]])
     return out
 
 

@@ -2,22 +2,25 @@
 
 A fit is a *core* function ``core(thin, deep, params) -> Core`` over lists of
 reduced datasets (each with its path in ``attrs["_path"]``).  The driver calls
-it once on the data (values and standard errors) and ``n_boot`` times on
-block-resampled data (:func:`grainflow.fit.common.bootstrap`), and writes the
-file of interfaces.md 4 whole or not at all.
+it once on the data (values and standard errors), ``n_boot`` times on
+block-resampled data (:func:`grainflow.fit.common.bootstrap`) and, for the
+constants a fit names in ``REPLICAS``, once on each thin ramp alone
+(:func:`replica_errors`), and writes the file of interfaces.md 4 whole or not at all.
 """
 
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from grainflow.fit.common import bootstrap, constant, record
+from scipy import stats
+
+from grainflow.fit.common import TooFewPoints, bootstrap, constant, record
 from grainflow.fit.io import open_reduced, write_json_atomic
 from grainflow.fit.data import deep_run
 from grainflow.io.provenance import stage_hash
 from grainflow.reduce.steady import is_not_steady
 
-__all__ = ["Core", "Value", "load_group", "run_fit", "FIT_PARAM_DEFAULTS"]
+__all__ = ["Core", "Value", "load_group", "run_fit", "replica_errors", "FIT_PARAM_DEFAULTS", "MIN_REPLICAS"]
 
 #: options every fit takes from --params (plus fit-specific ones)
 FIT_PARAM_DEFAULTS = {"n_boot": 100, "seed": 12345}
@@ -81,13 +84,51 @@ def check_params(params, allowed):
     return p
 
 
+#: fewest independent ramps that give a replica standard error
+MIN_REPLICAS = 3
+
+
+def replica_errors(core, thin, params, names):
+    """Standard errors of the constants ``names`` from independent thin ramps.
+
+    Each ramp (reduced thin file, its own preparation and seed) is fitted alone; for a
+    constant found in n >= MIN_REPLICAS of them the error of the pooled value is
+    sd / sqrt(n) x t_{0.975, n-1} / z_{0.975}: the spread of independent realisations,
+    widened by Student's factor so that 2 se keeps its 95 % meaning with few replicas.
+    It measures every source of scatter between realisations (preparation, ramp history,
+    time noise) without the per-step errors, which are conservative bounds when a ramp
+    step holds fewer blocks than ``min_blocks`` (``se_reliable`` = 0).  Returns
+    {name: {"stderr", "n", "values"}} for the constants with enough replicas.
+    """
+    found = {name: [] for name in names}
+    if len(thin) < MIN_REPLICAS:
+        return {}
+    for ds in thin:
+        try:
+            values = core([ds], [], params).values
+        except TooFewPoints:
+            continue
+        for name in names:
+            v = values.get(name)
+            if v is not None and np.isfinite(v.value):
+                found[name].append(float(v.value))
+    out = {}
+    for name, vals in found.items():
+        n = len(vals)
+        if n >= MIN_REPLICAS:
+            widen = stats.t.ppf(0.975, n - 1) / stats.norm.ppf(0.975)
+            out[name] = {"stderr": float(np.std(vals, ddof=1) / np.sqrt(n) * widen), "n": n, "values": vals}
+    return out
+
+
 def run_fit(name, core, thin_paths, deep_paths, params, method, out, log=None, groups=("thin", "deep"),
-            steady_deep_only=False):
+            steady_deep_only=False, replicas=()):
     """Fit, bootstrap and write ``out``; returns the record (dict).
 
     groups: the groups of files the fit reads; those given no files are listed as ``absent``.
     steady_deep_only: leave out the deep files that are not steady (a fit pooling bed bins
     over runs), naming them under ``deep_not_steady``.
+    replicas: the thin constants that one ramp alone determines (:func:`replica_errors`).
     """
     thin = load_group(thin_paths)
     deep = load_group(deep_paths)
@@ -102,8 +143,9 @@ def run_fit(name, core, thin_paths, deep_paths, params, method, out, log=None, g
         return {k: v.value for k, v in core(groups[0], groups[1], boot_params).values.items() if v.boot}
 
     boot, good = bootstrap(values_of, [thin, deep], n_boot, params["seed"]) if n_boot else ({}, 0)
+    replica = replica_errors(core, thin, params, replicas) if replicas else {}
     constants = {k: constant(v.value, v.stderr, boot.get(k) if v.boot else None, v.units, v.description,
-                             v.steady, v.note)
+                             v.steady, v.note, replica.get(k))
                  for k, v in base.values.items()}
     absent = [g for g, data in (("thin", thin), ("deep", deep)) if g in groups and not data and
               not (g == "deep" and left_out)]

@@ -28,6 +28,8 @@ METHOD = ("weighted least squares of rho vs applied delta over the flowing steps
 #: the groups of reduced files this fit reads
 GROUPS = ("thin",)
 PARAMS = {"p0": None}
+#: the constants one thin ramp alone determines: their spread over ramps is an error (fit.driver)
+REPLICAS = ("rho_star", "A", "delta_star")
 
 
 def branch_model(delta, rho_star, A, delta_star):

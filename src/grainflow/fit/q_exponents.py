@@ -30,6 +30,8 @@ GROUPS = ("thin", "deep")
 #: it pools bed bins over the deep runs, so only steady runs enter (fit.driver.run_fit)
 STEADY_DEEP_ONLY = True
 PARAMS = {"thin_branch": "down"}
+#: the constants one thin ramp alone determines: their spread over ramps is an error (fit.driver)
+REPLICAS = ("alpha_thin", "alpha_xy_thin", "alpha_x_thin", "alpha_y_thin", "beta_y_thin")
 
 
 def q_power(rho, alpha):

@@ -121,7 +121,11 @@ def fit_constant(fits, fit_key, const_key):
     """(value, uncertainty) of constant ``const_key`` in fit ``fit_key``, or None.
 
     The uncertainty is the larger of ``stderr`` and ``bootstrap_stderr`` that is
-    finite (None if neither is); a missing file, key or a non-finite value gives None.
+    finite (None if neither is), except where the constant has a ``replica_stderr``
+    (the spread over independent ramps, fit.driver.replica_errors): that measures the
+    scatter of realisations directly and takes the place of ``stderr``, whose per-step
+    inputs are conservative bounds on short ramp steps.  A missing file, key or a
+    non-finite value gives None.
     """
     fit = fits.get(fit_key)
     if fit is None:
@@ -135,7 +139,10 @@ def fit_constant(fits, fit_key, const_key):
     value = finite_or_none(entry.get("value"))
     if value is None:
         return None
-    errs = [e for e in (finite_or_none(entry.get("stderr")), finite_or_none(entry.get("bootstrap_stderr"))) if e is not None]
+    first = finite_or_none(entry.get("replica_stderr"))
+    if first is None:
+        first = finite_or_none(entry.get("stderr"))
+    errs = [e for e in (first, finite_or_none(entry.get("bootstrap_stderr"))) if e is not None]
     return value, (max(errs) if errs else None)
 
 

@@ -300,6 +300,15 @@ def _deep_left_out(claim, fit):
     return ", ".join(fit.get("deep_not_steady") or []) if claim.section == "deep" else ""
 
 
+def _replica_text(entry):
+    """How a fit constant's error was had from independent ramps ("" when it was not)."""
+    if not isinstance(entry, dict) or _finite(entry.get("replica_stderr")) is None:
+        return ""
+    values = ", ".join(f"{v:.3g}" for v in entry.get("replica_values", []))
+    return (f"se from the spread over {entry.get('replicas')} independent ramps fitted alone ({values}; "
+            f"Student-widened), not from the per-step errors")
+
+
 def lookup(claim, fits, continuum, derived):
     """Our number (a :class:`Found`) for a claim from the loaded files, or None if absent.
 
@@ -322,6 +331,9 @@ def lookup(claim, fits, continuum, derived):
         note = entry.get("note", "") if isinstance(entry, dict) else ""
         if unsteady and note:
             unsteady, note = f"{unsteady} ({note})", ""
+        replicas = _replica_text(entry)
+        if replicas:
+            note = "; ".join(t for t in (replicas, note) if t)
         left_out = _deep_left_out(claim, fit)
         if left_out:
             note = "; ".join(t for t in (note, steady_only_text(left_out)) if t)
