@@ -71,14 +71,14 @@ causes:
     category: reading of the paper
     evidence: >-
       the pole of G_L: the paper puts it at nu_c = 0.82, "the random close packing limit",
-      but our deep beds (mu = 0.3, polydispersity 0.2) pack to 0.826 in their lower half
-      (deep.nu_bulk) and their bed bins reach 0.816, where G_L is far above the measured G
-      (ln(G/G_L) down to -0.8 at nu 0.80-0.82). With G_L's pole at the pole the deep data
-      give themselves (fits/gnu.json nu_c_fit_deep = 0.828 +- 0.005), the rms is
-      rms_log_luding_own_pole_deep = 0.24 +- 0.13 (paper reference run of 2026-12-21),
-      within the tolerance 0.3; the thin layers (mu = 0.5) give their own pole at 0.809
-      (thin rms 0.24 at 0.82, 0.08 at its own pole): the packing limit depends on the
-      friction, which the paper's single nu_c does not say.
+      but our deep beds (mu = 0.3, polydispersity 0.2) pack to 0.828 in their lower half
+      (deep.nu_bulk, paper scale) and their bed bins reach 0.82, where G_L is far above the
+      measured G (ln(G/G_L) down to -0.8 at nu 0.80-0.82). With G_L's pole at the pole the
+      deep data give themselves (fits/gnu.json nu_c_fit_deep = 0.836 +- 0.002), the rms is
+      rms_log_luding_own_pole_deep = 0.14 +- 0.04 (paper reference run of 2026-12-22, all
+      runs steady and force-balanced), within the tolerance 0.3; the thin layers (mu = 0.5)
+      give their own pole at 0.809 (thin rms 0.24 at 0.82, 0.08 at its own pole): the
+      packing limit depends on the friction, which the paper's single nu_c does not say.
   thin.kinetic_collapse:
     category: real disagreement
     evidence: >-
