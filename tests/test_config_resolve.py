@@ -34,14 +34,14 @@ def test_force_driven_run_uses_table_stress(study):
     rows = {r["run"]: r for r in table}
     geometry = gc.deep_geometry(config, preset, rows["P20F10"])
     # SPEC.md section 5: F_t = -sigma_yx * L_x, not F_ratio * P_e * L_x
-    assert geometry["drive"] == "force" and geometry["F_t"] == pytest.approx(20.0 * 50)
+    assert geometry["drive"] == "force" and geometry["F_t"] == pytest.approx(20.0 * geometry["Lx"])
     assert gc.deep_geometry(config, preset, rows["P10V5"])["V"] == 5.0
 
 
 def test_size_scale_keeps_grain_density(study):
     config, preset, table = study
     preset = copy.deepcopy(preset)
-    preset["deep"]["size_scale"] = 0.04
+    preset["deep"].update(size_scale=0.04, width_scale=1.0)
     g = gc.deep_geometry(config, preset, table[0])
     assert g["n_grains"] == 200 and g["Lx"] == 10 and g["Lx"] % 2 == 0
     assert g["n_grains"] / (g["Lx"] * g["Ly"]) == pytest.approx(5000 / (50 * 100))

@@ -62,7 +62,7 @@ def test_sensitivity_target_builds_the_variants_and_their_bases(workflow_copy):
                      f"continuum/{run}.nc"):
             assert f"results/quick/{path}" in out.stdout
     assert "render_report" not in jobs and "P10V50" not in out.stdout
-    assert '"top_plate_mass":500.0' in out.stdout and '"gamma_n":16.7' in out.stdout
+    assert '"top_plate_mass":240.0' in out.stdout and '"gamma_n":16.7' in out.stdout  # P_e L_x in quick's 24-wide box
     paper = snakemake(workflow_copy, "--dry-run", "--printshellcmds", "sensitivity", "--config", "fidelity=paper")
     assert paper.returncode == 0, paper.stdout
     assert '"F_t":500.0' in paper.stdout and '"dt":9.938e-05' in paper.stdout  # P20F10_ratio, P10V5_dt50
