@@ -58,6 +58,27 @@ causes:
       steady flow (rho 0.1-0.3) to the down steps' fast dilute state (rho ~ 0.01) at the
       same delta; one branch F(rho, delta) = 0 through both (Birge ratio 1.9) describes
       the ramp's history, not one state.
+  thin.rho_star:
+    category: protocol
+    evidence: >-
+      the same two flowing states as delta_* and A (docs/investigations/flowing_states.md):
+      rho_* is the point where the fitted branch turns (the saddle-node at delta_*), and
+      our layers visit no state there: just above yield the up steps flow at rho 0.11-0.22
+      and the down steps at 0.005-0.02, the jammed steps sit at 0.97-1. The branch fitted
+      through both flowing states turns at rho_* = 0.51 in each ramp alone (the replica
+      values in the claim's why) as in all three pooled, so rho_* is the form of the one
+      branch through the ramp's history, not a density the layer flows at.
+  thin.q_x_alpha:
+    category: real disagreement
+    evidence: >-
+      our q_x is our q_y: on the flowing down steps sigma^f_xx / sigma_xx over
+      sigma^f_yy / sigma_yy has a median of 1.00-1.03 at P = 20, 30, 40 (quick run of
+      2026-12-22), as the paper's own "sigma^f_xx ~ sigma^f_yy" implies when sigma_xx ~
+      sigma_yy (ours 1.02-1.03 on those steps). Our exponent, 1.5 in each ramp alone, is
+      the paper's own q_y = (1 - rho^1.2)^1.9 written as (1 - rho)^alpha (alpha 1.43, 1.57,
+      1.67 at rho = 0.3, 0.5, 0.7). The paper's q_x = (1 - rho)^1.9 is 0.79 of its q_y at
+      rho = 0.5, which with equal fluid parts needs sigma_xx / sigma_yy = 1.26 in its
+      layer; the paper reports no normal-stress ratio, and ours is 1.02-1.03.
   thin.rho_jump_P40:
     category: protocol
     evidence: >-
