@@ -71,14 +71,15 @@ causes:
   thin.q_x_alpha:
     category: real disagreement
     evidence: >-
-      our q_x is our q_y: on the flowing down steps sigma^f_xx / sigma_xx over
-      sigma^f_yy / sigma_yy has a median of 1.00-1.03 at P = 20, 30, 40 (quick run of
-      2026-12-22), as the paper's own "sigma^f_xx ~ sigma^f_yy" implies when sigma_xx ~
-      sigma_yy (ours 1.02-1.03 on those steps). Our exponent, 1.5 in each ramp alone, is
-      the paper's own q_y = (1 - rho^1.2)^1.9 written as (1 - rho)^alpha (alpha 1.43, 1.57,
+      our q_x is our q_y: the fluid part is the same fraction of sigma_xx as of sigma_yy
+      (on the flowing down steps the median of (sigma^f_xx / sigma_xx) / (sigma^f_yy /
+      sigma_yy) is 1.000-1.002 at P = 20, 30, 40 in the paper-scale run of 2026-12-22,
+      1.00-1.03 at quick), whatever the normal-stress ratio (sigma_xx / sigma_yy
+      1.10-1.18 on those steps). Our exponent, 1.51-1.52 in each ramp alone, is the
+      paper's own q_y = (1 - rho^1.2)^1.9 written as (1 - rho)^alpha (alpha 1.43, 1.57,
       1.67 at rho = 0.3, 0.5, 0.7). The paper's q_x = (1 - rho)^1.9 is 0.79 of its q_y at
-      rho = 0.5, which with equal fluid parts needs sigma_xx / sigma_yy = 1.26 in its
-      layer; the paper reports no normal-stress ratio, and ours is 1.02-1.03.
+      rho = 0.5: its fluid part would be a smaller fraction of sigma_xx than of sigma_yy,
+      which our layers do not show at any pressure or scale.
   thin.rho_jump_P40:
     category: protocol
     evidence: >-
