@@ -184,6 +184,38 @@ def test_pressure_names_are_written_and_read_one_way():
         gc.fmt_pressure(0)
 
 
+def test_thin_ramp_ids_name_each_seed_of_each_pressure_one_way(study):
+    config, preset, _ = study
+    preset = {**preset, "thin": {**preset["thin"], "seeds": 3}}
+    assert gc.thin_ramp_ids(config, preset, "first") == ["P20", "P30", "P40"]
+    assert gc.thin_ramp_ids(config, preset, "more") == ["P20_seed2", "P30_seed2", "P40_seed2",
+                                                        "P20_seed3", "P30_seed3", "P40_seed3"]
+    ids = gc.thin_ramp_ids(config, preset)
+    assert ids == gc.thin_ramp_ids(config, preset, "first") + gc.thin_ramp_ids(config, preset, "more")
+    for ramp in ids:
+        P, seed = gc.parse_ramp(ramp)
+        assert gc.ramp_id(P, seed) == ramp and gc.parse_pressure(f"{ramp}_ramp.nc") == P
+    assert gc.parse_ramp("P22.5_seed12") == (22.5, 12)
+    for bad in ("P40_seed1", "P40_seed0", "P40_s2", "40", "P40_seed2_ramp"):
+        with pytest.raises(ValueError, match="ramp id"):
+            gc.parse_ramp(bad)
+    with pytest.raises(ValueError, match=r"thin\.seeds = 0 out of range: allowed an integer >= 1"):
+        gc.thin_seeds({"name": "x", "thin": {"seeds": 0}})
+    assert gc.thin_seeds({"thin": {}}) == 1
+
+
+def test_a_further_seed_is_its_own_preparation_and_the_first_is_unchanged(study):
+    config, preset, _ = study
+    first = gc.thin_scene(config, preset, 40, "thin_ramp")
+    # the first ramp keeps the seed it had before seeds were counted (its results stay valid)
+    assert first["seed"] == gc.run_seed(config["seed"], "thin/P40/thin_ramp")
+    assert gc.thin_scene(config, preset, 40, "thin_ramp", seed=1) == first
+    second = gc.thin_scene(config, preset, 40, "thin_ramp", seed=2)
+    prep2 = gc.thin_scene(config, preset, 40, "thin_prep", seed=2)
+    assert second["seed"] != first["seed"] and prep2["seed"] != gc.thin_scene(config, preset, 40, "thin_prep")["seed"]
+    assert {**second, "seed": first["seed"]} == first  # only the seed differs
+
+
 def test_overdamped_material_refused_at_config_time(study):
     config, preset, table = study
     config = copy.deepcopy(config)

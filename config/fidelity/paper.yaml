@@ -34,6 +34,12 @@ basis:
     afforded; the protocol knob's settle variant (10 + 10) measures what a longer settle moves.
   thin.ramp.sample_time: >-
     10, see thin.ramp.settle_time.
+  thin.seeds: >-
+    3 ramps per pressure, each its own preparation and seed: the errors of rho_*, A and delta_*
+    and of the thin q exponents are the spread of the ramps fitted alone (fit.driver), and with
+    one ramp per pressure the paper run of 2026-12-22 had three, whose A (85, 70, 53) left
+    2 se = 40 against the tolerance of 5. The six more ramps cost about 0.24 core-hours
+    (2.4 core-minutes each).
   thin.prep.time: >-
     a cap: the preparation stops when settled (kinetic energy, plate speed, packing fraction);
     the thin layers settle in 7-8 time units.
@@ -69,6 +75,7 @@ basis:
     the bed at t = 40 (docs/deep-layer.md).
 thin:
   geometry: {n_grains: 500, Lx: 50, Ly: 10}
+  seeds: 3
   prep: {time: 40.0}
   ramp: {delta_start: 0.1, delta_max: 0.5, delta_step: 0.01, delta_min: 0.1,
          settle_time: 5.0, sample_time: 10.0, sample_interval: 0.1, checkpoint_interval: 100.0}

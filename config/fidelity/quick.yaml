@@ -43,6 +43,10 @@ basis:
     recommended 3 + 6 once and 3 + 12 once: chance decided; that scale is replaced.)
   thin.ramp.sample_time: >-
     6, see thin.ramp.settle_time.
+  thin.seeds: >-
+    3 ramps per pressure, as paper: the order-parameter constants' errors are the spread of the
+    ramps fitted alone, and quick's three ramps of 2026-12-22 (A 31.1, 19.5, 29.3) left 2 se = 16
+    against A's tolerance of 5. A quick ramp costs about 0.6 core-minutes.
   thin.geometry.Lx: >-
     the paper's L_x = 50 (its Fig. 3: 500 particles, 10 x 50), larger than the study needs: the
     size knob (one seed per size, delta_step 0.025, run of 2026-12-13 23:05) gave sigma_1 =
@@ -74,6 +78,7 @@ basis:
     140 (experiment of 2026-12-22, docs/deep-layer.md), at the old cap of 150.
 thin:
   geometry: {n_grains: 500, Lx: 50, Ly: 10}
+  seeds: 3
   prep: {time: 20.0}
   ramp: {delta_start: 0.1, delta_max: 0.5, delta_step: 0.025, delta_min: 0.1,
          settle_time: 3.0, sample_time: 6.0, sample_interval: 0.1, checkpoint_interval: 50.0}

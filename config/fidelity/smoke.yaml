@@ -32,11 +32,14 @@ basis:
     1.5, see thin.ramp.settle_time.
   thin.geometry.Lx: >-
     10: smoke only checks that every step runs; CI time, not accuracy.
+  thin.seeds: >-
+    2, so that CI runs the path of the further seeds (a ramp of 100 grains costs seconds).
   deep.run.window: >-
     1 (the study supports 5 at the smoke budget): smoke only checks that every step runs, and CI
     time bounds it.
 thin:
   geometry: {n_grains: 100, Lx: 10, Ly: 10}
+  seeds: 2
   prep: {time: 5.0}
   ramp: {delta_start: 0.1, delta_max: 0.5, delta_step: 0.1, delta_min: 0.1,
          settle_time: 0.0, sample_time: 1.5, sample_interval: 0.1, checkpoint_interval: 5.0}

@@ -89,6 +89,48 @@ def run_seed(base, name):
     return int(digest[:8], 16)
 
 
+#: how a thin ramp's file name writes its seed, after the pressure: P40 (the first), P40_seed2, ...
+SEED_TAG = "_seed"
+#: a thin ramp id: the pressure, then the seed for the second and later ramps of a pressure
+RAMP_PATTERN = rf"P{PRESSURE_PATTERN}({SEED_TAG}([2-9]|[1-9][0-9]+))?"
+
+
+def thin_seeds(preset):
+    """The preset's independent thin ramps per pressure (``thin.seeds``, default 1): each its
+    own preparation and seed, so that the constants one ramp determines get their spread."""
+    n = preset["thin"].get("seeds", 1)
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ValueError(f"preset {preset.get('name', '?')} thin.seeds = {n!r} out of range: "
+                         "allowed an integer >= 1")
+    return n
+
+
+def ramp_id(P, seed=1):
+    """The id of the ``seed``-th ramp at pressure ``P`` (file names {id}_prep.npz, {id}_ramp.nc):
+    P<P> for the first, P<P>_seed<k> for the k-th."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 1:
+        raise ValueError(f"ramp seed = {seed!r} out of range: allowed an integer >= 1")
+    return f"P{fmt_pressure(P)}" + (f"{SEED_TAG}{seed}" if seed > 1 else "")
+
+
+def parse_ramp(ramp):
+    """(pressure, seed) of a ramp id written by :func:`ramp_id`."""
+    if not re.fullmatch(RAMP_PATTERN, str(ramp)):
+        raise ValueError(f"ramp id = {ramp!r}: allowed P<P> or P<P>{SEED_TAG}<k> (k >= 2), e.g. P40, "
+                         f"P40{SEED_TAG}2")
+    head, _, seed = str(ramp).partition(SEED_TAG)
+    return parse_pressure(head), int(seed) if seed else 1
+
+
+def thin_ramp_ids(config, preset, seeds=None):
+    """Ids of the thin ramps, pressure by pressure: the first ramp of every pressure
+    (``seeds`` = "first"), the further seeds only ("more"), or all (None)."""
+    if seeds not in (None, "first", "more"):
+        raise ValueError(f"seeds = {seeds!r}: allowed None, 'first', 'more'")
+    first, last = 2 if seeds == "more" else 1, 1 if seeds == "first" else thin_seeds(preset)
+    return [ramp_id(P, k) for k in range(first, last + 1) for P in config["thin"]["pressures"]]
+
+
 def thin_ramp_protocol(config, preset, P):
     """The ramp of pressure ``P``: the preset's ramp with ``thin.ramp_overrides[P<P>]`` applied."""
     ramp = dict(preset["thin"]["ramp"])
@@ -116,9 +158,10 @@ def _resolve(job, sources, kind, seed, geometry, material, engine, protocol, ove
         raise ValueError(f"{where} ({job}): {err}") from None
 
 
-def thin_scene(config, preset, P, kind, overrides=None):
+def thin_scene(config, preset, P, kind, overrides=None, seed=1):
     """Resolved, validated scene of a thin-layer job: ``kind`` in thin_prep, thin_ramp,
-    relax, at pressure ``P``; ``overrides`` ({section: {key: value}}) applied last."""
+    relax, at pressure ``P``; ``overrides`` ({section: {key: value}}) applied last;
+    ``seed`` the ramp's index at its pressure (:func:`ramp_id`: its own random seed)."""
     name, thin = preset.get("name", "?"), preset["thin"]
     protocols = {"thin_prep": ("prep", thin["prep"]), "relax": ("relax", thin["relax"]),
                  "thin_ramp": ("ramp", thin_ramp_protocol(config, preset, P))}
@@ -134,7 +177,7 @@ def thin_scene(config, preset, P, kind, overrides=None):
         sources.update({f"protocol.{k}": f"config thin.ramp_overrides.{key}.{k}"
                         for k in config["thin"]["ramp_overrides"].get(key, {})})
     # a preparation is shared by the ramp and the relaxation at one pressure
-    seed_name = f"thin/{key}/{'prep' if kind == 'thin_prep' else kind}"
+    seed_name = f"thin/{ramp_id(P, seed)}/{'prep' if kind == 'thin_prep' else kind}"
     return _resolve(f"thin {kind} job at P = {fmt_pressure(P)}", sources, kind,
                     run_seed(config["seed"], seed_name), {**thin["geometry"], "P": float(P)},
                     config["material"]["thin"], preset["engine"], protocol, overrides)
@@ -426,13 +469,14 @@ def check_study(config, preset, table, variants=()):
 
 
 def study_scenes(config, preset, table, variants=()):
-    """Every job's resolved scene, {(kind, P or run): scene}: the gate run once over
+    """Every job's resolved scene, {(kind, ramp id, P or run): scene}: the gate run once over
     the whole study, so a bad value stops the workflow before any job."""
     rows = deep_rows(table, variants)
     scenes = {}
-    for P in config["thin"]["pressures"]:
+    for ramp in thin_ramp_ids(config, preset):
+        P, seed = parse_ramp(ramp)
         for kind in ("thin_prep", "thin_ramp"):
-            scenes[kind, float(P)] = thin_scene(config, preset, P, kind)
+            scenes[kind, ramp] = thin_scene(config, preset, P, kind, seed=seed)
     relax_P = float(config["thin"]["relax_pressure"])
     scenes["relax", relax_P] = thin_scene(config, preset, relax_P, "relax")
     for run in dict.fromkeys(preset_runs(config, preset) + sensitivity_runs(config, preset, rows)):

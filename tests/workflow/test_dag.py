@@ -6,19 +6,27 @@ import yaml
 from workflow_helpers import planned_jobs, snakemake
 
 
-@pytest.mark.parametrize("preset, table_runs, variants", [("smoke", 2, 1), ("quick", 5, 2), ("paper", 8, 5)])
-def test_dry_run_lists_the_designed_jobs(workflow_copy, preset, table_runs, variants):
+@pytest.mark.parametrize("preset, table_runs, variants, seeds",
+                         [("smoke", 2, 1, 2), ("quick", 5, 2, 3), ("paper", 8, 5, 3)])
+def test_dry_run_lists_the_designed_jobs(workflow_copy, preset, table_runs, variants, seeds):
     deep_runs = table_runs + variants  # the report shows the sensitivity set's variants beside their bases
-    out = snakemake(workflow_copy, "--dry-run", "--config", f"fidelity={preset}")
+    out = snakemake(workflow_copy, "--dry-run", "--printshellcmds", "--config", f"fidelity={preset}")
     assert out.returncode == 0, out.stdout
     jobs = planned_jobs(out.stdout)
-    assert jobs["simulate_thin_ramp"] == 3          # one per pressure of config.yaml
-    assert jobs["simulate_thin_prep"] == 3
+    ramps = 3 * seeds                                # preset thin.seeds per pressure of config.yaml
+    assert jobs["simulate_thin_ramp"] == ramps
+    assert jobs["simulate_thin_prep"] == ramps
     assert jobs["simulate_relaxation"] == 1
     assert jobs["simulate_deep"] == deep_runs      # one per Table 1 row in the preset
     assert jobs["reduce_deep_profiles"] == deep_runs
     assert jobs["solve_continuum"] == deep_runs
-    assert jobs["reduce_thin_ramp"] == 3 and jobs["reduce_relaxation"] == 1
+    assert jobs["reduce_thin_ramp"] == ramps and jobs["reduce_relaxation"] == 1
+    # the further seeds feed the fits whose errors are the spread of ramps, and nothing else
+    res = f"results/{preset}/reduced/thin"
+    readers = [line.removeprefix("Shell command: ").split(" --")[0] for line in out.stdout.splitlines()
+               if line.startswith("Shell command: grainflow ") and f"{res}/P40_seed2_ramp.nc" in line]
+    assert sorted(readers) == ["grainflow fit order-parameter", "grainflow fit q-exponents",
+                               "grainflow reduce thin"]
     assert sum(v for k, v in jobs.items() if k.startswith("fit_")) == 7
     assert sum(v for k, v in jobs.items() if k.startswith("plot_")) == 19
     assert jobs["render_report"] == 1
@@ -99,10 +107,11 @@ def test_pressures_follow_the_config(workflow_copy):
     out = snakemake(workflow_copy, "--dry-run")
     assert out.returncode == 0, out.stdout
     jobs = planned_jobs(out.stdout)
-    assert jobs["simulate_thin_ramp"] == jobs["reduce_thin_ramp"] == 3
+    assert jobs["simulate_thin_ramp"] == jobs["reduce_thin_ramp"] == 9  # quick: thin.seeds = 3
     for P in ("20", "25", "40"):
-        assert f"results/quick/sim/thin/P{P}_ramp.nc" in out.stdout
-        assert f"results/quick/reduced/thin/P{P}_ramp.nc" in out.stdout
+        for ramp in (f"P{P}", f"P{P}_seed2", f"P{P}_seed3"):
+            assert f"results/quick/sim/thin/{ramp}_ramp.nc" in out.stdout
+            assert f"results/quick/reduced/thin/{ramp}_ramp.nc" in out.stdout
     assert "P30_" not in out.stdout
 
 

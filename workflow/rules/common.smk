@@ -50,10 +50,14 @@ RUNS = gfconfig.preset_runs(config, PRESET)
 SENSITIVITY = gfconfig.preset_sensitivity(config, PRESET)
 SENS_RUNS = gfconfig.sensitivity_runs(config, PRESET, TABLE_ROWS)
 
-THIN_TRAJ = expand(f"{RES}/sim/thin/P{{P}}_ramp.nc", P=PRESSURES)
+# the first ramp of every pressure (every thin figure and fit), then the further seeds of
+# preset thin.seeds (the fits whose constants one ramp determines: their spread is the error)
+THIN_TRAJ = expand(f"{RES}/sim/thin/{{ramp}}_ramp.nc", ramp=gfconfig.thin_ramp_ids(config, PRESET, "first"))
 RELAX_TRAJ = f"{RES}/sim/thin/P{RELAX_P}_relax.nc"
 DEEP_TRAJ = expand(f"{RES}/sim/deep/{{run}}.nc", run=RUNS)
-THIN_REDUCED = expand(f"{RES}/reduced/thin/P{{P}}_ramp.nc", P=PRESSURES)
+THIN_REDUCED = expand(f"{RES}/reduced/thin/{{ramp}}_ramp.nc", ramp=gfconfig.thin_ramp_ids(config, PRESET, "first"))
+THIN_SEEDS_REDUCED = expand(f"{RES}/reduced/thin/{{ramp}}_ramp.nc",
+                            ramp=gfconfig.thin_ramp_ids(config, PRESET, "more"))
 RELAX_REDUCED = f"{RES}/reduced/thin/P{RELAX_P}_relax.nc"
 DEEP_REDUCED = expand(f"{RES}/reduced/deep/{{run}}.nc", run=RUNS)
 FITS = {name: f"{RES}/fits/{name}.json" for name in (
@@ -111,6 +115,7 @@ def study_params(wildcards):
 
 wildcard_constraints:
     P=gfconfig.PRESSURE_PATTERN,
+    ramp=gfconfig.RAMP_PATTERN,
     run="|".join(TABLE_ROWS),
     knob="|".join(STUDY_KNOBS),
 
@@ -142,13 +147,21 @@ def _thin(kind):
         gfconfig.thin_scene(config, PRESET, gfconfig.parse_pressure(wildcards.P), kind))
 
 
+def _thin_ramp(kind):
+    """The scene of a job of one thin ramp (wildcard ``ramp``: its pressure and seed)."""
+    def scene(wildcards):
+        P, seed = gfconfig.parse_ramp(wildcards.ramp)
+        return gfconfig.to_json(gfconfig.thin_scene(config, PRESET, P, kind, seed=seed))
+    return scene
+
+
 def _deep(kind):
     return lambda wildcards: gfconfig.to_json(
         gfconfig.deep_scene(config, PRESET, TABLE_ROWS[wildcards.run], kind))
 
 
-thin_prep_scene = _thin("thin_prep")
-thin_ramp_scene = _thin("thin_ramp")
+thin_prep_scene = _thin_ramp("thin_prep")
+thin_ramp_scene = _thin_ramp("thin_ramp")
 relax_scene = _thin("relax")
 deep_prep_scene = _deep("deep_prep")
 deep_run_scene = _deep("deep")

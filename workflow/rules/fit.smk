@@ -22,9 +22,10 @@ rule fit_thin_thresholds:
 
 
 rule fit_order_parameter:
-    """Collapse of rho vs delta and the fit of rho_*, A, delta_*."""
+    """Collapse of rho vs delta and the fit of rho_*, A, delta_* (every seed of every pressure:
+    the spread of the ramps fitted alone is the constants' error)."""
     input:
-        thin=THIN_REDUCED,
+        thin=THIN_REDUCED + THIN_SEEDS_REDUCED,
     output:
         FITS["order_parameter"],
     log:
@@ -42,9 +43,9 @@ rule fit_order_parameter:
 
 
 rule fit_q_exponents:
-    """Exponents of q, q_x, q_y from sigma^f/sigma vs rho (thin and deep)."""
+    """Exponents of q, q_x, q_y from sigma^f/sigma vs rho (thin: every seed of every pressure, and deep)."""
     input:
-        thin=THIN_REDUCED,
+        thin=THIN_REDUCED + THIN_SEEDS_REDUCED,
         deep=DEEP_REDUCED,
     output:
         FITS["q_exponents"],

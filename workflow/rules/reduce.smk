@@ -4,11 +4,11 @@
 rule reduce_thin_ramp:
     """Layer averages of every ramp step (stresses split fluid/solid, rho, nu, T, gamma_dot)."""
     input:
-        f"{RES}/sim/thin/P{{P}}_ramp.nc",
+        f"{RES}/sim/thin/{{ramp}}_ramp.nc",
     output:
-        f"{RES}/reduced/thin/P{{P}}_ramp.nc",
+        f"{RES}/reduced/thin/{{ramp}}_ramp.nc",
     log:
-        f"{RES}/logs/reduced/thin/P{{P}}_ramp.log",
+        f"{RES}/logs/reduced/thin/{{ramp}}_ramp.log",
     params:
         reduce=REDUCE_PARAMS,
         code=code_of("reduce"),

@@ -27,9 +27,9 @@ rule simulate_thin_prep:
     input:
         rules.warm_numba_cache.output,
     output:
-        f"{RES}/sim/thin/P{{P}}_prep.npz",
+        f"{RES}/sim/thin/{{ramp}}_prep.npz",
     log:
-        f"{RES}/logs/sim/thin/P{{P}}_prep.log",
+        f"{RES}/logs/sim/thin/{{ramp}}_prep.log",
     params:
         scene=thin_prep_scene,
         code=code_of("simulate"),
@@ -48,11 +48,11 @@ rule simulate_thin_prep:
 rule simulate_thin_ramp:
     """Ramp delta = F/(L_x P) up through yield and down until the layer jams (Sec. V)."""
     input:
-        prep=f"{RES}/sim/thin/P{{P}}_prep.npz",
+        prep=f"{RES}/sim/thin/{{ramp}}_prep.npz",
     output:
-        f"{RES}/sim/thin/P{{P}}_ramp.nc",
+        f"{RES}/sim/thin/{{ramp}}_ramp.nc",
     log:
-        f"{RES}/logs/sim/thin/P{{P}}_ramp.log",
+        f"{RES}/logs/sim/thin/{{ramp}}_ramp.log",
     params:
         scene=thin_ramp_scene,
         code=code_of("simulate"),

@@ -37,6 +37,13 @@ properties:
           Lx: {type: number}
           Ly: {type: number}
         required: [n_grains, Lx, Ly]
+      seeds:
+        description: >-
+          independent ramps per pressure (own preparation and seed, default 1): the fits whose
+          constants one ramp determines take the spread of all of them as the error
+        type: integer
+        minimum: 1
+        maximum: 20
       prep: {$ref: "#/definitions/prep"}
       ramp:
         type: object

@@ -306,7 +306,8 @@ def _replica_text(entry):
         return ""
     values = ", ".join(f"{v:.3g}" for v in entry.get("replica_values", []))
     return (f"se from the spread over {entry.get('replicas')} independent ramps fitted alone ({values}; "
-            f"Student-widened), not from the per-step errors")
+            f"Student-widened), not from the per-step errors: its averaging is the number of ramps "
+            f"(preset thin.seeds per pressure)")
 
 
 def lookup(claim, fits, continuum, derived):
