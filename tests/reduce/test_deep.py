@@ -132,6 +132,23 @@ def test_plate_shear_stress_and_linear_profile(synth, tmp_path):
     assert np.allclose(ds["height"], ds["y"] - 2.0)
 
 
+def test_every_bin_of_every_profile_has_its_own_correlation_time_and_flag(synth, tmp_path):
+    ds = reduce_deep(sheared_plate_file(synth, tmp_path / "deep.nc"), {"bulk_margin": 1.5})
+    bulk = ds["bulk"].values == 1
+    for name in ("nu", "u", "rho", "sigma_yx", "gamma_dot"):
+        assert ds[f"{name}_tau"].dims == ds[f"{name}_se_reliable"].dims == ("y",)
+        assert ds[f"{name}_tau"].attrs["units"] == "sqrt(d/g)"
+        tau = ds[f"{name}_tau"].values[bulk]
+        assert np.all(tau[np.isfinite(tau)] >= 0.05 * (1 - 1e-9))  # at least one sample interval (0.05)
+    for name in ("nu", "u", "rho", "Z", "sigma_yx", "sigma_yy"):
+        frac = ds.attrs[f"se_reliable_fraction_{name}"]
+        assert frac == pytest.approx(ds[f"{name}_se_reliable"].values[bulk].mean())
+    every = all(ds.attrs[f"se_reliable_fraction_{k}"] == 1 for k in ("nu", "u", "rho", "Z", "sigma_yx", "sigma_yy"))
+    assert ds.attrs["se_reliable"] == int(every)
+    # the block values keep one plan for every bin (rectangular), whatever each bin's own
+    assert ds["u_blocks"].shape == (ds.attrs["n_blocks"], ds.sizes["y"])
+
+
 def test_bins_cover_the_top_plate_of_the_steady_window_only(synth, tmp_path):
     rows = np.arange(2.5, 9.0, 1.0)
     frames, labels = [], []

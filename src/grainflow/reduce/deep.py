@@ -12,8 +12,12 @@ uniform in y in a steady state, so the bed average over the bulk bins
 (sigma_yx_bed) must agree with it: both are reported with their difference and
 its error, and ``sigma_yx_best`` is the one with the smaller error.  The plate
 reading's error comes from blocks of its own correlation time
-(``sigma_yx_plate_tau``, ``sigma_yx_plate_se_reliable``); the profiles' from
-blocks of the slowest bin's.  The
+(``sigma_yx_plate_tau``, ``sigma_yx_plate_se_reliable``), and so does every bin
+of every profile (``{X}_se`` from ``{X}_tau``, flagged by ``{X}_se_reliable``):
+the stresses of a sheared bin decorrelate within a time unit where the packing
+of the creeping bed below drifts over the window.  The block values
+(``{X}_blocks``) share one plan, the slowest bulk bin's (``n_blocks``,
+``block_frames``, ``tau_int``).  The
 trajectory's run attributes (run, P_e, drive, V or F_t) and its steady-state
 verdict (steady, steady_reached, window_steady, steady_test) are copied; a file
 without them is refused.
@@ -25,7 +29,7 @@ import numpy as np
 import xarray as xr
 
 from grainflow.reduce.blocking import autocorr_time, block_means, block_se, plan_blocks
-from grainflow.reduce.estimate import estimate
+from grainflow.reduce.estimate import column_errors, estimate
 from grainflow.reduce.fields import FIELD_NAMES, META, fields, fluctuate, mean_velocity
 from grainflow.reduce.frames import read_header
 from grainflow.reduce.layout import (EXTRA_META, EXTRA_NAMES, accumulate, common_attrs, plate_extras,
@@ -160,14 +164,15 @@ def reduce_deep(path, params=None):
     tau_cols = {name: bulk for name in TAU_KEYS}
     tau_cols["sigma_yx_plate"] = None
     est = estimate(store, g, tau_cols, p.block_factor, p.min_blocks)
+    columns = column_errors(store, g, p.block_factor, p.min_blocks)
     plate = series_error(plate_extras(hdr)[frames, 0], p.block_factor, p.min_blocks)
     bed_est = estimate(store, bed_average_fields(layout, bulk, mean_velocity(mom)),
                        {"sigma_yx_bed": None}, p.block_factor, p.min_blocks)
     bed = (float(bed_est.mean["sigma_yx_bed"]), float(bed_est.se["sigma_yx_bed"]))
-    return _assemble(hdr, layout, p, est, frames, bulk, plate, bed)
+    return _assemble(hdr, layout, p, est, columns, frames, bulk, plate, bed)
 
 
-def _assemble(hdr, layout, p, est, frames, bulk, plate, bed):
+def _assemble(hdr, layout, p, est, columns, frames, bulk, plate, bed):
     yc = layout.bins.centres
     y_bottom = float(np.mean(layout.bottom[frames]))
     y_top = float(np.mean(layout.top[frames]))
@@ -177,10 +182,20 @@ def _assemble(hdr, layout, p, est, frames, bulk, plate, bed):
                                         "long_name": "height above the bottom plate surface"}),
     }
     ds = xr.Dataset(coords=coords)
-    put_estimate(ds, PROFILE_NAMES, META, est.mean, est.se, est.blocks, ("y",), ("block", "y"))
+    col_se, col_tau, col_reliable = columns
+    # each bin's own error; where its series is not finite throughout, the common plan's
+    se = {k: np.where(np.isfinite(col_se[k]), col_se[k], est.se[k]) for k in est.se}
+    put_estimate(ds, PROFILE_NAMES, META, est.mean, se, est.blocks, ("y",), ("block", "y"))
+    dt = frame_interval(hdr.time)
+    for name in PROFILE_NAMES:
+        long_name = META[name][1]
+        ds[f"{name}_tau"] = ("y", col_tau[name] * dt, {
+            "units": "sqrt(d/g)", "long_name": f"integrated autocorrelation time of: {long_name}"})
+        ds[f"{name}_se_reliable"] = ("y", col_reliable[name].astype(np.int8), {
+            "units": "1", "long_name": f"1 where {name}_se comes from at least min_blocks blocks of "
+            "block_factor correlation times, 0 where it is the conservative bound"})
     ds["bulk"] = ("y", bulk.astype(np.int8), {"units": "1", "long_name": "1 for bulk bins "
                                               "(at least bulk_margin from both plate surfaces)"})
-    dt = frame_interval(hdr.time)
     ds.attrs.update(common_attrs(hdr, p, layout))
     drive = str(run_attr(hdr, "drive"))
     attrs = {
@@ -196,10 +211,13 @@ def _assemble(hdr, layout, p, est, frames, bulk, plate, bed):
         "n_blocks": int(est.plan.count),
         "block_frames": int(est.plan.length * est.m),
         "tau_int": float(est.tau * dt),
-        "se_reliable": int(est.plan.reliable),
+        # every bulk bin of the fields that set the blocks has an error from enough blocks
+        "se_reliable": int(all(col_reliable[k][bulk].all() for k in TAU_KEYS)),
         "y_bottom_surface": y_bottom,
         "y_top_surface": y_top,
     }
+    for name in TAU_KEYS:
+        attrs[f"se_reliable_fraction_{name}"] = float(col_reliable[name][bulk].mean()) if bulk.any() else 0.0
     for name in STEADY_ATTRS:
         value = run_attr(hdr, name)
         attrs[name] = str(value) if name == "steady_test" else int(value)

@@ -82,6 +82,45 @@ def estimate(store, g, tau_columns, block_factor, min_blocks):
     return Estimate(X, se, blocks, plan, store.m, tau_rows * store.m, store.nframes)
 
 
+def column_errors(store, g, block_factor, min_blocks):
+    """Standard error of every column of every field of ``g``, each from blocks of that
+    column's own autocorrelation time, where :func:`estimate` cuts all columns by the slowest
+    one's: in a profile the stress of a sheared bin decorrelates within a time unit while the
+    packing of the creeping bed below drifts over the whole window.
+
+    Per column (a bin of a field) the linearised series (module docstring) gives tau, the
+    plan of :func:`~grainflow.reduce.blocking.plan_blocks` and the error of
+    :func:`~grainflow.reduce.blocking.block_se` (the conservative frame-spread bound where
+    fewer than ``min_blocks`` blocks of ``block_factor`` tau fit).  Returns dicts name ->
+    array of the field's shape: ``se`` (NaN where the series is not finite throughout),
+    ``tau`` (frames, NaN there too) and ``reliable`` (bool).
+    """
+    mean = store.mean
+    rows = store.series
+    n = rows.shape[0]
+    X = {k: v[0] for k, v in g(mean[None]).items()}
+    parts = {k: [] for k in X}
+    for lin in _linearised(g, mean, rows, X):
+        for k in X:
+            parts[k].append(lin[k].reshape(lin[k].shape[0], -1))
+    se, tau, reliable = {}, {}, {}
+    for k, shape in ((k, np.shape(v)) for k, v in X.items()):
+        series = np.concatenate(parts[k])
+        cols = series.shape[1]
+        s_k, t_k, r_k = np.full(cols, np.nan), np.full(cols, np.nan), np.zeros(cols, bool)
+        ok = np.flatnonzero(np.all(np.isfinite(series), axis=0))
+        if ok.size:
+            t_k[ok] = np.atleast_1d(autocorr_time(series[:, ok]))
+            plans = [plan_blocks(n, t, block_factor, min_blocks) for t in t_k[ok]]
+            for key in {(p.length, p.count, p.fit) for p in plans}:  # columns sharing a plan at once
+                idx = [c for c, p in zip(ok, plans) if (p.length, p.count, p.fit) == key]
+                plan = plans[list(ok).index(idx[0])]
+                s_k[idx] = block_se(block_means(series[:, idx], plan), plan, frame_values=series[:, idx])
+                r_k[idx] = plan.reliable
+        se[k], tau[k], reliable[k] = (a.reshape(shape) for a in (s_k, t_k * store.m, r_k))
+    return se, tau, reliable
+
+
 def _row_sd(batches, X):
     """Sample std over rows (NaN-aware) of each field, from batches of values."""
     cnt = {k: np.zeros(np.shape(v)) for k, v in X.items()}
