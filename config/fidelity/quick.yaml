@@ -58,7 +58,7 @@ basis:
     0.5: the deep beds keep their depth (100 d, 2400 grains) in L_x = 24 instead of 50, half the
     cost of every deep preparation and run. At full width the preset took 18 min 49 s on 2 cores
     (2026-12-22 02:12-02:31 UTC, reference/quick of 9a1d4ae), over its 15-minute budget, with the
-    deep jobs 60 % of its 0.62 core-hours. What the width moves is in docs/deep-layer.md (this
+    deep jobs 57 % of its 0.62 core-hours. What the width moves is in docs/deep-layer.md (this
     preset at both widths) and in the report's cost-to-conclusive table (the paper preset runs the
     full width).
   deep.run.window: >-

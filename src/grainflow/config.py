@@ -391,15 +391,16 @@ def deep_scene(config, preset, row, kind, overrides=None):
                "protocol": f"preset {name} deep.{section}"}
     changes = _variant_overrides(row, kind)
     width = geometry["Lx"] / float(row["Lx"])
-    per_box = [k for k in changes.get("geometry", {}) if k in PER_BOX_OVERRIDES]
+    # the overrides that scale with the box, where the box is not the row's
+    per_box = [k for k in changes.get("geometry", {}) if k in PER_BOX_OVERRIDES] if width != 1.0 else []
     for k in per_box:
-        if changes["geometry"][k] is not None and width != 1.0:
+        if changes["geometry"][k] is not None:
             changes["geometry"][k] = changes["geometry"][k] * width
     if "base" in row:
         at = f"{config['deep']['variants']} run {row['run']}"
         sources.update({f"{s}.{k}": f"{at} overrides.{s}.{k}" for s, c in changes.items() for k in c})
         sources.update({f"geometry.{k}": f"{at} overrides.geometry.{k} (x L_x / {row['Lx']:g})"
-                        for k in per_box if width != 1.0})
+                        for k in per_box})
         sources.update({s: f"{at} overrides.{s} over {sources[s]}" for s in changes})
     for section, values in (overrides or {}).items():
         changes[section] = {**changes.get(section, {}), **values}

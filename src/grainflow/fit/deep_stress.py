@@ -84,7 +84,8 @@ def core(thin, deep, params):
         stress_ok = bool(int(a["steady_stress"]))
         note = RUNAWAY_NOTE if runaway else (
             f"the run is not steady in {a['unsteady_observables']}, but its stress is (the plate stress "
-            "agrees in both halves tests and the bed is in force balance), so the stress is judged" if stress_ok and not steady[run] else "")
+            "agrees in both halves tests and the bed is in force balance), so the stress is judged"
+            if stress_ok and not steady[run] else "")
         values[f"sigma_yx_{run}"] = Value(v, e, STRESS_UNITS, f"-sigma_yx ({source} reading, the better "
                                           f"determined), {run}", boot=source == "plate" and "sigma_yx_plate_blocks" in ds,
                                           steady=stress_ok, note=note)

@@ -139,10 +139,11 @@ def fit_constant(fits, fit_key, const_key):
     value = finite_or_none(entry.get("value"))
     if value is None:
         return None
-    first = finite_or_none(entry.get("replica_stderr"))
-    if first is None:
-        first = finite_or_none(entry.get("stderr"))
-    errs = [e for e in (first, finite_or_none(entry.get("bootstrap_stderr"))) if e is not None]
+    # the spread of independent ramps where there is one, else the fit's own error
+    fit_error = finite_or_none(entry.get("replica_stderr"))
+    if fit_error is None:
+        fit_error = finite_or_none(entry.get("stderr"))
+    errs = [e for e in (fit_error, finite_or_none(entry.get("bootstrap_stderr"))) if e is not None]
     return value, (max(errs) if errs else None)
 
 
