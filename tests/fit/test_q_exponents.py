@@ -37,3 +37,28 @@ def test_too_few_points_leave_the_constant_out_with_a_reason():
     core = q_exponents.core([make_thin()], [deep], {})
     assert "alpha_deep" not in core.values and "alpha_thin" in core.values
     assert "usable point" in core.extra["skipped"]["alpha_deep"]
+
+
+def test_deep_bins_with_unreliable_errors_are_left_out():
+    """A bin whose error is only the conservative bound (``X_se_reliable`` = 0 for a field the
+    fit reads) does not enter the deep fit: its point is corrupted here, and the fit still
+    recovers the truth; the flag of a field the fit does not read changes nothing."""
+    import numpy as np
+
+    from grainflow.fit.data import deep_bins, reliable_bins
+
+    clean = q_exponents.core([], [make_deep()], {}).values["alpha_deep"]
+    deep = make_deep()
+    bad = (deep["y"].values > 30) & (deep["y"].values < 40)
+    deep["sigma_f_yx"] = deep["sigma_f_yx"].where(~bad, deep["sigma_f_yx"] * 3)  # a drifting bin's wrong mean
+    for name in ("rho", "sigma_yx", "sigma_f_yx", "nu"):
+        deep[f"{name}_se_reliable"] = ("y", np.ones(deep.sizes["y"], np.int8))
+    deep["sigma_f_yx_se_reliable"] = ("y", (~bad).astype(np.int8))
+    assert np.array_equal(reliable_bins(deep, ("rho", "sigma_f_yx")), ~bad)
+    assert np.array_equal(deep_bins(deep, ("nu",)), deep_bins(deep))
+    assert np.array_equal(deep_bins(deep, q_exponents.DEEP_FIELDS["yx"]), deep_bins(deep) & ~bad)
+    kept = q_exponents.core([], [deep], {}).values["alpha_deep"]
+    assert kept.value == pytest.approx(clean.value, abs=3 * kept.stderr)
+    deep["sigma_f_yx_se_reliable"] = ("y", np.ones(deep.sizes["y"], np.int8))  # the bins back in: biased
+    biased = q_exponents.core([], [deep], {}).values["alpha_deep"]
+    assert abs(biased.value - clean.value) > 3 * biased.stderr

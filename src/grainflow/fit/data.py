@@ -37,14 +37,28 @@ def thin_steps(ds):
             "state": np.asarray(ds["flow_state"].values).astype(str)}
 
 
-def deep_bins(ds, nu_min=0.05):
+def reliable_bins(ds, fields):
+    """Mask of the bins of a deep profile where each of ``fields`` has an error from enough
+    blocks of its own correlation time (the reduction's ``{X}_se_reliable``): a fit's
+    weights and errors then rest on measured errors, not on conservative bounds.  A field
+    the file has no flag for (a file reduced before the flags) leaves every bin in."""
+    m = np.ones(ds.sizes["y"], bool)
+    for name in fields:
+        flag = f"{name}_se_reliable"
+        if flag in ds:
+            m &= np.asarray(ds[flag].values) > 0
+    return m
+
+
+def deep_bins(ds, fields=(), nu_min=0.05):
     """Mask of the bins of a deep profile inside the bed: the file's ``bulk`` flag
-    (bins at least bulk_margin from both plates) when present, else nu >= nu_min."""
+    (bins at least bulk_margin from both plates) when present, else nu >= nu_min; with
+    ``fields``, only the bins where those fields' errors are reliable (:func:`reliable_bins`)."""
     if "bulk" in ds:
         m = np.asarray(ds["bulk"].values) > 0
     else:
         m = np.nan_to_num(arr(ds, "nu"), nan=0.0) >= nu_min
-    return m
+    return m & reliable_bins(ds, fields)
 
 
 def deep_run(ds):

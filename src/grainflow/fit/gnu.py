@@ -33,6 +33,8 @@ GROUPS = ("thin", "deep")
 #: it pools bed bins over the deep runs, so only steady runs enter (fit.driver.run_fit)
 STEADY_DEEP_ONLY = True
 PARAMS = {"e_thin": 0.92, "e_deep": 0.82, "nu_split": 0.67, "nu_c": 0.82}
+#: the profile fields of a deep bin's point: its bins are those where all have reliable errors
+DEEP_FIELDS = ("nu", "T", "sigma_f_xx", "sigma_f_yy")
 
 
 def measured_points(ds, mask, e):
@@ -127,7 +129,7 @@ def core(thin, deep, params):
             if tag == "thin":
                 mask = thin_steps(ds)["state"] != "jammed"
             else:
-                mask = deep_bins(ds)
+                mask = deep_bins(ds, DEEP_FIELDS)
             parts.append(measured_points(ds, mask, e))
         cols = [np.concatenate([p[i] for p in parts]) for i in range(4)]
         _analyse(tag, *cols, e, split, nu_c, values, residuals, ranges, n_points, skipped)

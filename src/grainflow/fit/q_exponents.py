@@ -56,6 +56,11 @@ def ratio_points(ds, ab, mask):
     return rho[ok], rho_se[ok], r[ok], r_se[ok]
 
 
+#: the profile fields each deep fit reads: its bins are those where all have reliable errors
+DEEP_FIELDS = {"yx": ("rho", "sigma_yx", "sigma_f_yx"),
+               ("xx", "yy"): ("rho", "sigma_xx", "sigma_yy", "sigma_f_xx", "sigma_f_yy")}
+
+
 def _collect(group, ab_list, mask_of):
     parts = [ratio_points(ds, ab, mask_of(ds)) for ds in group for ab in ab_list]
     if not parts:
@@ -107,8 +112,9 @@ def core(thin, deep, params):
         _fit(values, residuals, ranges, "alpha_y_thin", "beta_y_thin", _collect(thin, ["yy"], thin_mask),
              "thin", "yy", n_points, skipped)
     if deep:
-        _fit(values, residuals, ranges, "alpha_deep", None, _collect(deep, ["yx"], deep_bins), "deep", "yx",
-             n_points, skipped)
-        _fit(values, residuals, ranges, "alpha_y_deep", "beta_y_deep", _collect(deep, ["xx", "yy"], deep_bins),
+        _fit(values, residuals, ranges, "alpha_deep", None,
+             _collect(deep, ["yx"], lambda ds: deep_bins(ds, DEEP_FIELDS["yx"])), "deep", "yx", n_points, skipped)
+        _fit(values, residuals, ranges, "alpha_y_deep", "beta_y_deep",
+             _collect(deep, ["xx", "yy"], lambda ds: deep_bins(ds, DEEP_FIELDS["xx", "yy"])),
              "deep", "xx and yy", n_points, skipped)
     return Core(values, ranges, residuals, n_points, extra={"skipped": skipped})

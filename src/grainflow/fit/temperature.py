@@ -20,6 +20,8 @@ GROUPS = ("thin", "deep")
 #: it pools bed bins over the deep runs, so only steady runs enter (fit.driver.run_fit)
 STEADY_DEEP_ONLY = True
 PARAMS = {}
+#: the profile fields of a deep bin's point: its bins are those where all have reliable errors
+DEEP_FIELDS = ("T", "gamma_dot")
 
 METHOD = ("sqrt(T) = A_T gamma_dot through the origin (errors in both coordinates) over the flowing thin "
           "steps (per P and pooled) and significant-gamma_dot deep bed bins; log-log slope for the exponent")
@@ -71,7 +73,7 @@ def core(thin, deep, params):
         for ds in deep:
             gd, gd_se = arr(ds, "gamma_dot"), se(ds, "gamma_dot")
             y, sy = sqrt_T(ds)
-            m = deep_bins(ds) & (gd > 3 * gd_se) & (gd > 0) & np.isfinite(y)
+            m = deep_bins(ds, DEEP_FIELDS) & (gd > 3 * gd_se) & (gd > 0) & np.isfinite(y)
             parts.append((gd[m], gd_se[m], y[m], sy[m]))
         x, sx, y, sy = (np.concatenate([p[i] for p in parts]) for i in range(4))
         with skipping(skipped, "A_T_deep"):

@@ -44,6 +44,9 @@ PARAMS = {"e_thin": 0.92, "small_fraction": 0.5}
 #: area fraction from which a bed bin counts as dense (random close packing is 0.82)
 DENSE_NU = 0.78
 VISC_UNITS = "m / (d sqrt(g d)) (stress per strain rate)"
+#: the profile fields of a deep bin's viscosities: its bins are those where all have reliable
+#: errors (nu and rho only classify a bin and need none)
+DEEP_FIELDS = ("gamma_dot", "sigma_yx", "sigma_f_yx")
 
 
 def small_points(gamma_dot, mask, fraction):
@@ -152,7 +155,7 @@ def _deep(deep, params, values, residuals, ranges, n_points, skipped):
     cols = {k: [] for k in ("gd", "gd_se", "sf", "sf_se", "s", "nu", "rho")}
     for ds in deep:
         gd, gd_se = arr(ds, "gamma_dot"), se(ds, "gamma_dot")
-        ok = deep_bins(ds) & (gd > 3 * gd_se) & (gd > 0)
+        ok = deep_bins(ds, DEEP_FIELDS) & (gd > 3 * gd_se) & (gd > 0)
         cols["gd"].append(gd[ok])
         cols["gd_se"].append(gd_se[ok])
         cols["sf"].append(-arr(ds, "sigma_f_yx")[ok])
@@ -170,7 +173,7 @@ def _deep(deep, params, values, residuals, ranges, n_points, skipped):
         gd, gd_se = arr(ds, "gamma_dot"), se(ds, "gamma_dot")
         sf, sf_se = -arr(ds, "sigma_f_yx"), se(ds, "sigma_f_yx")
         with np.errstate(invalid="ignore"):
-            sel = (deep_bins(ds) & (arr(ds, "nu") >= DENSE_NU) & (gd > 2 * gd_se) & (sf > 2 * sf_se))
+            sel = (deep_bins(ds, DEEP_FIELDS) & (arr(ds, "nu") >= DENSE_NU) & (gd > 2 * gd_se) & (sf > 2 * sf_se))
             dense.append((-arr(ds, "sigma_yx") / sf)[sel])
         residuals[f"dense_flowing_{deep_run(ds)}"] = {"y": np.asarray(ds["y"].values)[sel].tolist()}
     dense = np.concatenate(dense) if dense else np.zeros(0)
