@@ -51,13 +51,20 @@ causes:
       0.03 of delta_*, which puts delta_* at 0.35, between our up and down branches,
       instead of the paper's 0.26. The paper's step length and branch are not stated.
   thin.A:
-    category: protocol
+    category: reading of the paper
     evidence: >-
-      the same two flowing states as delta_* (docs/investigations/flowing_states.md): the
-      steep fall of the fitted branch (A = 66 against 25) is the jump from the up steps'
-      steady flow (rho 0.1-0.3) to the down steps' fast dilute state (rho ~ 0.01) at the
-      same delta; one branch F(rho, delta) = 0 through both (Birge ratio 1.9) describes
-      the ramp's history, not one state.
+      A is not determined apart from delta_*: near the branch's edge its fall is set by
+      A (delta^2 - delta_*^2), and the paper chose delta_* = 0.26 by assumption ("an
+      (unobserved) unstable branch which merges with the stable branch at delta ~ 0.26"),
+      where our free fit puts it at 0.35 (thin.delta_star: the ramp's two flowing states).
+      Holding the paper's delta_* and rho_*, the paper preset's nine ramps give A = 19.1 +-
+      1.0 (23.9 with rho_* free, which then runs to its bound 1), near the paper's 25 (run of
+      2026-12-22, fitted on results/paper/reduced/thin). Free, A also follows how finely the
+      ramp samples that edge: from the same three P = 40 preparations of that run at the same
+      timing, a step of 0.025 gives A = 28 +- 7 (ramps 36, 37, 26) where the paper's 0.01
+      gives 61 +- 6 (53, 58, 49), and steps of 3 + 6 time units instead of 5 + 10 leave it at
+      57 +- 34 (50, 102, 63). So quick (step 0.025) agrees and paper (0.01) does not through
+      the sampling of the edge, not through the layer's physics.
   thin.rho_star:
     category: protocol
     evidence: >-
@@ -66,8 +73,12 @@ causes:
       our layers visit no state there: just above yield the up steps flow at rho 0.11-0.22
       and the down steps at 0.005-0.02, the jammed steps sit at 0.97-1. The branch fitted
       through both flowing states turns at rho_* = 0.51 in each ramp alone (the replica
-      values in the claim's why) as in all three pooled, so rho_* is the form of the one
-      branch through the ramp's history, not a density the layer flows at.
+      values in the claim's why) as in all of them pooled, so rho_* is the form of the one
+      branch through the ramp's history, not a density the layer flows at. The branch meets
+      rho_* at its lowest delta, where the only flowing points are the first up steps after
+      the layer fluidises; their rho averages the fluidisation transient, which takes about
+      15 time units (rho falling from 0.46-0.59 to its steady 0.1-0.2), longer than a quick
+      ramp step (3 + 6 units) and as long as a paper one (5 + 10).
   thin.q_x_alpha:
     category: real disagreement
     evidence: >-
@@ -111,18 +122,6 @@ causes:
       kinetic_collapse_slope_own_g = 1.12 +- 0.03 (paper reference run of 2026-12-21),
       within the tolerance 0.2 of 1; so the 28 % is G_L's error at high density in our
       layers, within the G(nu) claim's own tolerance but amplified by mu_kin ~ nu G there.
-  thin.rho_star:
-    category: protocol
-    evidence: >-
-      rho_* is the third parameter of the fit that gives delta_* and A (one fluid branch
-      F(rho, delta) = 0 through every flowing step of the ramps), and the same two flowing
-      states set it (docs/investigations/flowing_states.md). The branch meets rho_* at its
-      lowest delta, where the only flowing points are the first up steps after the layer
-      fluidises; their rho averages the fluidisation transient, which takes about 15 time
-      units (rho falling from 0.46-0.59 to its steady 0.1-0.2), longer than a quick ramp
-      step (3 + 6 units) and as long as a paper one (5 + 10). Quick gives 0.468 +- 0.031,
-      the paper preset 0.508 +- 0.032 (2026-12-21), the same within their errors and
-      both below 0.6; the paper's ramp protocol is not stated.
   deep.rho_rms_P50V50:
     category: protocol
     evidence: >-

@@ -34,6 +34,8 @@ def test_a_disagreeing_claim_names_its_cause_and_others_do_not(tmp_path):
     ("causes:\n  x: {category: luck, evidence: e}\n", "category = 'luck'"),
     ("causes:\n  x: {category: protocol}\n", "exactly the keys"),
     ("causes:\n  x: {category: protocol, evidence: ' '}\n", "evidence"),
+    ("causes:\n  x: {category: protocol, evidence: a}\n  x: {category: protocol, evidence: b}\n",
+     r"causes\.yaml: key 'x' given twice \(again at line 3\)"),
 ])
 def test_a_malformed_causes_file_is_refused_naming_the_field(tmp_path, text, match):
     with pytest.raises(ValueError, match=match):

@@ -17,11 +17,33 @@ CAUSE_KEYS = ("category", "evidence")
 NO_CAUSE = "cause not yet established: no investigation is recorded in docs/claim_causes.yaml"
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """yaml's safe loader refusing a key given twice in one mapping (plain YAML keeps the
+    last one silently, so a second entry for a claim would hide the first)."""
+
+
+def _unique_mapping(loader, node, deep=False):
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise ValueError(f"key {key!r} given twice (again at line {key_node.start_mark.line + 1}): "
+                             "allowed once per mapping")
+        seen.add(key)
+    return loader.construct_mapping(node, deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _unique_mapping)
+
+
 def load_causes(path):
     """{claim id: {"category", "evidence"}} from ``path``; ValueError (one line, naming the
     file and the field) for a malformed entry."""
     with open(path) as fh:
-        data = yaml.safe_load(fh) or {}
+        try:
+            data = yaml.load(fh, Loader=_UniqueKeyLoader) or {}
+        except ValueError as err:
+            raise ValueError(f"{path}: {err}") from None
     causes = data.get("causes", {}) if isinstance(data, dict) else None
     if not isinstance(causes, dict):
         raise ValueError(f"{path}: 'causes' must be a mapping of claim id -> {{category, evidence}}")
