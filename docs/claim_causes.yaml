@@ -72,7 +72,7 @@ causes:
       rho_* is the point where the fitted branch turns (the saddle-node at delta_*), and
       our layers visit no state there: just above yield the up steps flow at rho 0.11-0.22
       and the down steps at 0.005-0.02, the jammed steps sit at 0.97-1. The branch fitted
-      through both flowing states turns at rho_* = 0.51 in each ramp alone (the replica
+      through both flowing states turns at rho_* = 0.49-0.57 in each ramp alone (the replica
       values in the claim's why) as in all of them pooled, so rho_* is the form of the one
       branch through the ramp's history, not a density the layer flows at. The branch meets
       rho_* at its lowest delta, where the only flowing points are the first up steps after
@@ -104,14 +104,17 @@ causes:
     category: reading of the paper
     evidence: >-
       the pole of G_L: the paper puts it at nu_c = 0.82, "the random close packing limit",
-      but our deep beds (mu = 0.3, polydispersity 0.2) pack to 0.828 in their lower half
-      (deep.nu_bulk, paper scale) and their bed bins reach 0.82, where G_L is far above the
-      measured G (ln(G/G_L) down to -0.8 at nu 0.80-0.82). With G_L's pole at the pole the
-      deep data give themselves (fits/gnu.json nu_c_fit_deep = 0.836 +- 0.002), the rms is
-      rms_log_luding_own_pole_deep = 0.14 +- 0.04 (paper reference run of 2026-12-22, all
-      runs steady and force-balanced), within the tolerance 0.3; the thin layers (mu = 0.5)
-      give their own pole at 0.809 (thin rms 0.24 at 0.82, 0.08 at its own pole): the
-      packing limit depends on the friction, which the paper's single nu_c does not say.
+      but our deep beds (mu = 0.3, polydispersity 0.2) pack beyond it: of the 189 bed bins
+      with reliable errors in the paper reference run of 2026-12-22 (08:04), 106 have nu
+      0.82-0.85, where G_L has no value, and below it G_L is far above the measured G (median
+      ln(G/G_L) -0.49 at nu 0.78-0.80 and -0.69 at 0.80-0.82, near 0 below 0.7). With the
+      pole the data give themselves (fits/gnu.json nu_c_fit_deep = 0.847) G_L fits no better
+      (rms_log_luding_own_pole_deep = 1.42): the densest bins creep (T small, G up to 4e3),
+      and their G rises toward packing far more slowly than G_L's pole. In the run of 05:20,
+      before the bins were restricted to reliable errors, 79 bins, none above 0.82, gave rms
+      0.54 and 0.14 at their own pole 0.836. The thin layers (mu = 0.5) give their own pole
+      at 0.809 (thin rms 0.24 at 0.82, 0.08 at its own pole): the packing limit depends on
+      the friction, which the paper's single nu_c does not say.
   thin.kinetic_collapse:
     category: real disagreement
     evidence: >-
