@@ -71,8 +71,10 @@ def test_changing_one_ramp_reruns_only_that_pressure(smoke_run):
         path.write_text(original)
     assert out.returncode == 0, out.stdout
     jobs = planned_jobs(out.stdout)
-    assert jobs.get("simulate_thin_ramp") == 1 and jobs.get("reduce_thin_ramp") == 1
-    assert "sim/thin/P30_ramp.nc" in out.stdout
+    # the override is the pressure's: its every seed (smoke: thin.seeds = 2) reruns, no other
+    assert jobs.get("simulate_thin_ramp") == 2 and jobs.get("reduce_thin_ramp") == 2
+    assert "sim/thin/P30_ramp.nc" in out.stdout and "sim/thin/P30_seed2_ramp.nc" in out.stdout
+    assert "sim/thin/P20_seed2_ramp.nc" not in out.stdout.split("Job stats")[0]
     for rule in ("simulate_thin_prep", "simulate_relaxation", "simulate_deep", "simulate_deep_prep",
                  "reduce_deep_profiles", "solve_continuum"):
         assert rule not in jobs, (rule, jobs)
