@@ -1,8 +1,10 @@
 """q(rho) exponents from synthetic thin ramps and deep profiles built with known q functions."""
 
+import numpy as np
 import pytest
 
 from grainflow.fit import q_exponents
+from grainflow.fit.data import deep_bins, reliable_bins
 
 from .synthetic import TRUE, make_deep, make_thin
 
@@ -43,10 +45,6 @@ def test_deep_bins_with_unreliable_errors_are_left_out():
     """A bin whose error is only the conservative bound (``X_se_reliable`` = 0 for a field the
     fit reads) does not enter the deep fit: its point is corrupted here, and the fit still
     recovers the truth; the flag of a field the fit does not read changes nothing."""
-    import numpy as np
-
-    from grainflow.fit.data import deep_bins, reliable_bins
-
     clean = q_exponents.core([], [make_deep()], {}).values["alpha_deep"]
     deep = make_deep()
     bad = (deep["y"].values > 30) & (deep["y"].values < 40)
