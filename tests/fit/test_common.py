@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from grainflow.fit.common import (bootstrap, fit_through_origin, pressure_key, pressure_of, resample,
-                                  weighted_fit)
+from grainflow.fit.common import (bootstrap, fit_through_origin, median_se, pressure_key, pressure_of,
+                                  resample, weighted_fit)
 
 
 def test_weighted_fit_stderr_has_the_right_coverage():
@@ -100,6 +100,17 @@ def test_bootstrap_of_a_mean():
     boot, good = bootstrap(lambda g: {"m": float(g[0][0]["x"].values[0])}, [[ds]], n_boot=400, seed=1)
     assert good == 400
     assert boot["m"] == pytest.approx(float(ds["x_se"].values[0]) * np.sqrt(19 / 20), rel=0.15)
+
+
+def test_median_se_is_the_asymptotic_error_of_a_median():
+    """The median of n normal values has se sqrt(pi/2) sigma / sqrt(n); resampling gives it,
+    the same for the same values, and no error below 3 values."""
+    values = np.random.default_rng(5).normal(3.0, 2.0, 400)
+    med, err = median_se(values)
+    assert med == np.median(values)
+    assert err == pytest.approx(np.sqrt(np.pi / 2) * 2.0 / np.sqrt(400), rel=0.2)
+    assert median_se(values) == (med, err)
+    assert np.isnan(median_se([1.0, 2.0])[1])
 
 
 def test_pressure_from_the_attribute_only():

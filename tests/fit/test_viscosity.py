@@ -1,5 +1,6 @@
 """mu_f, the full-stress intercept, the kinetic collapse and full/fluid viscosity on synthetic data."""
 
+import numpy as np
 import pytest
 
 from grainflow.fit import viscosity
@@ -17,7 +18,31 @@ def test_mu_f_thin_and_deep():
         assert v[key].stderr < 0.05 * TRUE["mu_f"]
     # synthetic -sigma_yx = delta P with gamma_dot -> 0 at delta_2: a finite yield stress
     assert v["full_stress_intercept_P40"].value == pytest.approx(TRUE["delta_2"] * 40, rel=0.15)
-    assert v["full_over_fluid_dense"].value > 100 * v["full_over_fluid_dilute"].value
+    assert v["full_over_fluid_near_solid"].value > 100 * v["full_over_fluid_dilute"].value
+
+
+def test_full_over_fluid_near_solid_is_1_over_q_on_the_solid_side():
+    """Synthetic sigma^f = q(rho) sigma with q = (1 - rho)^alpha: the ratio of the selected
+    bins is 1/q of bins with rho >= 0.75, so the median lies in 1/q's range there, with an
+    error from the spread of the bins; bins of the sheared zone (rho < 0.75) do not enter."""
+    runs = ("P10V5", "P10V50", "P50V5")
+    deep = [make_deep(run, seed=k) for k, run in enumerate(runs)]
+    out = viscosity.core([], deep, check_params({}, viscosity.PARAMS))
+    near = out.values["full_over_fluid_near_solid"]
+    rho = np.concatenate([out.residuals[f"near_solid_flowing_{run}"]["rho"] for run in runs])
+    assert rho.min() >= 0.75 and out.n_points["full_over_fluid_near_solid"] == rho.size >= 9
+    lo, hi = (1 - 0.75) ** -TRUE["alpha"], (1 - rho.max()) ** -TRUE["alpha"]
+    assert lo <= near.value <= hi
+    assert 0 < near.stderr < near.value
+
+
+def test_full_over_fluid_near_solid_skipped_without_solid_side_bins():
+    """A bed fluidised throughout (rho < 0.75 everywhere) has no value, and says why."""
+    ds = make_deep("P10V5", seed=1)
+    ds["rho"] = ds["rho"] * 0.5
+    out = viscosity.core([], [ds], check_params({}, viscosity.PARAMS))
+    assert "full_over_fluid_near_solid" not in out.values
+    assert "rho >= 0.75" in out.extra["skipped"]["full_over_fluid_near_solid"]
 
 
 def test_kinetic_collapse_slope_recovered():

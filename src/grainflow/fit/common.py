@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-__all__ = ["FitOut", "TooFewPoints", "skipping", "weighted_fit", "fit_through_origin", "resample", "bootstrap", "constant",
+__all__ = ["FitOut", "TooFewPoints", "skipping", "weighted_fit", "fit_through_origin", "resample", "bootstrap", "median_se", "constant",
            "record", "pressure_of", "pressure_key", "run_of", "SE_FLOOR"]
 
 #: relative floor on y standard errors (see the module docstring)
@@ -234,6 +234,17 @@ def bootstrap(estimate, groups, n_boot=200, seed=12345):
         v = v[np.isfinite(v)]
         out[k] = float(np.std(v, ddof=1)) if v.size >= 10 else float("nan")
     return out, good
+
+
+def median_se(values, n_boot=1000, seed=12345):
+    """Median of ``values`` and its standard error from resampling the values themselves
+    (bootstrap with a fixed seed, so the same values give the same error); NaN se for
+    fewer than 3 values."""
+    v = np.asarray(values, dtype=float)
+    if v.size < 3:
+        return float(np.median(v)) if v.size else math.nan, math.nan
+    draws = np.random.default_rng(seed).choice(v, (int(n_boot), v.size))
+    return float(np.median(v)), float(np.std(np.median(draws, axis=1), ddof=1))
 
 
 # ---------------------------------------------------------------------------

@@ -15,27 +15,35 @@
   with mu_kin evaluated at the G each step's own p_f, nu, T give (the equation of
   state, as fit gnu measures it) instead of G_L (the error of G not propagated).
 - mu_f_deep: as mu_f over the bed bins of all deep runs with a significant
-  strain rate (gamma_dot > 3 se); full_over_fluid_dense: mean of
+  strain rate (gamma_dot > 3 se); full_over_fluid_near_solid: median of
   mu/mu_f = sigma_yx/sigma^f_yx (the ratio of the full to the fluid viscosity
-  at the same strain rate) over the dense flowing bins: bed bins with
-  nu >= DENSE_NU, a measurable strain rate (gamma_dot > 2 se) and a measurable
-  fluid stress (sigma^f_yx > 2 se) (the full viscosity diverges as
-  nu -> nu_c, mu_f stays finite); full_over_fluid_dilute: the same over the
-  most dilute quarter of the significant-gamma_dot bins.
+  at the same strain rate) over the flowing bed bins on the solid side of the
+  interface: rho >= SOLID_SIDE_RHO, a measurable strain rate (gamma_dot > 2 se)
+  and a measurable fluid stress (sigma^f_yx > 2 se).  The paper's full viscosity
+  diverges as nu -> nu_c and rho -> 1 while mu_f stays finite: the ratio is
+  1/q(rho), so the approach to the solid is selected by rho; the deep beds sit at
+  nu 0.78-0.85 over most of their flowing part, so a cut on nu does not select
+  it.  Its se resamples the bins (the ratio grows steeply with rho, so a mean
+  would be carried by the few bins nearest rho = 1).  full_over_fluid_dense: the
+  same median over the flowing bins with nu >= DENSE_NU, whatever their rho;
+  full_over_fluid_dilute: the mean over the most dilute quarter of the
+  significant-gamma_dot bins.
 """
 
 import numpy as np
 
-from grainflow.fit.common import fit_through_origin, pressure_key, skipping, weighted_fit
+from grainflow.fit.common import fit_through_origin, median_se, pressure_key, skipping, weighted_fit
 from grainflow.fit.data import STRESS_UNITS, arr, deep_bins, deep_run, se, thin_steps
 from grainflow.fit.driver import Core, Value, finite_range
 from grainflow.theory.kinetic import g_luding, g_measured, shear_viscosity
+from grainflow.theory.order_parameter import SOLID_SIDE_RHO
 
 __all__ = ["core", "METHOD", "PARAMS", "GROUPS", "small_points"]
 
 METHOD = ("-sigma^f_yx = mu_f gamma_dot through the origin over the smallest-gamma_dot flowing steps "
           "(thin, per P and pooled) or significant-gamma_dot bed bins (deep); kinetic collapse with "
-          "mu_kin(nu, T, G_L); full/fluid viscosity ratio in the densest and most dilute bed bins")
+          "mu_kin(nu, T, G_L); full/fluid viscosity ratio in the flowing bed bins on the solid side of the "
+          "interface, the dense ones and the most dilute ones")
 #: the groups of reduced files this fit reads
 GROUPS = ("thin", "deep")
 #: it pools bed bins over the deep runs, so only steady runs enter (fit.driver.run_fit)
@@ -151,41 +159,51 @@ def _thin(thin, params, values, residuals, ranges, n_points, skipped):
                                           "std/mean over pressures of -sigma^f_yx/gamma_dot slopes (all flowing)")
 
 
+def _ratio_value(values, n_points, skipped, key, ratios, what):
+    """The median of ``ratios`` (mu/mu_f of the selected bins) as constant ``key``, its se
+    from resampling the bins (:func:`median_se`); at least 3 bins, else skipped."""
+    ratios = np.concatenate(ratios) if ratios else np.zeros(0)
+    ratios = ratios[np.isfinite(ratios)]
+    if ratios.size < 3:
+        skipped[key] = f"{ratios.size} {what}: need at least 3"
+        return
+    med, med_se = median_se(ratios)
+    values[key] = Value(med, med_se, "1", f"median sigma_yx/sigma^f_yx (= mu/mu_f) over the {what}")
+    n_points[key] = int(ratios.size)
+
+
 def _deep(deep, params, values, residuals, ranges, n_points, skipped):
     cols = {k: [] for k in ("gd", "gd_se", "sf", "sf_se", "s", "nu", "rho")}
+    near_solid, dense = [], []
     for ds in deep:
-        gd, gd_se = arr(ds, "gamma_dot"), se(ds, "gamma_dot")
-        ok = deep_bins(ds, DEEP_FIELDS) & (gd > 3 * gd_se) & (gd > 0)
-        cols["gd"].append(gd[ok])
-        cols["gd_se"].append(gd_se[ok])
-        cols["sf"].append(-arr(ds, "sigma_f_yx")[ok])
-        cols["sf_se"].append(se(ds, "sigma_f_yx")[ok])
-        cols["s"].append(-arr(ds, "sigma_yx")[ok])
-        cols["nu"].append(arr(ds, "nu")[ok])
-        cols["rho"].append(arr(ds, "rho")[ok])
-        residuals[f"profile_{deep_run(ds)}"] = {
-            "nu": arr(ds, "nu")[ok].tolist(), "rho": arr(ds, "rho")[ok].tolist(),
-            "mu_full": (-arr(ds, "sigma_yx")[ok] / gd[ok]).tolist(),
-            "mu_fluid": (-arr(ds, "sigma_f_yx")[ok] / gd[ok]).tolist()}
-    c = {k: np.concatenate(v) for k, v in cols.items()}
-    dense = []
-    for ds in deep:
+        bins = deep_bins(ds, DEEP_FIELDS)
         gd, gd_se = arr(ds, "gamma_dot"), se(ds, "gamma_dot")
         sf, sf_se = -arr(ds, "sigma_f_yx"), se(ds, "sigma_f_yx")
-        with np.errstate(invalid="ignore"):
-            sel = (deep_bins(ds, DEEP_FIELDS) & (arr(ds, "nu") >= DENSE_NU) & (gd > 2 * gd_se) & (sf > 2 * sf_se))
-            dense.append((-arr(ds, "sigma_yx") / sf)[sel])
-        residuals[f"dense_flowing_{deep_run(ds)}"] = {"y": np.asarray(ds["y"].values)[sel].tolist()}
-    dense = np.concatenate(dense) if dense else np.zeros(0)
-    dense = dense[np.isfinite(dense)]
-    if dense.size >= 3:
-        values["full_over_fluid_dense"] = Value(float(np.mean(dense)), float(np.std(dense, ddof=1) / np.sqrt(dense.size)),
-                                                "1", f"mean sigma_yx/sigma^f_yx (= mu/mu_f) over the dense flowing "
-                                                f"bed bins (nu >= {DENSE_NU}, gamma_dot and sigma^f_yx > 2 se)")
-        n_points["full_over_fluid_dense"] = int(dense.size)
-    else:
-        skipped["full_over_fluid_dense"] = (f"{dense.size} dense flowing bed bins (nu >= {DENSE_NU}, gamma_dot and "
-                                            "sigma^f_yx > 2 se): need at least 3")
+        s, nu, rho = -arr(ds, "sigma_yx"), arr(ds, "nu"), arr(ds, "rho")
+        ok = bins & (gd > 3 * gd_se) & (gd > 0)
+        for key, v in (("gd", gd), ("gd_se", gd_se), ("sf", sf), ("sf_se", sf_se), ("s", s), ("nu", nu),
+                       ("rho", rho)):
+            cols[key].append(v[ok])
+        run = deep_run(ds)
+        residuals[f"profile_{run}"] = {"nu": nu[ok].tolist(), "rho": rho[ok].tolist(),
+                                       "mu_full": (s[ok] / gd[ok]).tolist(), "mu_fluid": (sf[ok] / gd[ok]).tolist()}
+        with np.errstate(invalid="ignore", divide="ignore"):
+            flowing = bins & (gd > 2 * gd_se) & (sf > 2 * sf_se)
+            ratio = s / sf
+            solid_side = flowing & (rho >= SOLID_SIDE_RHO)
+            dense_sel = flowing & (nu >= DENSE_NU)
+        near_solid.append(ratio[solid_side])
+        dense.append(ratio[dense_sel])
+        y = np.asarray(ds["y"].values)
+        residuals[f"near_solid_flowing_{run}"] = {"y": y[solid_side].tolist(), "rho": rho[solid_side].tolist(),
+                                                  "ratio": ratio[solid_side].tolist()}
+        residuals[f"dense_flowing_{run}"] = {"y": y[dense_sel].tolist()}
+    c = {k: np.concatenate(v) for k, v in cols.items()}
+    _ratio_value(values, n_points, skipped, "full_over_fluid_near_solid", near_solid,
+                 f"flowing bed bins on the solid side of the interface (rho >= {SOLID_SIDE_RHO}, "
+                 "gamma_dot and sigma^f_yx > 2 se)")
+    _ratio_value(values, n_points, skipped, "full_over_fluid_dense", dense,
+                 f"dense flowing bed bins (nu >= {DENSE_NU}, gamma_dot and sigma^f_yx > 2 se)")
     small = small_points(c["gd"], np.ones(c["gd"].size, bool), float(params["small_fraction"]))
     with skipping(skipped, "mu_f_deep"):
         fit = fit_through_origin(c["gd"][small], c["sf"][small], c["sf_se"][small], c["gd_se"][small])
@@ -199,10 +217,10 @@ def _deep(deep, params, values, residuals, ranges, n_points, skipped):
     if ok.sum() >= 8:
         order = np.argsort(c["nu"][ok])
         r = ratio[ok][order]
-        q = max(2, r.size // 4)
-        for key, part, what in (("full_over_fluid_dilute", r[:q], "most dilute"),):
-            values[key] = Value(float(np.mean(part)), float(np.std(part, ddof=1) / np.sqrt(part.size)), "1",
-                                f"mean sigma_yx/sigma^f_yx (= mu/mu_f) over the {what} quarter of bed bins")
+        part = r[:max(2, r.size // 4)]
+        values["full_over_fluid_dilute"] = Value(
+            float(np.mean(part)), float(np.std(part, ddof=1) / np.sqrt(part.size)), "1",
+            "mean sigma_yx/sigma^f_yx (= mu/mu_f) over the most dilute quarter of bed bins")
 
 
 def core(thin, deep, params):

@@ -38,6 +38,7 @@ from grainflow.io.atomic import atomic_path
 from grainflow.plots.data import finite_or_none as _finite
 from grainflow.report.causes import cause_text
 from grainflow.reduce.steady import is_not_steady
+from grainflow.theory.order_parameter import SOLID_SIDE_RHO
 
 COLUMNS = ("id", "section", "quantity", "paper", "reproduced", "uncertainty", "tolerance", "verdict", "why",
            "status", "protocol", "seed_spread", "kind", "figure")
@@ -184,10 +185,11 @@ def _deep_claims(table1, runs):
               ("derived", "deep_normal_anisotropy"), figure="deep_stress"),
         Claim("deep.mu_f", "deep", "mu_f at small local gamma_dot (deep profiles)", paper.MU_F, 3.0,
               ("fit", "viscosity", "mu_f_deep"), figure="deep_rates"),
-        Claim("deep.full_viscosity_diverges", "deep", "mu/mu_f = sigma_yx/sigma^f_yx over the dense flowing bed bins "
-              "(nu >= 0.78, gamma_dot and sigma^f_yx > 2 se; full viscosity diverges, mu_f finite: we ask >= 10)",
+        Claim("deep.full_viscosity_diverges", "deep", "median mu/mu_f = sigma_yx/sigma^f_yx over the flowing bed "
+              f"bins on the solid side of the interface (rho >= {SOLID_SIDE_RHO:g}, gamma_dot and sigma^f_yx > 2 se; "
+              "the full viscosity diverges as rho -> 1, mu_f stays finite: we ask >= 10)",
               10.0, 0.0,
-              ("fit", "viscosity", "full_over_fluid_dense"), kind="at_least", figure="deep_viscosity"),
+              ("fit", "viscosity", "full_over_fluid_near_solid"), kind="at_least", figure="deep_viscosity"),
         Claim("deep.bagnold", "deep", f"exponent of the Reynolds stress vs gamma_dot (Bagnold: "
               f"{paper.BAGNOLD_EXPONENT:g})", paper.BAGNOLD_EXPONENT, 0.3,
               ("fit", "deep_stress", "bagnold_exponent"), figure="deep_rates"),

@@ -14,6 +14,7 @@ from grainflow.fit.continuum import md_interface_width
 from grainflow.fit.ramps import ends_flowing, flowing_steps, ramp_directions, relaxation_times
 from grainflow.plots.data import var
 from grainflow.reduce.steady import is_not_steady
+from grainflow.theory.order_parameter import SOLID_SIDE_RHO
 
 
 class Metric(NamedTuple):
@@ -130,19 +131,15 @@ def deep_nu_bulk(deep):
     return float(np.mean(vals)), (float(np.std(vals) / np.sqrt(len(vals))) if len(vals) > 1 else None)
 
 
-#: bins of a deep run in its sheared zone: the bed where the order parameter is below this
-SHEARED_RHO = 0.75
-
-
 def sheared_zone(ds):
-    """Bulk bins of a deep run in its sheared zone: rho < SHEARED_RHO (the fluidised top and
+    """Bulk bins of a deep run in its sheared zone: rho < SOLID_SIDE_RHO (the fluidised top and
     the interface) with grains present (nu > 0.05).  The static part below, whose normal
     stresses the preparation set, is left out."""
     nu, _ = var(ds, "nu")
     rho, _ = var(ds, "rho")
     bulk = np.asarray(ds["bulk"].values, dtype=bool) if "bulk" in ds else np.ones(nu.shape, bool)
     with np.errstate(invalid="ignore"):
-        return bulk & (nu > 0.05) & (rho < SHEARED_RHO)
+        return bulk & (nu > 0.05) & (rho < SOLID_SIDE_RHO)
 
 
 def deep_normal_anisotropy(deep):

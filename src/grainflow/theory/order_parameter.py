@@ -31,8 +31,12 @@ __all__ = [
     "RHO_STAR", "A_PAPER", "DELTA_STAR", "Q_EXPONENT", "QX_EXPONENT", "QY_EXPONENT", "QY_BETA",
     "MU_F", "check_model", "stress_factor", "free_energy_slope", "free_energy_slope_drho",
     "fluid_branch", "unstable_branch", "solid_unstable_delta", "q_shear", "q_x", "q_y",
-    "fluid_stress",
+    "fluid_stress", "SOLID_SIDE_RHO",
 ]
+
+#: order parameter from which a bin of a profile is on the solid side of the fluid-solid
+#: interface (the sheared zone lies below; q(rho) = (1 - rho)^2.5 < 0.03 above it)
+SOLID_SIDE_RHO = 0.75
 
 
 def check_model(rho_star=RHO_STAR, A=A_PAPER, delta_star=DELTA_STAR):
