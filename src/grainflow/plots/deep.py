@@ -16,6 +16,7 @@ from grainflow.plots.style import (
     new_figure, no_data, robust_range,
 )
 from grainflow.plots.thin import q_fit_curve, gnu_figure, ratio
+from grainflow.theory.order_parameter import SOLID_SIDE_RHO
 
 DEEP_E = published.E_DEEP  #: restitution of the deep-layer material, if a file does not say
 PROFILE_RUNS = ("P10V5", "P10V50", "P50V5", "P50V50")
@@ -204,7 +205,9 @@ def plot_deep_rates(inp):
 
 
 def plot_deep_viscosity(inp):
-    """Full -sigma_yx/gamma_dot (closed) and fluid -sigma^f_yx/gamma_dot (open) vs nu and rho."""
+    """Full -sigma_yx/gamma_dot (closed) and fluid -sigma^f_yx/gamma_dot (open) vs nu and rho; the
+    solid side of the interface (rho >= SOLID_SIDE_RHO, where deep.full_viscosity_diverges takes
+    its bins) shaded."""
     fig, (ax_n, ax_r) = new_figure(2)
     res = FigureResult(fig)
     mus = []
@@ -241,7 +244,13 @@ def plot_deep_viscosity(inp):
     ax_n.set_xlim(right=1.0)
     ax_r.set_xlim(-0.03, 1.03)
     ax_n.axvline(published.NU_C, color="0.5", ls=":", lw=1, label=rf"$\nu_c = {published.NU_C:g}$")
+    ax_r.axvspan(SOLID_SIDE_RHO, 1.03, color="0.9", zorder=0,
+                 label=rf"solid side, $\rho \geq {SOLID_SIDE_RHO:g}$ (divergence claim's bins)")
     handles, labels = ax_n.get_legend_handles_labels()
+    for h, lab in zip(*ax_r.get_legend_handles_labels()):
+        if lab not in labels:
+            handles.append(h)
+            labels.append(lab)
     fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.02), ncol=4, fontsize=7,
                frameon=False)
     return res
