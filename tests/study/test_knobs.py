@@ -79,6 +79,24 @@ def test_cli_rejects_bad_params(tmp_path, capsys):
     assert rc == 1 and "seed" in capsys.readouterr().err
 
 
+def test_protocol_knob_in_two_processes_gives_the_rows_of_one(tables, tmp_path):
+    """The protocol knob's ramps side by side (workers = 2, spawned processes) give every
+    value of the serial run, and the total CPU time counts the workers."""
+    csv = tmp_path / "protocol.csv"
+    run_knob("protocol", PARAMS, str(csv), workers=2)
+    serial = pd.read_csv(tables["protocol"][0])
+    frame = pd.read_csv(csv)
+    assert list(frame["setting"]) == list(serial["setting"])
+    pd.testing.assert_series_equal(frame["value"], serial["value"])
+    cpu = []
+    for path in (csv, tables["protocol"][0]):
+        with open(sidecar_path(str(path))) as fh:
+            cpu.append(json.load(fh)["total_cpu_s"])
+    assert cpu[0] >= 0.8 * cpu[1]  # the workers' CPU is counted
+    with pytest.raises(ValueError, match="workers"):
+        run_knob("protocol", PARAMS, str(csv), workers=0)
+
+
 def test_protocol_knob_takes_the_claims_run_as_its_base(tmp_path):
     base = {"n_grains": 40, "Lx": 8.0, "Ly": 5.0, "P": 30.0, "prep_time": 0.2, "delta_start": 0.1,
             "delta_max": 0.5, "delta_min": 0.1, "delta_step": 0.4, "settle_time": 0.02,

@@ -9,6 +9,7 @@ import sys
 from grainflow import config as gfconfig
 from grainflow import paper
 from grainflow.io.provenance import config_hash, stage_hash
+from grainflow.study.driver import PARALLEL_KNOBS
 
 # Jobs call the `grainflow` command of the Python running Snakemake, even when
 # its virtual environment is not activated (a conda env, when used, comes first).
@@ -111,6 +112,14 @@ def study_params(wildcards):
     extra = ({"thin_base": gfconfig.thin_threshold_protocol(config, PRESET)}
              if wildcards.knob == "protocol" else {})
     return gfconfig.to_json({**_STUDY_BASE, **extra})
+
+
+def study_threads(wildcards):
+    """Cores of one knob's job: the knobs whose runs are independent (PARALLEL_KNOBS of
+    grainflow.study.driver: the protocol knob's ramps) take every core of the invocation
+    (their job runs that many processes side by side), the others the preset's engine
+    threads."""
+    return workflow.cores if wildcards.knob in PARALLEL_KNOBS else THREADS
 
 
 wildcard_constraints:

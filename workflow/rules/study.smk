@@ -14,7 +14,7 @@ rule study_knob:
     params:
         study=study_params,
         code=code_of("study"),
-    threads: THREADS
+    threads: study_threads
     resources:
         runtime=RUNTIME["deep"],
         mem_mb=4000,
@@ -23,7 +23,7 @@ rule study_knob:
     message:
         "Speed-accuracy study of {wildcards.knob}"
     shell:
-        "grainflow study {wildcards.knob} --params {params.study:q} --out {output.csv} "
+        "grainflow study {wildcards.knob} --params {params.study:q} --workers {threads} --out {output.csv} "
         "--plot {output.png} 2> {log}"
 
 

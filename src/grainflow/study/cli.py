@@ -17,6 +17,9 @@ def register(subparsers):
     p.add_argument("--plot", help="output PNG of the Pareto plot (knob)")
     p.add_argument("--inputs", nargs="*", default=[], help="the knobs' CSVs (recommend)")
     p.add_argument("--keep-workdir", action="store_true", help="keep the simulations (debugging)")
+    p.add_argument("--workers", type=int, default=1,
+                   help="processes for the independent runs of a knob that has them (protocol: its "
+                        "ramps); the results do not depend on it (default 1)")
     p.set_defaults(func=_run)
 
 
@@ -30,5 +33,5 @@ def _run(args):
         raise ValueError("grainflow study KNOB needs --params JSON")
     from grainflow.study.driver import run_knob
 
-    run_knob(args.knob, args.params, args.out, args.plot, keep_workdir=args.keep_workdir)
+    run_knob(args.knob, args.params, args.out, args.plot, keep_workdir=args.keep_workdir, workers=args.workers)
     return 0

@@ -21,9 +21,11 @@ KNOBS = {
     "contact_model": ("grainflow.study.contact_model", "clamp_fn"),
     "extremes": ("grainflow.study.extremes", None),
 }
+#: knobs whose runs are independent: their module's ``run`` takes ``workers`` (processes)
+PARALLEL_KNOBS = ("protocol",)
 
 
-def run_knob(knob, params, out, plot=None, keep_workdir=False):
+def run_knob(knob, params, out, plot=None, keep_workdir=False, workers=1):
     """Measure ``knob`` with ``params`` (dict or JSON text, see common.parse_params).
 
     out: CSV path (``KNOB.json`` with the column descriptions is written beside
@@ -31,10 +33,14 @@ def run_knob(knob, params, out, plot=None, keep_workdir=False):
     figure where its module has ``plot(frame, path, preset)`` (extremes: no
     cost-error trade to plot).  Simulations run in a
     temporary directory beside ``out``, removed afterwards unless
-    ``keep_workdir``.  Returns the table as a pandas DataFrame.
+    ``keep_workdir``; workers: processes for a knob of PARALLEL_KNOBS (its runs are
+    independent; the results do not depend on it).  The total CPU time counts
+    the worker processes.  Returns the table as a pandas DataFrame.
     """
     if knob not in KNOBS:
         raise ValueError(f"knob = {knob!r}: allowed {list(KNOBS)}")
+    if isinstance(workers, bool) or int(workers) != workers or workers < 1:
+        raise ValueError(f"workers = {workers!r} out of range: an integer >= 1")
     params = parse_params(params)
     module_name, group = KNOBS[knob]
     module = importlib.import_module(module_name)
@@ -43,15 +49,16 @@ def run_knob(knob, params, out, plot=None, keep_workdir=False):
     os.makedirs(directory, exist_ok=True)
     workdir = tempfile.mkdtemp(prefix=f".{knob}.work.", dir=directory)
     _warm_once()
-    t0, c0 = time.perf_counter(), time.process_time()
+    t0, c0 = time.perf_counter(), _cpu_s()
     log(f"{knob}: preset {params['preset']}, scale {sc}")
+    options = {"workers": int(workers)} if knob in PARALLEL_KNOBS else {}
     try:
-        table = module.run(params, sc, workdir)
+        table = module.run(params, sc, workdir, **options)
     finally:
         if not keep_workdir:
             shutil.rmtree(workdir, ignore_errors=True)
     meta = {"preset": params["preset"], "scale": sc, "params": params,
-            "total_cpu_s": time.process_time() - c0, "total_wall_s": time.perf_counter() - t0,
+            "total_cpu_s": _cpu_s() - c0, "total_wall_s": time.perf_counter() - t0,
             "code_hash": _code_hash()}
     frame = table.write(out, meta)
     if plot and hasattr(module, "plot"):
@@ -60,6 +67,14 @@ def run_knob(knob, params, out, plot=None, keep_workdir=False):
         pareto_plot(frame, plot, f"{knob} ({params['preset']}): cost vs error", group=group)
     log(f"{knob}: {len(frame)} rows -> {out} ({meta['total_wall_s']:.1f} s wall)")
     return frame
+
+
+def _cpu_s():
+    """CPU seconds of this process and of its ended child processes (the workers)."""
+    import resource
+
+    child = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + child.ru_utime + child.ru_stime
 
 
 _WARM = []

@@ -1,5 +1,7 @@
 """Knob ``protocol``: how the ramp is run moves the thresholds.
 
+Its ramps are independent, so they can run side by side (``workers`` processes).
+
 Variants of the thin-layer ramp, each changing one thing from the base: the
 run behind the threshold claims (``params["thin_base"]``: the preset's size,
 preparation and ramp at the relax pressure) when the workflow passes it, else
@@ -70,8 +72,56 @@ def intermittent_steps(reduced):
         return int(np.sum(ds["flow_state"].values.astype(str) == "intermittent"))
 
 
-def run(params, scale, workdir):
-    """Measure the protocol knob; returns a :class:`Table`."""
+def _map(func, tasks, workers):
+    """``[func(t) for t in tasks]``, in ``workers`` processes when more than one (each
+    task runs its own simulations, so the results do not depend on ``workers``)."""
+    if workers <= 1 or len(tasks) <= 1:
+        return [func(t) for t in tasks]
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from grainflow.dem import warm_cache
+
+    # spawn: a fresh interpreter per worker (a forked Numba thread pool can hang); each
+    # loads the compiled kernels before its first task, outside the tasks' timed costs
+    with ProcessPoolExecutor(min(workers, len(tasks)), mp_context=multiprocessing.get_context("spawn"),
+                             initializer=warm_cache, initargs=(False,)) as pool:
+        return list(pool.map(func, tasks))
+
+
+def _prepare(task):
+    """The compacted preparation of one seed: (path, Cost)."""
+    (base, geometry, cfg, engine, P, workdir), seed = task
+    return pipeline.prepare_thin(workdir, f"protocol_s{seed}", geometry, cfg, engine, base["prep_time"], seed)
+
+
+def _ramp(task):
+    """One variant's ramp from its seed's preparation, reduced and fitted: the row tuple of
+    :func:`run`."""
+    (base, geometry, cfg, engine, P, workdir), (variant, seed, step, settle, preparation, dt_factor), \
+        (prep, cost) = task
+    tag = f"protocol_{variant}_{seed}_{step:g}_{settle:g}" + (f"_dt{dt_factor:g}" if dt_factor != 1.0 else "")
+    run_engine = pipeline.engine_section(engine, dt=engine["dt"] * dt_factor)
+    ramp = {**base, "delta_step": step, "settle_time": settle}
+    if preparation == "presheared":
+        prep, pre_cost = preshear(prep, os.path.join(workdir, f"{tag}_prep.npz"),
+                                  pipeline.ramp_protocol(base), P, cfg, engine)
+        cost = cost + pre_cost
+    traj, ramp_cost = pipeline.ramp_thin(workdir, tag, prep, geometry, cfg, run_engine,
+                                         pipeline.ramp_protocol(ramp), seed)
+    reduced = pipeline.reduce_thin(traj)
+    res = thin_fits.thin_constants(reduced, P, workdir, tag, OBSERVABLES)
+    n_int = intermittent_steps(reduced)
+    log(f"protocol {variant} seed {seed} step {step:g} settle {settle:g} {preparation} "
+        f"dt {run_engine['dt']:.4g}: "
+        + ", ".join(f"{o} = {res[o][0]:.4g}" for o in OBSERVABLES) + f", intermittent {n_int}")
+    return variant, seed, step, settle, preparation, res, n_int, cost + ramp_cost, run_engine["dt"]
+
+
+def run(params, scale, workdir, workers=1):
+    """Measure the protocol knob; returns a :class:`Table`.  workers: processes that run
+    the preparations, then the ramps, side by side (results do not depend on it; each
+    row's cost is its own process's CPU time)."""
     table = Table("protocol", PARAM_COLUMNS)
     # the base is the run behind the threshold claims when the workflow gives it
     # (so the seed spread is that run's), else the scale's own thin layer
@@ -96,30 +146,10 @@ def run(params, scale, workdir):
     for f in scale.get("dt_factors", ()):
         variants += [("dt", s, base["delta_step"], base["settle_time"], "compacted", float(f))
                      for s in seeds[:int(scale.get("dt_seeds", 1))]]
-    preps = {}
-    results = []
-    for variant, seed, step, settle, preparation, dt_factor in variants:
-        tag = f"protocol_{variant}_{seed}_{step:g}_{settle:g}" + (f"_dt{dt_factor:g}" if dt_factor != 1.0 else "")
-        run_engine = pipeline.engine_section(engine, dt=engine["dt"] * dt_factor)
-        if seed not in preps:
-            preps[seed] = pipeline.prepare_thin(workdir, f"protocol_s{seed}", geometry, cfg, engine,
-                                                base["prep_time"], seed)
-        prep, cost = preps[seed]
-        ramp = {**base, "delta_step": step, "settle_time": settle}
-        if preparation == "presheared":
-            prep, pre_cost = preshear(prep, os.path.join(workdir, f"{tag}_prep.npz"),
-                                      pipeline.ramp_protocol(base), P, cfg, engine)
-            cost = cost + pre_cost
-        traj, ramp_cost = pipeline.ramp_thin(workdir, tag, prep, geometry, cfg, run_engine,
-                                             pipeline.ramp_protocol(ramp), seed)
-        reduced = pipeline.reduce_thin(traj)
-        res = thin_fits.thin_constants(reduced, P, workdir, tag, OBSERVABLES)
-        n_int = intermittent_steps(reduced)
-        results.append((variant, seed, step, settle, preparation, res, n_int, cost + ramp_cost,
-                        run_engine["dt"]))
-        log(f"protocol {variant} seed {seed} step {step:g} settle {settle:g} {preparation} "
-            f"dt {run_engine['dt']:.4g}: "
-            + ", ".join(f"{o} = {res[o][0]:.4g}" for o in OBSERVABLES) + f", intermittent {n_int}")
+    setup = (base, geometry, cfg, engine, P, workdir)
+    seeds_used = list(dict.fromkeys(v[1] for v in variants))
+    preps = dict(zip(seeds_used, _map(_prepare, [(setup, s) for s in seeds_used], workers)))
+    results = _map(_ramp, [(setup, v, preps[v[1]]) for v in variants], workers)
     base_runs = [r for r in results if r[0] in ("base", "seed")]
     ref = {o: float(np.nanmean([r[5][o][0] for r in base_runs])) if any(
         math.isfinite(r[5][o][0]) for r in base_runs) else math.nan for o in OBSERVABLES}
