@@ -12,10 +12,11 @@ from grainflow.report import conclusive, reference
 from grainflow.report.claims import COLUMNS, write_claims_csv
 
 
-def _record(folder, output, rule, start, end, incomplete=False, job=None):
+def _record(folder, output, rule, start, end, incomplete=False, job=None, shellcmd=None):
     name = base64.b64encode(output.encode()).decode()
     (folder / name).write_text(json.dumps({"rule": rule, "starttime": start, "endtime": end,
-                                           "incomplete": incomplete, "job_hash": job or hash(output)}))
+                                           "incomplete": incomplete, "job_hash": job or hash(output),
+                                           "shellcmd": shellcmd}))
 
 
 @pytest.fixture
@@ -47,6 +48,21 @@ def test_jobs_and_cost_come_from_snakemakes_records(metadata):
     assert cost["busy_hours"] == pytest.approx((7200.5 + 36) / 3600)  # 1000-8200.5, then 9000-9036
     assert cost["simulation_span_hours"] == pytest.approx(7200.5 / 3600)
     assert reference.cost_summary(reference.snakemake_jobs(metadata / "absent", "results/paper"))["jobs"] == 0
+
+
+def test_a_job_counts_the_cores_its_command_gave_it(metadata):
+    """A job run with --workers 2 (or --threads 2) holds two cores for its wall time; a job
+    whose command names no cores counts the preset's threads."""
+    _record(metadata, "results/paper/study/protocol.csv", "study_knob", 9100.0, 10900.0,
+            shellcmd="grainflow study protocol --params '{}' --workers 2 --out results/paper/study/protocol.csv")
+    _record(metadata, "results/paper/sim/thin/P40_prep.npz", "simulate_thin_prep", 100.0, 460.0,
+            shellcmd="grainflow simulate thin-prep --scene '{}' --threads 1 --out results/paper/sim/thin/P40_prep.npz")
+    jobs = {j.rule: j for j in reference.snakemake_jobs(metadata, "results/paper")}
+    assert (jobs["study_knob"].cores, jobs["simulate_thin_prep"].cores, jobs["render_report"].cores) == (2, 1, None)
+    cost = reference.cost_summary(list(jobs.values()), threads=1)
+    assert cost["by_rule"]["study_knob"]["core_hours"] == pytest.approx(2 * 1800 / 3600)
+    assert cost["by_rule"]["simulate_thin_prep"]["core_hours"] == pytest.approx(360 / 3600)
+    assert reference.cost_summary([jobs["render_report"]], threads=3)["core_hours"] == pytest.approx(3 * 36 / 3600)
 
 
 def _rows():

@@ -15,6 +15,7 @@ import csv
 import json
 import math
 import os
+import re
 import shutil
 import statistics
 from dataclasses import dataclass
@@ -34,12 +35,15 @@ SIMULATION_RULES = ("warm_numba_cache", "study_knob")
 
 @dataclass(frozen=True)
 class Job:
-    """One finished Snakemake job: its rule, start and end (epoch seconds) and outputs."""
+    """One finished Snakemake job: its rule, start and end (epoch seconds), outputs, and the
+    cores its command line gave it (``--threads N`` or ``--workers N`` of our commands;
+    None: it names none)."""
 
     rule: str
     start: float
     end: float
     outputs: tuple
+    cores: object = None
 
     @property
     def seconds(self):
@@ -73,11 +77,19 @@ def snakemake_jobs(metadata_dir, results):
         if not isinstance(start, (int, float)) or not isinstance(end, (int, float)):
             continue
         # one job's outputs share its job_hash; each output has its own start and end
-        entry = by_job.setdefault((data.get("rule", "?"), data.get("job_hash", start)), [start, end, []])
+        entry = by_job.setdefault((data.get("rule", "?"), data.get("job_hash", start)),
+                                  [start, end, [], job_cores(data.get("shellcmd"))])
         entry[0], entry[1] = min(entry[0], start), max(entry[1], end)
         entry[2].append(output)
-    return sorted((Job(rule, start, end, tuple(sorted(outs))) for (rule, _), (start, end, outs) in by_job.items()),
-                  key=lambda j: j.start)
+    return sorted((Job(rule, start, end, tuple(sorted(outs)), cores)
+                   for (rule, _), (start, end, outs, cores) in by_job.items()), key=lambda j: j.start)
+
+
+def job_cores(shellcmd):
+    """The cores a job's command gave it: N of its ``--threads N`` or ``--workers N`` (the
+    options by which the workflow's rules pass ``{threads}``), None when it has neither."""
+    found = re.search(r"--(?:threads|workers) (\d+)\b", shellcmd or "")
+    return int(found.group(1)) if found else None
 
 
 def busy_seconds(jobs):
@@ -92,10 +104,10 @@ def busy_seconds(jobs):
 
 
 def cost_summary(jobs, threads=1):
-    """The cost of a run from its jobs: job-hours (sum of job wall times x ``threads``, i.e.
-    core-hours of one-thread jobs), the wall span from the first start to the last end, the
+    """The cost of a run from its jobs: core-hours (sum of job wall times x the job's cores,
+    ``threads`` for a job whose command names none), the wall span from the first start to the last end, the
     busy wall time (:func:`busy_seconds`, the span without pauses between invocations), the
-    span of the simulations alone, and the job-hours per rule."""
+    span of the simulations alone, and the core-hours per rule."""
     if not jobs:
         return {"jobs": 0, "core_hours": 0.0, "span_hours": 0.0, "busy_hours": 0.0,
                 "simulation_span_hours": 0.0, "started": None, "finished": None, "by_rule": {}}
@@ -103,7 +115,7 @@ def cost_summary(jobs, threads=1):
     for job in jobs:
         entry = by_rule.setdefault(job.rule, {"jobs": 0, "core_hours": 0.0})
         entry["jobs"] += 1
-        entry["core_hours"] += job.seconds * threads / 3600.0
+        entry["core_hours"] += job.seconds * (threads if job.cores is None else job.cores) / 3600.0
     sims = [j for j in jobs if j.rule.startswith("simulate_") or j.rule in SIMULATION_RULES]
     start, end = min(j.start for j in jobs), max(j.end for j in jobs)
     iso = lambda t: datetime.fromtimestamp(t, timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")  # noqa: E731
