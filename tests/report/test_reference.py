@@ -52,17 +52,17 @@ def test_jobs_and_cost_come_from_snakemakes_records(metadata):
 
 def test_a_job_counts_the_cores_its_command_gave_it(metadata):
     """A job run with --workers 2 (or --threads 2) holds two cores for its wall time; a job
-    whose command names no cores counts the preset's threads."""
+    whose command names no cores (a fit, a figure, the report: rules of one thread) one."""
     _record(metadata, "results/paper/study/protocol.csv", "study_knob", 9100.0, 10900.0,
             shellcmd="grainflow study protocol --params '{}' --workers 2 --out results/paper/study/protocol.csv")
     _record(metadata, "results/paper/sim/thin/P40_prep.npz", "simulate_thin_prep", 100.0, 460.0,
             shellcmd="grainflow simulate thin-prep --scene '{}' --threads 1 --out results/paper/sim/thin/P40_prep.npz")
     jobs = {j.rule: j for j in reference.snakemake_jobs(metadata, "results/paper")}
-    assert (jobs["study_knob"].cores, jobs["simulate_thin_prep"].cores, jobs["render_report"].cores) == (2, 1, None)
-    cost = reference.cost_summary(list(jobs.values()), threads=1)
+    assert (jobs["study_knob"].cores, jobs["simulate_thin_prep"].cores, jobs["render_report"].cores) == (2, 1, 1)
+    cost = reference.cost_summary(list(jobs.values()))
     assert cost["by_rule"]["study_knob"]["core_hours"] == pytest.approx(2 * 1800 / 3600)
     assert cost["by_rule"]["simulate_thin_prep"]["core_hours"] == pytest.approx(360 / 3600)
-    assert reference.cost_summary([jobs["render_report"]], threads=3)["core_hours"] == pytest.approx(3 * 36 / 3600)
+    assert reference.cost_summary([jobs["render_report"]])["core_hours"] == pytest.approx(36 / 3600)
 
 
 def _rows():

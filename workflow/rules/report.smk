@@ -70,7 +70,6 @@ rule reference:
         code=code_of("report"),
         name=FID,
         config_hash=study_config_hash(FID),
-        threads=THREADS,
         root=REFERENCE_ROOT,
     threads: 1
     resources:
@@ -82,5 +81,5 @@ rule reference:
         "Keeping the {params.name} preset's results in {params.root}/{params.name}/"
     shell:
         "grainflow reference --preset-name {params.name} --claims {input.claims} --fits {input.fits} "
-        "--figures {input.figures} --threads {params.threads} "
+        "--figures {input.figures} "
         "--config-hash {params.config_hash} --out {params.root}/{params.name} --stamp {output} 2> {log}"

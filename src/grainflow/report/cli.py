@@ -53,7 +53,6 @@ def register(subparsers):
     r.add_argument("--results", default="",
                    help="the preset's results folder whose jobs make the cost (default: the folder "
                         "holding --claims' report/ folder, i.e. results/PRESET)")
-    r.add_argument("--threads", type=int, default=1, help="threads per job of the preset")
     r.add_argument("--config-hash", required=True, help="hash of the resolved preset and config")
     r.add_argument("--out", required=True, help="output folder (reference/PRESET)")
     r.add_argument("--stamp", default="", help="also write the summary JSON here (the rule's output)")
@@ -72,7 +71,7 @@ def run_reference(args):
 
     rows = reference.read_claims(args.claims)
     results = args.results or os.path.dirname(os.path.dirname(os.path.normpath(args.claims)))
-    cost = reference.cost_summary(reference.snakemake_jobs(args.metadata, results), args.threads)
+    cost = reference.cost_summary(reference.snakemake_jobs(args.metadata, results))
     summary = reference.make_summary(args.preset_name, rows, cost, git_commit(),
                                      {stage: stage_hash(stage) for stage in CODE_OF}, args.config_hash)
     reference.write_reference(args.out, args.claims, args.fits, args.figures, summary)

@@ -36,14 +36,13 @@ SIMULATION_RULES = ("warm_numba_cache", "study_knob")
 @dataclass(frozen=True)
 class Job:
     """One finished Snakemake job: its rule, start and end (epoch seconds), outputs, and the
-    cores its command line gave it (``--threads N`` or ``--workers N`` of our commands;
-    None: it names none)."""
+    cores it held (:func:`job_cores`)."""
 
     rule: str
     start: float
     end: float
     outputs: tuple
-    cores: object = None
+    cores: int = 1
 
     @property
     def seconds(self):
@@ -86,10 +85,11 @@ def snakemake_jobs(metadata_dir, results):
 
 
 def job_cores(shellcmd):
-    """The cores a job's command gave it: N of its ``--threads N`` or ``--workers N`` (the
-    options by which the workflow's rules pass ``{threads}``), None when it has neither."""
+    """The cores a job held: N of its command's ``--threads N`` or ``--workers N`` (the
+    options by which the workflow's rules pass ``{threads}``), else 1 (a rule that passes
+    neither has ``threads: 1``)."""
     found = re.search(r"--(?:threads|workers) (\d+)\b", shellcmd or "")
-    return int(found.group(1)) if found else None
+    return int(found.group(1)) if found else 1
 
 
 def busy_seconds(jobs):
@@ -103,10 +103,9 @@ def busy_seconds(jobs):
     return total
 
 
-def cost_summary(jobs, threads=1):
-    """The cost of a run from its jobs: core-hours (sum of job wall times x the job's cores,
-    ``threads`` for a job whose command names none), the wall span from the first start to the last end, the
-    busy wall time (:func:`busy_seconds`, the span without pauses between invocations), the
+def cost_summary(jobs):
+    """The cost of a run from its jobs: core-hours (sum of job wall times x the job's cores),
+    the wall span from the first start to the last end, the busy wall time (:func:`busy_seconds`, the span without pauses between invocations), the
     span of the simulations alone, and the core-hours per rule."""
     if not jobs:
         return {"jobs": 0, "core_hours": 0.0, "span_hours": 0.0, "busy_hours": 0.0,
@@ -115,7 +114,7 @@ def cost_summary(jobs, threads=1):
     for job in jobs:
         entry = by_rule.setdefault(job.rule, {"jobs": 0, "core_hours": 0.0})
         entry["jobs"] += 1
-        entry["core_hours"] += job.seconds * (threads if job.cores is None else job.cores) / 3600.0
+        entry["core_hours"] += job.seconds * job.cores / 3600.0
     sims = [j for j in jobs if j.rule.startswith("simulate_") or j.rule in SIMULATION_RULES]
     start, end = min(j.start for j in jobs), max(j.end for j in jobs)
     iso = lambda t: datetime.fromtimestamp(t, timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")  # noqa: E731
