@@ -290,7 +290,7 @@ def test_scratch_bytes_is_what_the_force_kernel_allocates():
 
     sim = bench.make_simulation(read_lammps_data(BED500), bench.SCENE)
     sim.run(2)
-    iscr, fscr = K.pair_scratch(int(sim._start[-1]))
+    iscr, fscr = K.pair_scratch(sim._start)
     assert sim._start[-1] > 100
     assert bench.scratch_bytes(sim) == iscr.nbytes + fscr.nbytes
 

@@ -6,7 +6,8 @@ import pytest
 
 from grainflow.dem import EngineSettings, Material, PlateControl, Simulation, make_state, plate_chain
 from dem_helpers import random_bed
-from grainflow.dem.neighbors import chunk_bounds
+from grainflow.dem.layout import RAD, XREF, YREF
+from grainflow.dem.neighbors import TOUCHING_PAIR_COST, chunk_bounds, pair_cost, slab_bounds
 
 
 def listed_pairs(sim):
@@ -99,3 +100,48 @@ def test_chunk_bounds_balance_pairs():
     b = chunk_bounds(start, 2)
     assert b[0] == 0 and b[-1] == 100 and b[1] == 50
     assert chunk_bounds(start, 1).tolist() == [0, 100]
+    cost = np.concatenate(([0.0], np.cumsum(np.r_[np.full(50, 3.0), np.ones(50)])))
+    assert chunk_bounds(cost, 2)[1] == 34  # half the cost: 100 of 200
+
+
+def test_pair_cost_counts_pairs_touching_at_the_build():
+    state, plates = random_bed(spacing=0.97)
+    sim = Simulation(state, Material(), EngineSettings(skin=0.3), plates)
+    pa, start, nbr, Lx = sim._pa, sim._start, sim._nbr, sim._Lx
+    rows = np.repeat(np.arange(sim.n), np.diff(start))
+    dx = pa[XREF, rows] - pa[XREF, nbr]
+    dx -= Lx * np.round(dx / Lx)
+    touching = np.hypot(dx, pa[YREF, rows] - pa[YREF, nbr]) < pa[RAD, rows] + pa[RAD, nbr]
+    assert 0 < touching.sum() < touching.size
+    want = np.bincount(rows, np.where(touching, TOUCHING_PAIR_COST, 1.0), minlength=sim.n)
+    np.testing.assert_allclose(pair_cost(pa, start, nbr, Lx), np.r_[0.0, np.cumsum(want)])
+
+
+def touched_rows(start, nbr, lo, hi):
+    """Smallest and largest+1 row the pairs of rows lo..hi-1 touch (themselves and partners)."""
+    parts = [np.arange(lo, hi), nbr[start[lo]:start[hi]]]
+    rows = np.concatenate(parts)
+    return (rows.min(), rows.max() + 1) if rows.size else (lo, lo)
+
+
+@pytest.mark.parametrize("threads", [2, 3])
+def test_slabs_of_one_phase_never_touch_the_same_grain(threads):
+    """The threaded loop computes slabs 0, 2, 4, ... at once, then 1, 3, 5, ...:
+    the grains each touches must lie apart (else two threads add to one grain)."""
+    state, plates = random_bed(Lx=40.0, rows=24, spacing=0.99, jitter=0.02)
+    sim = Simulation(state, Material(), EngineSettings(skin=0.3), plates)
+    slabs = slab_bounds(sim._pa, sim._start, sim._nbr, sim._Lx, threads)
+    assert slabs.shape == (2 * threads + 1,) and slabs[0] == 0 and slabs[-1] == sim.n
+    assert np.all(np.diff(slabs) > 0), "a bed this size splits into real slabs"
+    spans = [touched_rows(sim._start, sim._nbr, slabs[s], slabs[s + 1]) for s in range(2 * threads)]
+    for s in range(2 * threads - 2):
+        assert spans[s][1] <= spans[s + 2][0], s
+    cost = pair_cost(sim._pa, sim._start, sim._nbr, sim._Lx)[slabs]
+    np.testing.assert_allclose(np.diff(cost), cost[-1] / (2 * threads), rtol=0.15)
+
+
+def test_slabs_fall_back_to_one_where_a_bed_is_too_thin():
+    """A bed of a few rows cannot keep slabs apart: every pair goes in the first."""
+    state, plates = random_bed(Lx=12.0, rows=3)
+    sim = Simulation(state, Material(), EngineSettings(skin=0.3), plates)
+    assert slab_bounds(sim._pa, sim._start, sim._nbr, sim._Lx, 2).tolist() == [0] + [sim.n] * 4

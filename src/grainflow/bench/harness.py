@@ -392,8 +392,8 @@ def scratch_bytes(sim):
     loop allocates it per call, so ``array_bytes`` does not see it)."""
     from grainflow.dem import kernels as K
 
-    iscr, fscr = K.pair_scratch(1)
-    return int(sim._start[-1]) * (iscr.shape[0] * iscr.itemsize + fscr.shape[0] * fscr.itemsize)
+    iscr, fscr = K.pair_scratch(sim._start)
+    return int(iscr.nbytes + fscr.nbytes)
 
 
 def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profile=0):
@@ -543,7 +543,7 @@ def force_passes(sim, reps=200):
     except (AttributeError, ImportError) as err:
         raise RuntimeError(f"force passes need engine internals that are gone: {err}") from err
     n, Lx = pa.shape[1], prm[K.P_LX]
-    iscr, fscr = K.pair_scratch(nbr.shape[0])
+    iscr, fscr = K.pair_scratch(start)
     u0 = np.uint64(0)
     nc, nn = K._sort_pairs(0, n, pa, start, nbr, Lx, u0, iscr)
     end = np.uint64(nc)
@@ -551,11 +551,11 @@ def force_passes(sim, reps=200):
         "sort": (K._sort_pairs, (0, n, pa, start, nbr, Lx, u0, iscr)),
         "clear": (K._end_contacts, (iscr[K.S_APART], u0, nn, cdt, cfn, cst)),
         "gather": (K._gather_contacts, (pa, nbr, cdt, ct0, cst, Lx, 0.0, iscr[K.S_PAIR],
-                                        iscr[K.S_ROW], fscr, u0, end)),
+                                        iscr[K.S_OWNER], fscr, u0, end)),
         "law": (K._contact_law, (fscr, u0, end, prm[K.P_KN], prm[K.P_KT], prm[K.P_GN],
                                  prm[K.P_MU], sim.material.clamp_fn, 0.0, prm[K.P_MAXOV])),
         "scatter": (K._scatter_contacts, (pa, nbr, cdt, cfn, cst, pa[FX], pa[FY], pa[TQ],
-                                          iscr[K.S_PAIR], iscr[K.S_ROW], fscr, u0, end, u0)),
+                                          iscr[K.S_PAIR], iscr[K.S_OWNER], fscr, u0, end, u0)),
     }
     out = {}
     for name, (fn, args) in calls.items():

@@ -11,9 +11,9 @@ Gear (fifth order, unscaled derivatives r_k = d^k x/dt^k): Taylor predictor;
 forces at the predicted state; corrector r_k += c_k (k!/2) dt^(2-k) (a - a_p)
 with c = (3/16, 251/360, 1, 11/18, 1/6, 1/60).
 Plates are rigid bodies that only translate; their grains follow them.
-The threaded loop gives each thread a fixed range of rows of the pair list
-and its own force buffer, summed in a fixed order, so a run is bitwise
-deterministic for a given thread count.
+The threaded loop splits the pair list into slabs of rows that two threads
+never add forces to at once (``advance_threads``), in a fixed order, so a run
+is bitwise deterministic for a given thread count.
 """
 
 import math
@@ -39,8 +39,9 @@ U = np.uint64
 
 
 #: integer scratch rows of the force kernel (uint32, (3, pairs)): the touching
-#: pairs, their rows i, and the listed pairs not touching
-S_PAIR, S_ROW, S_APART = range(3)
+#: pairs, the listed pairs not touching, and the row i of every listed pair
+#: (filled by ``pair_scratch``)
+S_PAIR, S_APART, S_OWNER = range(3)
 #: float scratch rows, one column per touching pair: what the contact law reads
 #: (separation, summed radii and inverse masses, relative velocity, R_i w_i,
 #: R_j w_j, stored delta_t) and what it returns (force on i, F_t, delta_t,
@@ -51,11 +52,19 @@ C_ROWS = 15
 
 
 @jit
-def pair_scratch(npairs):
-    """Scratch of ``pair_forces`` for a pair list of npairs pairs: (uint32
-    (3, npairs), float64 (C_ROWS, npairs))."""
+def pair_scratch(start):
+    """Scratch of ``pair_forces`` for the pair list with row starts ``start``
+    (CSR, N + 1): (uint32 (3, pairs), float64 (C_ROWS, pairs)); its S_OWNER
+    row holds the row i of each listed pair, so the kernel's first pass runs
+    over the pairs in one flat loop."""
+    npairs = start[start.shape[0] - 1]
     n = max(npairs, 1)
-    return np.empty((3, n), np.uint32), np.empty((C_ROWS, n))
+    iscr = np.empty((3, n), np.uint32)
+    owner = iscr[S_OWNER]
+    for i in range(start.shape[0] - 1):
+        for k in range(start[i], start[i + 1]):
+            owner[k] = i
+    return iscr, np.empty((C_ROWS, n))
 
 
 @jit
@@ -84,48 +93,46 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
     nc, nn = _sort_pairs(lo, hi, pa, start, nbr, Lx, base, iscr)
     _end_contacts(iscr[S_APART], base, nn, cdt, cfn, cst)
     end = base + nc
-    _gather_contacts(pa, nbr, cdt, ct0, cst, Lx, t_eval, iscr[S_PAIR], iscr[S_ROW], fscr, base, end)
+    _gather_contacts(pa, nbr, cdt, ct0, cst, Lx, t_eval, iscr[S_PAIR], iscr[S_OWNER], fscr, base, end)
     nbad = _contact_law(fscr, base, end, k_n, k_t, gamma_n, mu, clamp, h, maxov)
-    _scatter_contacts(pa, nbr, cdt, cfn, cst, fx, fy, tq, iscr[S_PAIR], iscr[S_ROW], fscr,
+    _scatter_contacts(pa, nbr, cdt, cfn, cst, fx, fy, tq, iscr[S_PAIR], iscr[S_OWNER], fscr,
                       base, end, U(lo))
     return nbad
 
 
 @jit
 def _sort_pairs(lo, hi, pa, start, nbr, Lx, base, scratch):
-    """Listed pairs of rows lo..hi-1 into touching (pair index and row into
-    scratch[0], scratch[1]) and not touching (scratch[2]), each list from
-    column base on; returns their lengths."""
+    """Listed pairs of rows lo..hi-1 into touching (scratch[S_PAIR]) and not
+    touching (scratch[S_APART]), each list from column base on; returns their
+    lengths.  One flat loop over the
+    pairs (rows from scratch[S_OWNER]): a loop over rows with an inner loop of
+    2-3 pairs mispredicts the inner loop's exit at every row."""
     x = pa[X0]
     y = pa[Y0]
     rad = pa[RAD]
-    ck = scratch[0]
-    ci = scratch[1]
-    cn = scratch[2]
+    ck = scratch[S_PAIR]
+    cn = scratch[S_APART]
+    owner = scratch[S_OWNER]
     hLx = 0.5 * Lx
     one = U(1)
     nc = base
     nn = base
-    for i in range(U(lo), U(hi)):
-        xi = x[i]
-        yi = y[i]
-        ri = rad[i]
-        for k in range(U(start[i]), U(start[i + one])):
-            j = U(nbr[k])
-            dx = xi - x[j]
-            if dx > hLx:
-                dx -= Lx
-            elif dx < -hLx:
-                dx += Lx
-            dy = yi - y[j]
-            rsum = ri + rad[j]
-            touching = U(not dx * dx + dy * dy >= rsum * rsum)
-            # branch-free: write both slots, advance the list the pair belongs to
-            ck[nc] = k
-            ci[nc] = i
-            cn[nn] = k
-            nc += touching
-            nn += one - touching
+    for k in range(U(start[lo]), U(start[hi])):
+        i = U(owner[k])
+        j = U(nbr[k])
+        dx = x[i] - x[j]
+        if dx > hLx:
+            dx -= Lx
+        elif dx < -hLx:
+            dx += Lx
+        dy = y[i] - y[j]
+        rsum = rad[i] + rad[j]
+        touching = U(not dx * dx + dy * dy >= rsum * rsum)
+        # branch-free: write both slots, advance the list the pair belongs to
+        ck[nc] = k
+        cn[nn] = k
+        nc += touching
+        nn += one - touching
     return nc - base, nn - base
 
 
@@ -143,7 +150,7 @@ def _end_contacts(cn, base, nn, cdt, cfn, cst):
 
 @jit
 def _gather_contacts(pa, nbr, cdt, ct0, cst, Lx, t_eval, ck, ci, fscr, lo, hi):
-    """What the contact law reads of the touching pairs ck[lo:hi] (rows ci),
+    """What the contact law reads of the touching pairs ck[lo:hi] (pair k in row ci[k]),
     into the C_DX..C_D0 rows of fscr; a pair that starts touching gets its
     start time t_eval and delta_t = 0."""
     x = pa[X0]
@@ -156,7 +163,7 @@ def _gather_contacts(pa, nbr, cdt, ct0, cst, Lx, t_eval, ck, ci, fscr, lo, hi):
     hLx = 0.5 * Lx
     for c in range(lo, hi):
         k = U(ck[c])
-        i = U(ci[c])
+        i = U(ci[k])
         j = U(nbr[k])
         dx = x[i] - x[j]
         if dx > hLx:
@@ -228,7 +235,7 @@ def _contact_law(fscr, lo, hi, k_n, k_t, gamma_n, mu, clamp, h, maxov):
 
 @jit
 def _scatter_contacts(pa, nbr, cdt, cfn, cst, fx, fy, tq, ck, ci, fscr, lo, hi, first_row):
-    """Add the forces of the touching pairs ck[lo:hi] (rows ci) to the grains
+    """Add the forces of the touching pairs ck[lo:hi] (pair k in row ci[k]) to the grains
     (fx, fy, tq) and store their history, in list order.
 
     A row's contributions accumulate in registers and are added to its total
@@ -247,7 +254,7 @@ def _scatter_contacts(pa, nbr, cdt, cfn, cst, fx, fy, tq, ck, ci, fscr, lo, hi, 
     tqi = 0.0
     for c in range(lo, hi):
         k = U(ck[c])
-        i = U(ci[c])
+        i = U(ci[k])
         j = U(nbr[k])
         new_row = i != cur
         fx[cur] += fxi if new_row else 0.0
@@ -622,7 +629,7 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
     integ = iprm[I_INTEG]
     clamp = iprm[I_CLAMP] != 0
     gc = _gear_coefficients(dt)
-    scratch = pair_scratch(nbr.shape[0])
+    scratch = pair_scratch(start)
     done = 0
     pending = False  # the free grains' finishing half of the previous step is still to do
     while done < nsteps:
@@ -665,39 +672,38 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
 
 @pjit
 def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf,
-                    pimp, pnimp, pidx, pptr, prm, iprm, clock, stepc, nsteps, mid_step, bounds,
-                    buf):
-    """``advance`` with the particle and pair loops split over threads.
+                    pimp, pnimp, pidx, pptr, prm, iprm, clock, stepc, nsteps, mid_step, slabs):
+    """``advance`` with the particle and pair loops split over T threads.
 
-    bounds (T+1): row ranges of the pair list per thread; buf (T-1, 3, N):
-    force buffers of threads 1..T-1 (thread 0 adds into the FX, FY, TQ rows),
-    summed in thread order (deterministic).  Two
-    parallel regions per step: forces, then (fused) force sum + finishing half
-    of this step + first half of the next.
+    slabs (2T+1): row ranges of the pair list, 2T slabs whose pairs touch
+    only grains of their own slab and the next (``neighbors.slab_bounds``).
+    The forces are computed in two parallel regions, thread c taking slab 2c
+    then slab 2c+1, so no two threads ever add to the same grain: no force
+    buffers, and the order of the additions is fixed (deterministic).  A
+    third region runs the finishing half of this step fused with the first
+    half of the next.
     """
     N = pa.shape[1]
-    T = bounds.shape[0] - 1
+    T = (slabs.shape[0] - 1) // 2
     dt = prm[P_DT]
     g = prm[P_G]
     Lx = prm[P_LX]
     integ = iprm[I_INTEG]
     clamp = iprm[I_CLAMP] != 0
     gc = _gear_coefficients(dt)
-    scratch = pair_scratch(nbr.shape[0])  # each thread uses its own rows' columns
+    scratch = pair_scratch(start)  # each slab uses its own rows' columns
     pl = np.empty(T + 1, np.int64)
     for c in range(T + 1):
         pl[c] = (N * c) // T
     d2c = np.zeros(T)
     badc = np.zeros(T, np.bool_)
-    nbadc = np.zeros(T, np.int64)
+    nbadc = np.zeros(2 * T, np.int64)
     done = 0
-    pending = False  # the previous step's force sum and finishing half are still to do
+    pending = False  # the previous step's finishing half is still to do
     while done < nsteps:
         if not mid_step:
             # one parallel region: finish the previous step and start this one
             for c in prange(T):
-                if pending:
-                    _sum_buffers(pl[c], pl[c + 1], pa, buf)
                 if integ == GEAR:
                     if pending:
                         d2, bad = correct_predict_gear(pl[c], pl[c + 1], pa, body, gc, g, dt, Lx)
@@ -720,16 +726,13 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
                 return REBUILD, done, 0
         mid_step = False
         t_eval = clock[0] + dt
-        for c in prange(T):
-            if c == 0:  # the first thread adds into the grains' own (zeroed) force rows
-                fxc, fyc, tqc = pa[FX], pa[FY], pa[TQ]
-            else:
-                b = buf[c - 1]
-                b[:, :] = 0.0
-                fxc, fyc, tqc = b[0], b[1], b[2]
-            nbadc[c] = pair_forces(bounds[c], bounds[c + 1], pa, start, nbr, cdt, ct0, cfn, cst,
-                                   fxc, fyc, tqc, Lx, prm[P_KN], prm[P_KT], prm[P_GN],
-                                   prm[P_MU], clamp, dt, t_eval, prm[P_MAXOV], scratch)
+        for phase in range(2):
+            for c in prange(T):
+                s = 2 * c + phase
+                nbadc[s] = pair_forces(slabs[s], slabs[s + 1], pa, start, nbr, cdt, ct0, cfn, cst,
+                                       pa[FX], pa[FY], pa[TQ], Lx, prm[P_KN], prm[P_KT],
+                                       prm[P_GN], prm[P_MU], clamp, dt, t_eval, prm[P_MAXOV],
+                                       scratch)
         nbad = nbadc.sum()
         if nbad > 0:
             return BLOWUP_OVERLAP, done, nbad
@@ -737,7 +740,6 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
             pending = True
         else:
             for c in prange(T):
-                _sum_buffers(pl[c], pl[c + 1], pa, buf)
                 if integ == GEAR:
                     correct_gear(pl[c], pl[c + 1], pa, body, gc, g)
                 else:
@@ -747,24 +749,6 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
         stepc[0] += 1
         done += 1
     return OK, done, 0
-
-
-@jit
-def _sum_buffers(lo, hi, pa, buf):
-    """Forces and torques of particles lo..hi-1: the first thread's (already in
-    the FX, FY, TQ rows) plus the other threads' buffers, in thread order."""
-    T = buf.shape[0]
-    for i in range(U(lo), U(hi)):
-        sx = pa[FX, i]
-        sy = pa[FY, i]
-        st = pa[TQ, i]
-        for t in range(T):
-            sx += buf[t, 0, i]
-            sy += buf[t, 1, i]
-            st += buf[t, 2, i]
-        pa[FX, i] = sx
-        pa[FY, i] = sy
-        pa[TQ, i] = st
 
 
 @jit
@@ -779,7 +763,7 @@ def evaluate_forces(pa, start, nbr, cdt, ct0, cfn, cst, prm, iprm, t_eval):
     return pair_forces(0, N, pa, start, nbr, cdt, ct0, cfn, cst, pa[FX], pa[FY], pa[TQ],
                        prm[P_LX], prm[P_KN], prm[P_KT], prm[P_GN], prm[P_MU],
                        iprm[I_CLAMP] != 0, 0.0, t_eval, prm[P_MAXOV],
-                       pair_scratch(nbr.shape[0]))
+                       pair_scratch(start))
 
 
 @jit

@@ -249,10 +249,81 @@ def max_cutoff(radius, body, skin):
     return max(2 * rmax_free, rmax_free + rmax_plate) + skin, rmax_free
 
 
-def chunk_bounds(start, nchunks):
+def chunk_bounds(cost, nchunks):
     """Row ranges that split the pair list into ``nchunks`` pieces of nearly equal
-    pair counts (for the threaded force loop); int64 array of nchunks + 1."""
-    n = start.shape[0] - 1
-    targets = (np.arange(1, nchunks) * (start[-1] / nchunks)).astype(np.int64)
-    inner = np.searchsorted(start[:-1], targets, side="left")
+    cost; cost: cumulative cost over rows (N + 1, such as the CSR ``start``
+    for pair counts, or ``pair_cost``).  int64 array of nchunks + 1."""
+    n = cost.shape[0] - 1
+    targets = np.arange(1, nchunks) * (cost[-1] / nchunks)
+    inner = np.searchsorted(cost[:-1], targets, side="left")
     return np.concatenate(([0], np.minimum(inner, n), [n])).astype(np.int64)
+
+
+#: cost of a pair that touches in the force kernel, in units of a pair that
+#: does not (its gather, law and scatter against the sort alone; measured in
+#: docs/benchmark.md, "Sixth round")
+TOUCHING_PAIR_COST = 3.5
+
+
+@jit
+def pair_cost(pa, start, nbr, Lx):
+    """Cumulative force-kernel cost over rows (float64, N + 1): a listed pair
+    counts 1, or TOUCHING_PAIR_COST where its grains touched at the build
+    (XREF, YREF: stored with the state, so a resumed run splits the same)."""
+    n = start.shape[0] - 1
+    x = pa[XREF]
+    y = pa[YREF]
+    rad = pa[RAD]
+    out = np.zeros(n + 1)
+    for i in range(n):
+        c = 0.0
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            dx = x[i] - x[j]
+            if dx > 0.5 * Lx:
+                dx -= Lx
+            elif dx < -0.5 * Lx:
+                dx += Lx
+            dy = y[i] - y[j]
+            rsum = rad[i] + rad[j]
+            c += TOUCHING_PAIR_COST if dx * dx + dy * dy < rsum * rsum else 1.0
+        out[i + 1] = out[i] + c
+    return out
+
+
+def slab_bounds(pa, start, nbr, Lx, threads):
+    """Row ranges of the 2 * threads slabs of the threaded force loop (int64,
+    2 * threads + 1), of nearly equal cost (``pair_cost``).
+
+    ``kernels.advance_threads`` has thread c compute slab 2c, then slab 2c+1;
+    that no two threads add to the same grain at once needs the grains the
+    pairs of slab s touch to lie below those of slab s + 2, which a
+    cell-sorted half list gives when a slab is thicker than a pair's reach in
+    rows.  Where it does not hold (a bed too small for its threads), every
+    pair goes in the first slab: the forces then run on one thread, the rest
+    still in parallel.
+    """
+    slabs = chunk_bounds(pair_cost(pa, start, nbr, Lx), 2 * threads)
+    if not _slabs_disjoint(start, nbr, slabs):
+        slabs[1:] = start.shape[0] - 1
+    return slabs
+
+
+@jit
+def _slabs_disjoint(start, nbr, slabs):
+    """Whether the rows touched by the pairs of each slab s (its rows and their
+    partners) all lie below those touched by slab s + 2."""
+    ns = slabs.shape[0] - 1
+    lo = np.empty(ns, np.int64)
+    hi = np.empty(ns, np.int64)
+    for s in range(ns):
+        lo[s] = slabs[s]
+        hi[s] = slabs[s + 1]
+        for i in range(slabs[s], slabs[s + 1]):
+            for k in range(start[i], start[i + 1]):
+                lo[s] = min(lo[s], nbr[k])
+                hi[s] = max(hi[s], nbr[k] + 1)
+    for s in range(ns - 2):
+        if hi[s] > lo[s + 2]:
+            return False
+    return True

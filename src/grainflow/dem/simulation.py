@@ -18,7 +18,7 @@ from grainflow.dem.layout import (
     Y2, Y_FIXED, Y_LOAD,
 )
 from grainflow.dem.material import MEAN_PAIR_ME, Material, check_time_step
-from grainflow.dem.neighbors import chunk_bounds, max_cutoff, rebuild
+from grainflow.dem.neighbors import max_cutoff, rebuild, slab_bounds
 from grainflow.dem.state import BOTTOM, TOP, State
 
 CHECKPOINT_FORMAT = 2
@@ -380,13 +380,10 @@ class Simulation:
         return max(1, min(self.settings.threads, self._pa.shape[1] // self.settings.grains_per_thread))
 
     def _split_pairs(self):
-        """Pair-list ranges and force buffers of the threaded loop (none on one thread)."""
+        """Slabs of the pair list for the threaded force loop (none on one thread)."""
         threads = self.threads_used
         if threads > 1:
-            self._bounds = chunk_bounds(self._start, threads)
-            n = self._pa.shape[1]
-            if getattr(self, "_buf", None) is None or self._buf.shape != (threads - 1, 3, n):
-                self._buf = np.zeros((threads - 1, 3, n))
+            self._slabs = slab_bounds(self._pa, self._start, self._nbr, self._Lx, threads)
 
     def _initial_forces(self):
         nbad = K.evaluate_forces(self._pa, self._start, self._nbr, self._cdt, self._ct0, self._cfn,
@@ -425,7 +422,7 @@ class Simulation:
                     self._pimp, self._pnimp, self._pidx, self._pptr, self._prm, self._iprm,
                     self._clock, self._stepc, remaining, mid)
             if threads > 1:
-                status, done, info = K.advance_threads(*args, self._bounds, self._buf)
+                status, done, info = K.advance_threads(*args, self._slabs)
             else:
                 status, done, info = K.advance(*args)
             remaining -= done
@@ -643,6 +640,5 @@ class Simulation:
         self.n_rebuilds = meta["n_rebuilds"]
         self._update_threads_layout()
         self._plate_index()
-        self._buf = None
         self._split_pairs()
         return self
