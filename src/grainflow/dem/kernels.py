@@ -44,11 +44,12 @@ U = np.uint64
 S_PAIR, S_APART, S_OWNER = range(3)
 #: float scratch rows, one column per touching pair: what the contact law reads
 #: (separation, summed radii and inverse masses, relative velocity, R_i w_i,
-#: R_j w_j, stored delta_t) and what it returns (force on i, F_t, delta_t,
-#: F_n, 1.0 where sliding)
-(C_DX, C_DY, C_RSUM, C_SINV, C_DVX, C_DVY, C_RWI, C_RWJ, C_D0,
- C_FX, C_FY, C_FT, C_D, C_FN, C_SLIDE) = range(15)
-C_ROWS = 15
+#: R_j w_j, stored delta_t)
+C_DX, C_DY, C_RSUM, C_SINV, C_DVX, C_DVY, C_RWI, C_RWJ, C_D0 = range(9)
+#: and what it returns (force on i, F_t, delta_t, F_n, 1.0 where sliding),
+#: written over rows it has read: in cache already, and a scratch of 9 rows
+C_FX, C_FY, C_FT, C_D, C_FN, C_SLIDE = C_DX, C_DY, C_RSUM, C_SINV, C_DVX, C_DVY
+C_ROWS = 9
 
 
 @jit
