@@ -102,6 +102,17 @@ def test_summarize_medians_ratio_and_spread():
     assert s["grainflow_best"] == 3e7 and s["lammps_best"] == 1.2e7 and s["ratio_best"] == pytest.approx(2.5)
     table = bench.format_table([s], note="LAMMPS 20250722")
     assert "2.50" in table and "5000" in table and "LAMMPS 20250722" in table
+    assert s["load"] is None and "machine load" not in table
+
+
+def test_summarize_records_the_load_around_the_runs():
+    rows = [{"engine": eng, "n": 500, "threads": 1, "particle_steps_per_s": 1e7, "peak_rss_bytes": 1,
+             "bytes_per_grain": 1.0, "load_before": lo, "load_after": hi}
+            for eng, lo, hi in (("grainflow", 0.4, 0.9), ("lammps", 0.9, 1.3))]
+    (s,) = bench.summarize(rows)
+    assert s["load"] == (0.4, 1.3)
+    assert "machine load (1-minute average, around each run, the runs included): 0.40-1.30" in (
+        bench.format_table([s]))
 
 
 def test_pair_coeffs_follow_the_bench_readme():
@@ -183,6 +194,7 @@ def test_cli_bench_json_lines(tmp_path, monkeypatch, capsys):
     assert r["particle_steps_per_s"] == pytest.approx(500 * 200 / r["seconds"])
     assert r["plate_vx"] == pytest.approx(5.0)
     assert r["peak_rss_bytes"] > r["array_bytes"] > 500 * 8 * 8
+    assert 0 <= r["load_before"] and 0 <= r["load_after"]
     bed = read_lammps_data(r["bed"])
     assert bed.n == 500 and set(np.unique(bed.type)) == {1, 2, 3}
     free = bed.type == 1

@@ -615,7 +615,7 @@ def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, in
         w, s = protocol(n_file, steps, warmup)
         for rep in range(repeats):
             for t in threads:
-                r = run_grainflow(path, scene, w, s, t, profile=profile if rep == 0 else 0)
+                r = _with_load(run_grainflow, path, scene, w, s, t, profile=profile if rep == 0 else 0)
                 r.update(repeat=rep, bed=path, scene=name)
                 results.append(r)
                 if log:
@@ -623,14 +623,24 @@ def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, in
                 if use_lammps:
                     gf = r["particle_steps_per_s"]
                     if t == 1 or mpirun is not None:
-                        r = lmp.run_lammps(path, scene, w, s, ranks=t, omp_threads=1)
+                        r = _with_load(lmp.run_lammps, path, scene, w, s, ranks=t, omp_threads=1)
                     else:
-                        r = lmp.run_lammps(path, scene, w, s, ranks=1, omp_threads=t)
+                        r = _with_load(lmp.run_lammps, path, scene, w, s, ranks=1, omp_threads=t)
                     r.update(repeat=rep, bed=path, scene=name, ratio=gf / r["particle_steps_per_s"])
                     results.append(r)
                     if log:
                         log(r)
     return results, note
+
+
+def _with_load(run, *args, **kwargs):
+    """``run(*args, **kwargs)``'s result dict with the machine's 1-minute load average
+    just before and just after it (``load_before``, ``load_after``): how busy the
+    machine was, the run itself included."""
+    before = os.getloadavg()[0]
+    r = run(*args, **kwargs)
+    r.update(load_before=before, load_after=os.getloadavg()[0])
+    return r
 
 
 def summarize(results):
@@ -641,8 +651,10 @@ def summarize(results):
     ``lammps_best`` (the fastest repeat: on a shared machine the least disturbed
     one), ``*_spread`` ((max - min) / median over the repeats), ``ratio`` (of
     medians), ``ratio_best`` (of bests), ``*_per_cpu_s`` (median particle-steps per
-    CPU second) and ``ratio_cpu``, ``*_repeats``, ``*_peak_rss_bytes`` and the
-    grainflow ``bytes_per_grain`` and ``threads_used``.
+    CPU second) and ``ratio_cpu``, ``*_repeats``, ``*_peak_rss_bytes``, the
+    grainflow ``bytes_per_grain`` and ``threads_used``, and ``load`` (the least
+    and largest 1-minute load average around the runs of both engines, None
+    where the results do not record it).
     """
     keys = sorted({(r["n"], r["threads"]) for r in results})
     out = []
@@ -672,6 +684,9 @@ def summarize(results):
             row[f"{eng}_per_cpu_s"] = float(np.median(vals)) if vals else None
         row["ratio_cpu"] = (row["grainflow_per_cpu_s"] / row["lammps_per_cpu_s"]
                             if row["grainflow_per_cpu_s"] and row["lammps_per_cpu_s"] else None)
+        loads = [r[k] for r in results if r["n"] == n and r["threads"] == t
+                 for k in ("load_before", "load_after") if k in r]
+        row["load"] = (min(loads), max(loads)) if loads else None
         out.append(row)
     return out
 
@@ -703,6 +718,10 @@ def format_table(summary, note=""):
     if any(r.get("threads_used") not in (None, r["threads"]) for r in summary):
         lines.append("*: grainflow ran fewer threads than asked, one per EngineSettings.grains_per_thread "
                      "grains (more do not pay on a bed this small)")
+    loads = [v for r in summary if r.get("load") for v in r["load"]]
+    if loads:
+        lines.append(f"machine load (1-minute average, around each run, the runs included): "
+                     f"{min(loads):.2f}-{max(loads):.2f}")
     if note:
         lines.append(f"LAMMPS: {note}")
     return "\n".join(lines)
