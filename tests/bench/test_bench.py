@@ -305,6 +305,8 @@ def test_scratch_bytes_is_what_the_force_kernel_allocates():
     iscr, fscr = K.pair_scratch(sim._start)
     assert sim._start[-1] > 100
     assert bench.scratch_bytes(sim) == iscr.nbytes + fscr.nbytes
+    # per listed pair: 3 uint32 rows (touching, apart, owner row) and 9 float64 rows
+    assert bench.scratch_bytes(sim) == sim._start[-1] * (3 * 4 + 9 * 8)
 
 
 def test_study_scenes_on_the_bench_geometry():
