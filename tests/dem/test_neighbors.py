@@ -7,7 +7,7 @@ import pytest
 from grainflow.dem import EngineSettings, Material, PlateControl, Simulation, make_state, plate_chain
 from dem_helpers import random_bed
 from grainflow.dem.layout import RAD, XREF, YREF
-from grainflow.dem.neighbors import TOUCHING_PAIR_COST, chunk_bounds, pair_cost, slab_bounds
+from grainflow.dem.neighbors import TOUCHING_PAIR_COST, chunk_bounds, pair_cost, rebuild, slab_bounds
 
 
 def listed_pairs(sim):
@@ -145,3 +145,27 @@ def test_slabs_fall_back_to_one_where_a_bed_is_too_thin():
     state, plates = random_bed(Lx=12.0, rows=3)
     sim = Simulation(state, Material(), EngineSettings(skin=0.3), plates)
     assert slab_bounds(sim._pa, sim._start, sim._nbr, sim._Lx, 2).tolist() == [0] + [sim.n] * 4
+
+
+@pytest.mark.parametrize("threads", [2, 3])
+@pytest.mark.parametrize("skin", [0.3, 2.0])
+def test_rebuild_in_blocks_gives_the_serial_list(threads, skin):
+    """The parallel rebuild (rows searched in blocks, joined in order) returns
+    the one-thread rebuild's arrays exactly, from an empty list and from a
+    list with contact history.  At skin 2 the pairs outnumber all blocks'
+    first buffers (N each, from an empty list), so at least one is grown."""
+    state, plates = random_bed()
+    sim = Simulation(state, Material(), EngineSettings(skin=skin), plates)
+    sim.run(300)
+    n = sim.n
+    empty = (np.zeros(n + 1, np.int64), np.zeros(0, np.int32), np.zeros(0), np.zeros(0), np.zeros(0),
+             np.zeros(0, np.uint8))
+    for old in (empty, (sim._start, sim._nbr, sim._cdt, sim._ct0, sim._cfn, sim._cst)):
+        args = (sim._pa, sim._body, sim._pid, *old, sim._Lx, skin, sim._rmax_free)
+        serial, blocks = rebuild(*args), rebuild(*args, threads)
+        assert len(serial) == len(blocks) == 9
+        for a, b in zip(serial, blocks):
+            assert a.dtype == b.dtype and np.array_equal(a, b)
+    assert np.count_nonzero(serial[8]) > 0, "the history should have been carried over"
+    if skin == 2.0:
+        assert serial[3][-1] > threads * n

@@ -671,18 +671,37 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
     return OK, done, 0
 
 
+#: cost of moving one plate grain (the plates' two passes) in units of one
+#: free grain's Verlet pass (docs/benchmark.md, "Seventh round")
+PLATE_GRAIN_COST = 3.7
+
+
+@jit
+def _thread_rows(N, nplate, T):
+    """Row ranges (int64, T + 1) of the T threads' Verlet passes: equal cost,
+    the first thread also moving the nplate plate grains (PLATE_GRAIN_COST)."""
+    pl = np.empty(T + 1, np.int64)
+    extra = PLATE_GRAIN_COST * nplate
+    first = max(0, min(N, int((N + extra) / T - extra)))
+    pl[0] = 0
+    for c in range(1, T + 1):
+        pl[c] = first + ((N - first) * (c - 1)) // max(T - 1, 1)
+    return pl
+
+
 @pjit
 def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf,
                     pimp, pnimp, pidx, pptr, prm, iprm, clock, stepc, nsteps, mid_step, slabs):
     """``advance`` with the particle and pair loops split over T threads.
 
-    slabs (2T+1): row ranges of the pair list, 2T slabs whose pairs touch
-    only grains of their own slab and the next (``neighbors.slab_bounds``).
-    The forces are computed in two parallel regions, thread c taking slab 2c
-    then slab 2c+1, so no two threads ever add to the same grain: no force
-    buffers, and the order of the additions is fixed (deterministic).  A
-    third region runs the finishing half of this step fused with the first
-    half of the next.
+    slabs (2T+1): row ranges of the pair list, 2T slabs such that the grains
+    the pairs of slab s touch lie below those of slab s + 2
+    (``neighbors.slab_bounds``).  The forces are computed in two parallel
+    regions, thread c taking slab 2c then slab 2c+1, so no two threads ever
+    add to the same grain: no force buffers, and the order of the additions
+    is fixed (deterministic).  A third region runs the finishing half of
+    this step fused with the first half of the next, the first thread also
+    moving the plates (``_thread_rows``).
     """
     N = pa.shape[1]
     T = (slabs.shape[0] - 1) // 2
@@ -693,11 +712,11 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
     clamp = iprm[I_CLAMP] != 0
     gc = _gear_coefficients(dt)
     scratch = pair_scratch(start)  # each slab uses its own rows' columns
-    pl = np.empty(T + 1, np.int64)
-    for c in range(T + 1):
-        pl[c] = (N * c) // T
+    pl = _thread_rows(N, pptr[2], T)
     d2c = np.zeros(T)
     badc = np.zeros(T, np.bool_)
+    d2p = np.zeros(1)
+    badp = np.zeros(1, np.bool_)
     nbadc = np.zeros(2 * T, np.int64)
     done = 0
     pending = False  # the previous step's finishing half is still to do
@@ -717,13 +736,17 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
                         d2, bad = drift_verlet(pl[c], pl[c + 1], pa, body, dt, g, Lx)
                 d2c[c] = d2
                 badc[c] = bad
-            if pending:
-                plates_finish(pa, pq, pinvm, pmode, pext, pf, pimp, pnimp, pidx, pptr, integ, dt, gc)
+                if c == 0:
+                    # the plates on the first thread, which has fewer grains for it
+                    if pending:
+                        plates_finish(pa, pq, pinvm, pmode, pext, pf, pimp, pnimp, pidx, pptr,
+                                      integ, dt, gc)
+                    d2p[0], badp[0] = plates_drift(pa, pq, pinvm, pmode, pext, pf, pidx, pptr,
+                                                   integ, dt, Lx)
             pending = False
-            d2p, badp = plates_drift(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, Lx)
-            if badc.any() or badp:
+            if badc.any() or badp[0]:
                 return BLOWUP_NAN, done, 0
-            if d2c.max() > prm[P_HSKIN2] or d2p > prm[P_HSKIN2]:
+            if d2c.max() > prm[P_HSKIN2] or d2p[0] > prm[P_HSKIN2]:
                 return REBUILD, done, 0
         mid_step = False
         t_eval = clock[0] + dt

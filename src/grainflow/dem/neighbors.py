@@ -13,7 +13,9 @@ import math
 
 import numpy as np
 
-from grainflow._numba import jit
+from numba import prange
+
+from grainflow._numba import jit, pjit
 from grainflow.dem.layout import NROW, RAD, X0, XREF, Y0, YREF
 
 
@@ -57,19 +59,101 @@ def _old_history(pid, start, nbr, cdt, ct0, cfn, cst):
     return hstart, hb, vd, vt0, vfn, vst
 
 
-@jit
-def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
+def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free, threads=1):
     """Cell-sort the particles and build a new half neighbour list.
 
     pa: (NROW, N) particle rows; body (int8, N); pid (int64, N) original index;
     start/nbr/cdt/ct0/cfn/cst: the old list and its contact history; Lx: period;
-    skin: Verlet skin (d); rmax_free: largest free-grain radius.
+    skin: Verlet skin (d); rmax_free: largest free-grain radius; threads: blocks
+    of rows searched in parallel (the list is the same for any count).
     Returns (pa, body, pid, start, nbr, cdt, ct0, cfn, cst) in the new order.
     """
-    N = pa.shape[1]
-    hstart, hb, vd, vt0, vfn, vst = _old_history(pid, start, nbr, cdt, ct0, cfn, cst)
+    if threads > 1:
+        return _rebuild_blocks(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free,
+                               threads)
+    return _rebuild_serial(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free)
 
-    cs = 2.0 * rmax_free + skin
+
+@jit
+def _rebuild_serial(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
+    """``rebuild`` on one thread."""
+    N = pa.shape[1]
+    hist = _old_history(pid, start, nbr, cdt, ct0, cfn, cst)
+    grid, perm, cell, cstart, cellsy = _cell_sort(pa, Lx, 2.0 * rmax_free + skin)
+    pa2, body2, pid2, cell2 = _permuted(pa, body, pid, cell, perm)
+    _permute_rows(pa, perm, pa2, 0, NROW)
+    cap = max(64, start[start.shape[0] - 1] + N)
+    st = np.empty(N + 1, np.int64)
+    while True:
+        nb = np.empty(cap, np.int32)
+        n = _search_rows(0, N, pa2, body2, cell2, cstart, cellsy, grid, Lx, skin, rmax_free, st, nb)
+        if n >= 0:
+            break
+        cap *= 2
+    st[N] = n
+    nb = nb[:n].copy()
+    ndt, nt0, nfn, nst = _new_history(n)
+    _carry_history(0, N, pid2, st, nb, hist, ndt, nt0, nfn, nst)
+    return pa2, body2, pid2, st, nb, ndt, nt0, nfn, nst
+
+
+@pjit
+def _rebuild_blocks(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free, threads):
+    """``rebuild`` with the row permutation, the pair search and the history
+    carry-over split over ``threads`` blocks of rows in parallel; each block
+    searches into a buffer of its own, the buffers are then joined in row
+    order, so the list is ``_rebuild_serial``'s exactly."""
+    N = pa.shape[1]
+    T = threads
+    hist = _old_history(pid, start, nbr, cdt, ct0, cfn, cst)
+    grid, perm, cell, cstart, cellsy = _cell_sort(pa, Lx, 2.0 * rmax_free + skin)
+    pa2, body2, pid2, cell2 = _permuted(pa, body, pid, cell, perm)
+    for r in prange(NROW):
+        _permute_rows(pa, perm, pa2, r, r + 1)
+    rows = np.empty(T + 1, np.int64)
+    for b in range(T + 1):
+        rows[b] = (N * b) // T
+    st = np.empty(N + 1, np.int64)
+    cap = max(64, start[start.shape[0] - 1] + N)
+    counts = np.zeros(T + 1, np.int64)
+    while True:
+        buf = np.empty((T, cap), np.int32)
+        for b in prange(T):
+            counts[b + 1] = _search_rows(rows[b], rows[b + 1], pa2, body2, cell2, cstart, cellsy, grid,
+                                         Lx, skin, rmax_free, st, buf[b])
+        if counts[1:].min() >= 0:
+            break
+        cap *= 2
+    for b in range(T):
+        counts[b + 1] += counts[b]
+    n = counts[T]
+    nb = np.empty(n, np.int32)
+    for b in prange(T):
+        _join_block(rows[b], rows[b + 1], counts[b], counts[b + 1], buf[b], st, nb)
+    st[N] = n
+    ndt, nt0, nfn, nst = _new_history(n)
+    for b in prange(T):
+        _carry_history(rows[b], rows[b + 1], pid2, st, nb, hist, ndt, nt0, nfn, nst)
+    return pa2, body2, pid2, st, nb, ndt, nt0, nfn, nst
+
+
+@jit
+def _join_block(lo, hi, off, end, bufb, st, nb):
+    """Block of rows lo..hi-1, searched into bufb, into columns off..end-1 of the list."""
+    for i in range(lo, hi):
+        st[i] += off
+    for k in range(end - off):
+        nb[off + k] = bufb[k]
+
+
+@jit
+def _cell_sort(pa, Lx, cs):
+    """Grains into square-ish cells of side >= cs (d) in rows of ncx cells.
+
+    Returns ((ncx, ncy, wx, cs), perm: grain of each new position (cell
+    order), cell: cell of each grain (old order), cstart: CSR start of each
+    cell in the new order, cellsy: row of each cell)."""
+    N = pa.shape[1]
     ncx = int(Lx // cs)
     if ncx < 1:
         ncx = 1
@@ -105,13 +189,18 @@ def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
         c = cell[i]
         perm[fill[c]] = i
         fill[c] += 1
+    cellsy = np.empty(ncell, np.int64)  # row of each cell (no integer division per grain)
+    for c in range(ncell):
+        cellsy[c] = c // ncx
+    return (ncx, ncy, wx, cs), perm, cell, cstart, cellsy
 
+
+@jit
+def _permuted(pa, body, pid, cell, perm):
+    """The new particle array (rows to be filled by ``_permute_rows``) and
+    body, pid, cell in the new order."""
+    N = pa.shape[1]
     pa2 = np.empty_like(pa)
-    for r in range(NROW):
-        src = pa[r]
-        dst = pa2[r]
-        for k in range(N):
-            dst[k] = src[perm[k]]
     body2 = np.empty_like(body)
     pid2 = np.empty_like(pid)
     cell2 = np.empty(N, np.int64)
@@ -119,26 +208,38 @@ def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
         body2[k] = body[perm[k]]
         pid2[k] = pid[perm[k]]
         cell2[k] = cell[perm[k]]
+    return pa2, body2, pid2, cell2
+
+
+@jit
+def _permute_rows(pa, perm, pa2, r0, r1):
+    """Rows r0..r1-1 of pa2 = pa in the order perm; the XREF/YREF rows take
+    the new positions (the reference of the skin criterion)."""
+    N = pa.shape[1]
+    for r in range(r0, r1):
+        src = pa[X0 if r == XREF else (Y0 if r == YREF else r)]
+        dst = pa2[r]
+        for k in range(N):
+            dst[k] = src[perm[k]]
+
+
+@jit
+def _search_rows(lo, hi, pa2, body2, cell2, cstart, cellsy, grid, Lx, skin, rmax_free, st, nb):
+    """Neighbours of rows lo..hi-1 (cell-sorted pa2) closer than R_i + R_j +
+    skin into nb from 0 on, st[i] their start within nb; returns their count,
+    or -1 where nb is too short."""
+    ncx, ncy, wx, cs = grid
     x = pa2[X0]
     y = pa2[Y0]
     rad = pa2[RAD]
-    for k in range(N):
-        pa2[XREF, k] = x[k]
-        pa2[YREF, k] = y[k]
-
-    cellsy = np.empty(ncell, np.int64)  # row of each cell (avoids integer division per grain)
-    for c in range(ncell):
-        cellsy[c] = c // ncx
+    cap = nb.shape[0]
     hLx = 0.5 * Lx
-    cap = max(64, start[start.shape[0] - 1] + N)
-    nb = np.empty(cap, np.int32)
-    st = np.empty(N + 1, np.int64)
     # cells to scan for one row: cell index and first candidate
-    cl_c = np.empty(ncell + 5, np.int64)
-    cl_j0 = np.empty(ncell + 5, np.int64)
+    cl_c = np.empty(ncx * ncy + 5, np.int64)
+    cl_j0 = np.empty(ncx * ncy + 5, np.int64)
     half = ncx >= 3  # forward half stencil is exact once the x period spans 3 cells
     n = 0
-    for i in range(N):
+    for i in range(lo, hi):
         st[i] = n
         ci = cell2[i]
         cy = cellsy[ci]
@@ -210,34 +311,38 @@ def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
                 cut = ri + rad[j] + skin
                 if dx * dx + dy * dy < cut * cut:
                     if n == cap:
-                        cap *= 2
-                        tmp = np.empty(cap, np.int32)
-                        tmp[:n] = nb[:n]
-                        nb = tmp
+                        return -1
                     nb[n] = j
                     n += 1
-    st[N] = n
-    nb = nb[:n].copy()
+    return n
 
-    ndt = np.zeros(n)
-    nt0 = np.zeros(n)
-    nfn = np.zeros(n)
-    nst = np.zeros(n, np.uint8)
-    if hb.shape[0] > 0:
-        for i in range(N):
-            a = pid2[i]
-            for k in range(st[i], st[i + 1]):
-                b = pid2[nb[k]]
-                lo = min(a, b)
-                hi = max(a, b)
-                for m in range(hstart[lo], hstart[lo + 1]):
-                    if hb[m] == hi:
-                        ndt[k] = vd[m]
-                        nt0[k] = vt0[m]
-                        nfn[k] = vfn[m]
-                        nst[k] = vst[m]
-                        break
-    return pa2, body2, pid2, st, nb, ndt, nt0, nfn, nst
+
+@jit
+def _new_history(n):
+    """Zeroed history of n pairs: delta_t, start time, F_n, state."""
+    return np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n, np.uint8)
+
+
+@jit
+def _carry_history(lo, hi, pid2, st, nb, hist, ndt, nt0, nfn, nst):
+    """Copy the history of the old list's active contacts (``_old_history``)
+    to the pairs of rows lo..hi-1 of the new list."""
+    hstart, hb, vd, vt0, vfn, vst = hist
+    if hb.shape[0] == 0:
+        return
+    for i in range(lo, hi):
+        a = pid2[i]
+        for k in range(st[i], st[i + 1]):
+            b = pid2[nb[k]]
+            lo_id = min(a, b)
+            hi_id = max(a, b)
+            for m in range(hstart[lo_id], hstart[lo_id + 1]):
+                if hb[m] == hi_id:
+                    ndt[k] = vd[m]
+                    nt0[k] = vt0[m]
+                    nfn[k] = vfn[m]
+                    nst[k] = vst[m]
+                    break
 
 
 def max_cutoff(radius, body, skin):

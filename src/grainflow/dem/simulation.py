@@ -59,8 +59,8 @@ class EngineSettings:
     gravity: float = 0.0
     max_overlap: float = 0.1
     #: the threaded loop runs one thread per at least this many grains: below
-    #: it splitting the step (force buffers, their sum, two parallel regions)
-    #: costs more than it saves (measured: docs/benchmark.md, "Measured").
+    #: it splitting the step (three parallel regions a step, slabs too thin to
+    #: keep the threads apart) costs more than it saves (docs/benchmark.md).
     grains_per_thread: int = 2000
     plate_contact_mass: str = "body"
     solid_age: float = SOLID_AGE
@@ -368,7 +368,8 @@ class Simulation:
         (self._pa, self._body, self._pid, self._start, self._nbr, self._cdt, self._ct0,
          self._cfn, self._cst) = rebuild(self._pa, self._body, self._pid, self._start, self._nbr,
                                          self._cdt, self._ct0, self._cfn, self._cst, self._Lx,
-                                         float(self.settings.skin), self._rmax_free)
+                                         float(self.settings.skin), self._rmax_free,
+                                         self.threads_used)
         self._plate_index()
         self.n_rebuilds = getattr(self, "n_rebuilds", 0) + 1
         self._split_pairs()
