@@ -165,3 +165,30 @@ def test_thin_viscosity_has_no_inset_and_labels_its_collapse(synth, expected):
         assert any(c.has_yerr for c in res.fig.axes[1].containers)
     finally:
         _close(res)
+
+
+@pytest.mark.parametrize("name", ["deep_profiles", "q_deep", "deep_rates", "deep_viscosity", "gnu_deep",
+                                  "deep_stress"])
+def test_a_run_that_is_not_steady_is_marked(synth, name, expected):
+    """A run whose steady-state test failed (attrs steady = "false", as the reduce
+    step writes it) is drawn with "(not steady)" in its label and named in the notes;
+    the steady runs keep their plain labels."""
+    run = "P20F10" if name == "deep_stress" else "P10V5"
+
+    def unsteady(inp):
+        inp.deep[run].attrs["steady"] = "false"
+
+    res = _draw(synth, name, expected, unsteady)
+    try:
+        labels = [t.get_text() for t in res.fig.texts] + [ax.get_title() for ax in res.fig.axes]
+        for ax in res.fig.axes:
+            labels += ax.get_legend_handles_labels()[1]
+        for legend in res.fig.legends:
+            labels += [t.get_text() for t in legend.get_texts()]
+        text = " ".join(labels)
+        assert f"{run} (not steady)" in text
+        assert any(n.startswith("Not steady") and run in n for n in res.notes)
+        if name != "deep_stress":
+            assert "P50V5 (not steady)" not in text and "P50V5" in text
+    finally:
+        _close(res)

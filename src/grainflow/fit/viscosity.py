@@ -173,7 +173,7 @@ def _ratio_value(values, n_points, skipped, key, ratios, what):
 
 
 def _deep(deep, params, values, residuals, ranges, n_points, skipped):
-    cols = {k: [] for k in ("gd", "gd_se", "sf", "sf_se", "s", "nu", "rho")}
+    cols = {k: [] for k in ("gd", "gd_se", "sf", "sf_se", "s", "nu")}
     near_solid, dense = [], []
     for ds in deep:
         bins = deep_bins(ds, DEEP_FIELDS)
@@ -181,8 +181,7 @@ def _deep(deep, params, values, residuals, ranges, n_points, skipped):
         sf, sf_se = -arr(ds, "sigma_f_yx"), se(ds, "sigma_f_yx")
         s, nu, rho = -arr(ds, "sigma_yx"), arr(ds, "nu"), arr(ds, "rho")
         ok = bins & (gd > 3 * gd_se) & (gd > 0)
-        for key, v in (("gd", gd), ("gd_se", gd_se), ("sf", sf), ("sf_se", sf_se), ("s", s), ("nu", nu),
-                       ("rho", rho)):
+        for key, v in (("gd", gd), ("gd_se", gd_se), ("sf", sf), ("sf_se", sf_se), ("s", s), ("nu", nu)):
             cols[key].append(v[ok])
         run = deep_run(ds)
         residuals[f"profile_{run}"] = {"nu": nu[ok].tolist(), "rho": rho[ok].tolist(),

@@ -77,7 +77,7 @@ CODE_OF = {
     "convert": ("io",),
     "fit": ("fit", "theory", "paper", "io", "reduce.params", "reduce.steady"),  # is_not_steady
     "continuum": ("fit", "theory", "paper", "io", "reduce.params", "reduce.steady"),
-    "plot": ("plots", "theory", "paper", "io", "fit.ramps", "fit.common", "reduce.params"),
+    "plot": ("plots", "theory", "paper", "io", "fit.ramps", "fit.common", "reduce.params", "reduce.steady"),
     "report": ("report", "plots", "theory", "paper", "io", "fit.ramps", "fit.common", "fit.continuum", "reduce.params",
                "reduce.steady", "study.common", "study.recommend", "study.scales"),
     "study": ENGINE + ("scenes", "reduce", "fit", "theory", "paper", "study", "io", "config", "cli"),

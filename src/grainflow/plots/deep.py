@@ -16,6 +16,7 @@ from grainflow.plots.style import (
     new_figure, no_data, robust_range,
 )
 from grainflow.plots.thin import q_fit_curve, gnu_figure, ratio
+from grainflow.reduce.steady import is_not_steady
 from grainflow.theory.order_parameter import SOLID_SIDE_RHO
 
 DEEP_E = published.E_DEEP  #: restitution of the deep-layer material, if a file does not say
@@ -31,6 +32,19 @@ def _select(inp, wanted, res, have=None):
     if missing:
         res.notes.append("Runs not available: " + ", ".join(missing) + ".")
     return got
+
+
+def _label(run, ds):
+    """The run's legend label, marked where its steady-state test failed (a
+    runaway plate, or a run stopped at the cap): drawn, but the fits leave it out."""
+    return f"{run} (not steady)" if is_not_steady(ds.attrs.get("steady")) else run
+
+
+def _note_unsteady(res, datasets):
+    """Say in the figure's notes which of the drawn runs are not steady."""
+    names = [run for run, ds in datasets.items() if is_not_steady(ds.attrs.get("steady"))]
+    if names:
+        res.notes.append("Not steady (drawn, left out of the fits): " + ", ".join(names) + ".")
 
 
 def _bulk(ds):
@@ -55,12 +69,13 @@ def plot_deep_profiles(inp):
             v, se = var(ds, name)
             if v is None:
                 continue
-            band(ax, v, y, se, color=c, lw=1.0, label=run, log=name in ("u", "T"))
+            band(ax, v, y, se, color=c, lw=1.0, label=_label(run, ds), log=name in ("u", "T"))
         nu, _ = var(ds, "nu")
         rho, _ = var(ds, "rho")
         lower = y < 0.5 * np.nanmax(y)
         res.facts[run] = {"nu_bulk": float(np.nanmedian(nu[lower & (nu > 0.05)])),
                           "rho_bottom_half": float(np.nanmedian(rho[lower]))}
+    _note_unsteady(res, runs)
     if not runs:
         for ax in axes:
             no_data(ax, "no deep profile")
@@ -107,7 +122,8 @@ def plot_deep_stress(inp):
     axes[0].set_ylabel(LABEL["y"])
     axes[0].legend(fontsize=7)
     axes[2].legend(fontsize=7)
-    fig.suptitle("P20F10: stress profiles", fontsize=10)
+    _note_unsteady(res, runs)
+    fig.suptitle(f"{_label('P20F10', ds)}: stress profiles", fontsize=10)
     return res
 
 
@@ -127,8 +143,9 @@ def plot_q_deep(inp):
                     continue
                 q, q_se = ratio(f, f_se, tot, tot_se)
                 ok = m & (np.abs(tot) > 1e-12)
-                errorbar(ax, r[ok], q[ok], q_se[ok], ms=3, color=c, mfc=mfc, label=f"{run} $\\sigma_{{{comp}}}$",
+                errorbar(ax, r[ok], q[ok], q_se[ok], ms=3, color=c, mfc=mfc, label=f"{_label(run, ds)} $\\sigma_{{{comp}}}$",
                          faint_above=0.1)
+    _note_unsteady(res, inp.deep)
     if not inp.deep:
         for ax in (ax_s, ax_n):
             no_data(ax, "no deep profile")
@@ -162,14 +179,16 @@ def plot_deep_rates(inp):
         k, k_se = var(ds, "sigma_k_yx")
         ok = _bulk(ds) & (g > 0)
         okf = ok & (-f > 0)
-        errorbar(ax_f, g[okf], -f[okf], f_se[okf] if f_se is not None else None, ms=3, color=c, label=run, log="y")
+        errorbar(ax_f, g[okf], -f[okf], f_se[okf] if f_se is not None else None, ms=3, color=c,
+                 label=_label(run, ds), log="y")
         fall.extend(-f[okf])
         if k is not None:
             okk = ok & (-k > 0)
-            errorbar(ax_r, g[okk], -k[okk], k_se[okk] if k_se is not None else None, ms=3, color=c, label=run,
-                     log="y")
+            errorbar(ax_r, g[okk], -k[okk], k_se[okk] if k_se is not None else None, ms=3, color=c,
+                     label=_label(run, ds), log="y")
             gall.extend(g[okk])
             rall.extend(-k[okk])
+    _note_unsteady(res, inp.deep)
     if not inp.deep:
         for ax in (ax_f, ax_r):
             no_data(ax, "no deep profile")
@@ -222,11 +241,12 @@ def plot_deep_viscosity(inp):
         mu_f, mu_f_se = ratio(-f, f_se, g, g_se)
         for ax, x in ((ax_n, nu), (ax_r, r)):
             pos, posf = ok & (mu > 0), ok & (mu_f > 0)
-            errorbar(ax, x[pos], mu[pos], mu_se[pos], ms=3, color=c, label=f"{run} full", log="y")
-            errorbar(ax, x[posf], mu_f[posf], mu_f_se[posf], ms=3, color=c, mfc="none", label=f"{run} fluid",
+            errorbar(ax, x[pos], mu[pos], mu_se[pos], ms=3, color=c, label=f"{_label(run, ds)} full", log="y")
+            errorbar(ax, x[posf], mu_f[posf], mu_f_se[posf], ms=3, color=c, mfc="none", label=f"{_label(run, ds)} fluid",
                      log="y")
         mus.extend(mu[ok & (mu > 0)])
         mus.extend(mu_f[ok & (mu_f > 0)])
+    _note_unsteady(res, inp.deep)
     if not inp.deep:
         for ax in (ax_n, ax_r):
             no_data(ax, "no deep profile")
@@ -258,7 +278,8 @@ def plot_deep_viscosity(inp):
 
 def plot_gnu_deep(inp):
     """Measured G(nu) along the deep profiles with CS, FV and Luding."""
-    res = gnu_figure(inp, {r: ds for r, ds in inp.deep.items()}, "{}", DEEP_E, "deep")
+    res = gnu_figure(inp, {_label(r, ds): ds for r, ds in inp.deep.items()}, "{}", DEEP_E, "deep")
+    _note_unsteady(res, inp.deep)
     if inp.missing_runs():
         res.notes.append("Runs not available: " + ", ".join(inp.missing_runs()) + ".")
     return res
@@ -286,6 +307,7 @@ def plot_continuum_profiles(inp):
         res.notes.append("No continuum solution for: " + ", ".join(missing) + ".")
     if not runs:
         no_data(axes[0][0], "no continuum solution")
+    _note_unsteady(res, inp.continuum)
     handles = {}
     clipped = 0
     for row, run in zip(axes, runs):
@@ -309,7 +331,8 @@ def plot_continuum_profiles(inp):
             if "u_paper" in cs:
                 for ax in row[1:]:
                     ax.plot(cs["u_paper"].values, y, **PAPER_STYLE, label="continuum, paper's D")
-        text = f"{run}\nD = {D:.3g}" + (f" ± {D_se:.2g}" if D_se is not None else "") if D is not None else run
+        name = _label(run, cs)
+        text = f"{name}\nD = {D:.3g}" + (f" ± {D_se:.2g}" if D_se is not None else "") if D is not None else name
         if D_p is not None:
             text += f"\npaper D = {D_p:g}"
         row[0].text(0.04, 0.04, text, transform=row[0].transAxes, fontsize=7, va="bottom",
