@@ -36,7 +36,7 @@ def _select(inp, wanted, res, have=None):
 
 def _label(run, ds):
     """The run's legend label, marked where its steady-state test failed (a
-    runaway plate, or a run stopped at the cap): drawn, but the fits leave it out."""
+    runaway plate, or a run stopped at the cap): drawn, but not judged."""
     return f"{run} (not steady)" if is_not_steady(ds.attrs.get("steady")) else run
 
 
@@ -44,7 +44,8 @@ def _note_unsteady(res, datasets):
     """Say in the figure's notes which of the drawn runs are not steady."""
     names = [run for run, ds in datasets.items() if is_not_steady(ds.attrs.get("steady"))]
     if names:
-        res.notes.append("Not steady (drawn, left out of the fits): " + ", ".join(names) + ".")
+        res.notes.append("Not steady (drawn, not judged: the claims and the pooled deep fits leave "
+                         "them out): " + ", ".join(names) + ".")
 
 
 def _bulk(ds):
