@@ -351,18 +351,3 @@ def test_pair_forces_split_over_row_ranges_sum_to_the_whole():
     np.testing.assert_allclose(parts.sum(axis=0), whole, rtol=1e-12, atol=1e-9)
     for a, w in zip(hp, hw):
         np.testing.assert_array_equal(a, w)
-
-
-@pytest.mark.parametrize("n, nplate, threads", [(5000, 132, 2), (5000, 132, 3), (5000, 0, 2), (50, 132, 2), (7, 0, 1)])
-def test_thread_rows_cover_the_grains_and_balance_the_plates(n, nplate, threads):
-    """The Verlet passes' row ranges cover 0..N in order; the first thread,
-    which also moves the plates, gets PLATE_GRAIN_COST x nplate grains fewer
-    (at most all of its share), the others an equal share of the rest."""
-    from grainflow.dem.kernels import PLATE_GRAIN_COST, _thread_rows
-
-    pl = _thread_rows(n, nplate, threads)
-    assert pl[0] == 0 and pl[-1] == n and np.all(np.diff(pl) >= 0) and len(pl) == threads + 1
-    cost = np.diff(pl).astype(float)
-    cost[0] += PLATE_GRAIN_COST * nplate
-    if pl[1] > 0:
-        assert cost.max() - cost.min() <= 2

@@ -7,7 +7,9 @@ import pytest
 from grainflow.dem import EngineSettings, Material, PlateControl, Simulation, make_state, plate_chain
 from dem_helpers import random_bed
 from grainflow.dem.layout import RAD, XREF, YREF
-from grainflow.dem.neighbors import TOUCHING_PAIR_COST, chunk_bounds, pair_cost, rebuild, slab_bounds
+from grainflow.dem.neighbors import (
+    PLATE_GRAIN_COST, TOUCHING_PAIR_COST, chunk_bounds, pair_cost, rebuild, slab_bounds, thread_rows,
+)
 
 
 def listed_pairs(sim):
@@ -145,6 +147,53 @@ def test_slabs_fall_back_to_one_where_a_bed_is_too_thin():
     state, plates = random_bed(Lx=12.0, rows=3)
     sim = Simulation(state, Material(), EngineSettings(skin=0.3), plates)
     assert slab_bounds(sim._pa, sim._start, sim._nbr, sim._Lx, 2).tolist() == [0] + [sim.n] * 4
+
+
+def grain_cost(sim, rows):
+    """Cost of moving each thread's rows: a free grain 1, a plate grain PLATE_GRAIN_COST."""
+    cost = np.where(sim._body == 0, 1.0, PLATE_GRAIN_COST)
+    return np.array([cost[rows[c]:rows[c + 1]].sum() for c in range(len(rows) - 1)])
+
+
+@pytest.mark.parametrize("threads", [2, 3])
+def test_no_other_second_slab_touches_a_threads_grains(threads):
+    """The threaded loop moves thread c's grains right after its slab 2c+1,
+    while the others compute theirs: no other odd slab may touch them.  Where
+    the limits allow, the threads get equal cost; a plate lying in one
+    thread's rows is moved by that thread."""
+    state, plates = random_bed(Lx=40.0, rows=24, spacing=0.99, jitter=0.02)
+    sim = Simulation(state, Material(), EngineSettings(skin=0.3), plates)
+    slabs = slab_bounds(sim._pa, sim._start, sim._nbr, sim._Lx, threads)
+    rows, powner = thread_rows(sim._start, sim._nbr, sim._body, sim._pidx, sim._pptr, slabs)
+    assert rows.tolist()[0] == 0 and rows[-1] == sim.n and np.all(np.diff(rows) > 0)
+    touched = [np.union1d(np.arange(slabs[s], slabs[s + 1]), sim._nbr[sim._start[slabs[s]]:sim._start[slabs[s + 1]]])
+               for s in range(1, 2 * threads, 2)]
+    for d in range(threads):
+        owner = np.searchsorted(rows, touched[d], side="right") - 1
+        assert np.all(owner == d), f"slab {2 * d + 1} touches grains of another thread"
+    cost = np.cumsum(np.where(sim._body == 0, 1.0, PLATE_GRAIN_COST))
+    for c in range(1, threads):
+        at_limit = rows[c] in (touched[c - 1].max() + 1, touched[c].min())
+        assert at_limit or abs(cost[rows[c] - 1] - c * cost[-1] / threads) <= PLATE_GRAIN_COST, c
+    for p in range(2):
+        grains = sim._pidx[sim._pptr[p]:sim._pptr[p + 1]]
+        c = powner[p]
+        assert c >= 0 and np.all((rows[c] <= grains) & (grains < rows[c + 1])), p
+
+
+def test_thread_rows_where_all_pairs_are_in_the_first_slab():
+    """With every pair in the first slab (a thin bed) the second region
+    computes no forces: any cut is safe, so the cuts only balance the cost;
+    a plate whose grains straddle a cut is moved between the regions (-1)."""
+    state, plates = random_bed(Lx=12.0, rows=3)
+    sim = Simulation(state, Material(), EngineSettings(skin=0.3), plates)
+    slabs = slab_bounds(sim._pa, sim._start, sim._nbr, sim._Lx, 2)
+    rows, powner = thread_rows(sim._start, sim._nbr, sim._body, sim._pidx, sim._pptr, slabs)
+    cost = grain_cost(sim, rows)
+    assert rows[0] == 0 and rows[-1] == sim.n and abs(cost[0] - cost[1]) <= PLATE_GRAIN_COST
+    straddling = np.array([0, sim.n - 1])
+    _, powner = thread_rows(sim._start, sim._nbr, sim._body, straddling, np.array([0, 2, 2]), slabs)
+    assert powner.tolist() == [-1, 0], "a plate without grains has nothing to move"
 
 
 @pytest.mark.parametrize("threads", [2, 3])

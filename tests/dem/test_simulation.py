@@ -8,7 +8,7 @@ import numba
 import numpy as np
 import pytest
 
-from dem_helpers import two_disks
+from dem_helpers import random_bed, two_disks
 from grainflow.dem import BlowUpError, EngineSettings, Material, PlateControl, Simulation, make_state
 from grainflow.dem.warm import tiny_sheared_bed
 
@@ -97,14 +97,41 @@ def test_deterministic_for_thread_count(threads):
     assert_samples_identical(a.sample(), b.sample())
 
 
+def slabbed(threads=1):
+    """A compressed bed deep enough for real slabs on two threads (the
+    ``sheared`` bed is so thin that every pair goes in the first slab)."""
+    state, plates = random_bed(Lx=40.0, rows=24, spacing=0.99, jitter=0.02)
+    return Simulation(state, Material(mu=0.5), EngineSettings(gravity=1.0, threads=threads, skin=0.1,
+                                                              grains_per_thread=1), plates)
+
+
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 Numba threads")
-def test_two_threads_agree_with_one_to_round_off():
-    one, two = sheared(threads=1), sheared(threads=2)
+@pytest.mark.parametrize("bed", [sheared, slabbed])
+def test_two_threads_agree_with_one_to_round_off(bed):
+    one, two = bed(threads=1), bed(threads=2)
     one.run(300)
     two.run(300)
     s1, s2 = one.sample(), two.sample()
     for name in ("x", "y", "vx", "vy", "omega", "plate_fx", "plate_fy"):
         np.testing.assert_allclose(getattr(s1, name), getattr(s2, name), rtol=1e-9, atol=1e-9, err_msg=name)
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 Numba threads")
+def test_plates_moved_between_the_regions_give_the_same_run(monkeypatch):
+    """A plate whose grains straddle two threads' rows is moved between the
+    parallel regions instead of by one thread: the same operations, so
+    bitwise the same run (rebuilds included)."""
+    from grainflow.dem import simulation
+
+    ref = slabbed(threads=2)
+    ref.run(400)
+    real = simulation.thread_rows
+    monkeypatch.setattr(simulation, "thread_rows", lambda *a: (real(*a)[0], np.full(2, -1, np.int64)))
+    between = slabbed(threads=2)
+    between.run(400)
+    assert between._powner.tolist() == [-1, -1] and ref._powner.tolist() == [0, 1]
+    assert ref.n_rebuilds > 1 and ref._slabs[1] < ref.n
+    assert_samples_identical(ref.sample(), between.sample())
 
 
 def test_threads_are_used_only_where_they_pay():

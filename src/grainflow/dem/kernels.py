@@ -513,101 +513,138 @@ def _plate_integrated(pmode, p, a):
 
 
 @jit
-def plates_drift(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, Lx):
-    """Advance the plates to the force evaluation point (Verlet: half kick and
-    drift; Gear: predictor) and place their grains.  Returns (largest squared
-    displacement of a plate grain since the build, bad)."""
+def plate_drift(p, pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, Lx):
+    """Advance plate p to the force evaluation point (Verlet: half kick and
+    drift; Gear: predictor) and place its grains.  Returns (largest squared
+    displacement of its grains since the build, bad)."""
     d2max = 0.0
     bad = False
+    if pptr[p + 1] == pptr[p]:
+        return d2max, bad
     hdt = 0.5 * dt
     c2 = dt * dt / 2.0
     c3 = c2 * dt / 3.0
     c4 = c3 * dt / 4.0
     c5 = c4 * dt / 5.0
-    for p in range(2):
-        if pptr[p + 1] == pptr[p]:
-            continue
-        for a in range(2):
-            q = pq[p, a]
-            if _plate_integrated(pmode, p, a):
-                if integ == GEAR:
-                    q[0] += dt * q[1] + c2 * q[2] + c3 * q[3] + c4 * q[4] + c5 * q[5]
-                    q[1] = q[1] + dt * q[2] + c2 * q[3] + c3 * q[4] + c4 * q[5]
-                    q[2] = q[2] + dt * q[3] + c2 * q[4] + c3 * q[5]
-                    q[3] = q[3] + dt * q[4] + c2 * q[5]
-                    q[4] = q[4] + dt * q[5]
-                else:
-                    q[1] += hdt * (pf[p, a] + pext[p, a]) * pinvm[p]
-                    q[0] += dt * q[1]
-            elif a == 0 and pmode[p, 0] == X_VELOCITY:
+    for a in range(2):
+        q = pq[p, a]
+        if _plate_integrated(pmode, p, a):
+            if integ == GEAR:
+                q[0] += dt * q[1] + c2 * q[2] + c3 * q[3] + c4 * q[4] + c5 * q[5]
+                q[1] = q[1] + dt * q[2] + c2 * q[3] + c3 * q[4] + c4 * q[5]
+                q[2] = q[2] + dt * q[3] + c2 * q[4] + c3 * q[5]
+                q[3] = q[3] + dt * q[4] + c2 * q[5]
+                q[4] = q[4] + dt * q[5]
+            else:
+                q[1] += hdt * (pf[p, a] + pext[p, a]) * pinvm[p]
                 q[0] += dt * q[1]
-        px = pq[p, 0, 0]
-        py = pq[p, 1, 0]
-        vx = pq[p, 0, 1]
-        vy = pq[p, 1, 1]
-        for k in range(pptr[p], pptr[p + 1]):
-            i = pidx[k]
-            xi = px + pa[OFFX, i]
-            pa[X0, i] = xi - Lx * math.floor(xi / Lx)
-            pa[Y0, i] = py + pa[OFFY, i]
-            pa[X1, i] = vx
-            pa[Y1, i] = vy
-            pa[T1, i] = 0.0
-            pa[FX, i] = 0.0
-            pa[FY, i] = 0.0
-            pa[TQ, i] = 0.0
-            d2 = _disp2(pa[X0], pa[Y0], pa[XREF], pa[YREF], i, Lx)
-            if d2 > d2max:
-                d2max = d2
-            if not d2 < 1e300:
-                bad = True
+        elif a == 0 and pmode[p, 0] == X_VELOCITY:
+            q[0] += dt * q[1]
+    px = pq[p, 0, 0]
+    py = pq[p, 1, 0]
+    vx = pq[p, 0, 1]
+    vy = pq[p, 1, 1]
+    for k in range(pptr[p], pptr[p + 1]):
+        i = pidx[k]
+        xi = px + pa[OFFX, i]
+        pa[X0, i] = xi - Lx * math.floor(xi / Lx)
+        pa[Y0, i] = py + pa[OFFY, i]
+        pa[X1, i] = vx
+        pa[Y1, i] = vy
+        pa[T1, i] = 0.0
+        pa[FX, i] = 0.0
+        pa[FY, i] = 0.0
+        pa[TQ, i] = 0.0
+        d2 = _disp2(pa[X0], pa[Y0], pa[XREF], pa[YREF], i, Lx)
+        if d2 > d2max:
+            d2max = d2
+        if not d2 < 1e300:
+            bad = True
     return d2max, bad
 
 
 @jit
-def plates_finish(pa, pq, pinvm, pmode, pext, pf, pimp, pnimp, pidx, pptr, integ, dt, gc):
-    """Sum the contact forces on each plate into pf and finish the step of the
-    plates (Verlet: second half kick; Gear: corrector); sets the grains' velocity.
+def plate_finish(p, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr, integ, dt, gc):
+    """Sum the contact forces on plate p into pf[p] and finish its step
+    (Verlet: second half kick; Gear: corrector); sets its grains' velocity.
 
     Also accumulates the step's mean contact force by the trapezoidal rule,
-    pimp[p, a] += (F_old + F_new) / 2, and counts the step in pnimp[0]; so
-    pimp / pnimp is the mean force since the last reset, exact for a force
-    linear in time (and, with Verlet, exactly the impulse the plate received
-    divided by the time span)."""
+    pimp[p, a] += (F_old + F_new) / 2; the step loops count the steps in
+    pnimp[0], so pimp / pnimp is the mean force since the last reset, exact
+    for a force linear in time (and, with Verlet, exactly the impulse the
+    plate received divided by the time span)."""
+    if pptr[p + 1] == pptr[p]:
+        return
     hdt = 0.5 * dt
-    pnimp[0] += 1
-    for p in range(2):
-        if pptr[p + 1] == pptr[p]:
+    sx = 0.0
+    sy = 0.0
+    for k in range(pptr[p], pptr[p + 1]):
+        i = pidx[k]
+        sx += pa[FX, i]
+        sy += pa[FY, i]
+    pimp[p, 0] += 0.5 * (pf[p, 0] + sx)
+    pimp[p, 1] += 0.5 * (pf[p, 1] + sy)
+    pf[p, 0] = sx
+    pf[p, 1] = sy
+    for a in range(2):
+        if not _plate_integrated(pmode, p, a):
             continue
-        sx = 0.0
-        sy = 0.0
-        for k in range(pptr[p], pptr[p + 1]):
-            i = pidx[k]
-            sx += pa[FX, i]
-            sy += pa[FY, i]
-        pimp[p, 0] += 0.5 * (pf[p, 0] + sx)
-        pimp[p, 1] += 0.5 * (pf[p, 1] + sy)
-        pf[p, 0] = sx
-        pf[p, 1] = sy
-        for a in range(2):
-            if not _plate_integrated(pmode, p, a):
-                continue
-            q = pq[p, a]
-            acc = (pf[p, a] + pext[p, a]) * pinvm[p]
-            if integ == GEAR:
-                da = acc - q[2]
-                q[0] += gc[0] * da
-                q[1] += gc[1] * da
-                q[2] = acc
-                q[3] += gc[3] * da
-                q[4] += gc[4] * da
-                q[5] += gc[5] * da
-            else:
-                q[1] += hdt * acc
-        for k in range(pptr[p], pptr[p + 1]):
-            i = pidx[k]
-            pa[X1, i] = pq[p, 0, 1]
-            pa[Y1, i] = pq[p, 1, 1]
+        q = pq[p, a]
+        acc = (pf[p, a] + pext[p, a]) * pinvm[p]
+        if integ == GEAR:
+            da = acc - q[2]
+            q[0] += gc[0] * da
+            q[1] += gc[1] * da
+            q[2] = acc
+            q[3] += gc[3] * da
+            q[4] += gc[4] * da
+            q[5] += gc[5] * da
+        else:
+            q[1] += hdt * acc
+    for k in range(pptr[p], pptr[p + 1]):
+        i = pidx[k]
+        pa[X1, i] = pq[p, 0, 1]
+        pa[Y1, i] = pq[p, 1, 1]
+
+
+@jit
+def _move_plates(c, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr, integ, dt, gc, Lx,
+                 finish, begin):
+    """For the plates p with powner[p] == c: finish the step (finish) and/or
+    begin the next (begin).  Returns (largest squared displacement of their
+    grains since the build, bad)."""
+    d2max = 0.0
+    bad = False
+    for p in range(2):
+        if powner[p] != c:
+            continue
+        if finish:
+            plate_finish(p, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr, integ, dt, gc)
+        if begin:
+            d2, badp = plate_drift(p, pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, Lx)
+            d2max = max(d2max, d2)
+            bad = bad or badp
+    return d2max, bad
+
+
+@jit
+def _move_grains(lo, hi, pa, body, integ, gc, g, dt, Lx, finish, begin):
+    """For the free grains lo..hi-1: finish the step (finish) and/or begin the
+    next (begin), in one pass.  Returns (largest squared displacement since
+    the build, bad); (0, False) when only finishing."""
+    if integ == GEAR:
+        if not begin:
+            correct_gear(lo, hi, pa, body, gc, g)
+            return 0.0, False
+        if finish:
+            return correct_predict_gear(lo, hi, pa, body, gc, g, dt, Lx)
+        return predict_gear(lo, hi, pa, body, dt, Lx)
+    if not begin:
+        kick_verlet(lo, hi, pa, body, dt, g)
+        return 0.0, False
+    if finish:
+        return kick_drift_verlet(lo, hi, pa, body, dt, g, Lx)
+    return drift_verlet(lo, hi, pa, body, dt, g, Lx)
 
 
 @jit
@@ -619,7 +656,7 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
     per-pair history; pq (2, 2, 6) plate derivatives; pinvm (2) inverse plate
     masses; pmode (2, 2) control codes; pext (2, 2) external forces; pf (2, 2)
     contact forces on the plates; pimp (2, 2) / pnimp (1): their running sum and
-    step count for the mean force (see ``plates_finish``); pidx/pptr: plate grains per plate; prm/iprm:
+    step count for the mean force (see ``plate_finish``); pidx/pptr: plate grains per plate; prm/iprm:
     parameters; clock[0]: time; stepc[0]: step.
     Returns (status, steps done, number of bad overlaps).
     """
@@ -631,22 +668,15 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
     clamp = iprm[I_CLAMP] != 0
     gc = _gear_coefficients(dt)
     scratch = pair_scratch(start)
+    both = np.zeros(2, np.int64)  # both plates on this thread (c = 0)
     done = 0
     pending = False  # the free grains' finishing half of the previous step is still to do
     while done < nsteps:
         if not mid_step:
-            if integ == GEAR:
-                if pending:
-                    d2, bad = correct_predict_gear(0, N, pa, body, gc, g, dt, Lx)
-                else:
-                    d2, bad = predict_gear(0, N, pa, body, dt, Lx)
-            else:
-                if pending:
-                    d2, bad = kick_drift_verlet(0, N, pa, body, dt, g, Lx)
-                else:
-                    d2, bad = drift_verlet(0, N, pa, body, dt, g, Lx)
+            d2, bad = _move_grains(0, N, pa, body, integ, gc, g, dt, Lx, pending, True)
             pending = False
-            d2p, badp = plates_drift(pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, Lx)
+            d2p, badp = _move_plates(0, both, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
+                                     integ, dt, gc, Lx, False, True)
             if bad or badp:
                 return BLOWUP_NAN, done, 0
             if d2 > prm[P_HSKIN2] or d2p > prm[P_HSKIN2]:
@@ -660,50 +690,35 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
             return BLOWUP_OVERLAP, done, nbad
         if done + 1 < nsteps:
             pending = True
-        elif integ == GEAR:
-            correct_gear(0, N, pa, body, gc, g)
         else:
-            kick_verlet(0, N, pa, body, dt, g)
-        plates_finish(pa, pq, pinvm, pmode, pext, pf, pimp, pnimp, pidx, pptr, integ, dt, gc)
+            _move_grains(0, N, pa, body, integ, gc, g, dt, Lx, True, False)
+        _move_plates(0, both, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr, integ, dt, gc, Lx,
+                     True, False)
+        pnimp[0] += 1
         clock[0] = t_eval
         stepc[0] += 1
         done += 1
     return OK, done, 0
 
 
-#: cost of moving one plate grain (the plates' two passes) in units of one
-#: free grain's Verlet pass (docs/benchmark.md, "Seventh round")
-PLATE_GRAIN_COST = 3.7
-
-
-@jit
-def _thread_rows(N, nplate, T):
-    """Row ranges (int64, T + 1) of the T threads' Verlet passes: equal cost,
-    the first thread also moving the nplate plate grains (PLATE_GRAIN_COST)."""
-    pl = np.empty(T + 1, np.int64)
-    extra = PLATE_GRAIN_COST * nplate
-    first = max(0, min(N, int((N + extra) / T - extra)))
-    pl[0] = 0
-    for c in range(1, T + 1):
-        pl[c] = first + ((N - first) * (c - 1)) // max(T - 1, 1)
-    return pl
-
-
 @pjit
 def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf,
-                    pimp, pnimp, pidx, pptr, prm, iprm, clock, stepc, nsteps, mid_step, slabs):
-    """``advance`` with the particle and pair loops split over T threads.
+                    pimp, pnimp, pidx, pptr, prm, iprm, clock, stepc, nsteps, mid_step,
+                    slabs, rows, powner):
+    """``advance`` with the particle and pair loops split over T threads, in
+    two parallel regions a step.
 
     slabs (2T+1): row ranges of the pair list, 2T slabs such that the grains
     the pairs of slab s touch lie below those of slab s + 2
-    (``neighbors.slab_bounds``).  The forces are computed in two parallel
-    regions, thread c taking slab 2c then slab 2c+1, so no two threads ever
-    add to the same grain: no force buffers, and the order of the additions
-    is fixed (deterministic).  A third region runs the finishing half of
-    this step fused with the first half of the next, the first thread also
-    moving the plates (``_thread_rows``).
+    (``neighbors.slab_bounds``).  Thread c computes slab 2c in the first
+    region and slab 2c+1 in the second, so no two threads ever add to the
+    same grain: no force buffers, and the order of the additions is fixed
+    (deterministic).  rows (T+1), powner (2): the grains and the plates thread
+    c moves (``neighbors.thread_rows``; a plate of powner -1 is moved between
+    regions); no other thread's second slab touches them, so thread c finishes
+    their step and begins the next right after its slab 2c+1, inside the
+    second region, while the others still compute theirs.
     """
-    N = pa.shape[1]
     T = (slabs.shape[0] - 1) // 2
     dt = prm[P_DT]
     g = prm[P_G]
@@ -712,44 +727,25 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
     clamp = iprm[I_CLAMP] != 0
     gc = _gear_coefficients(dt)
     scratch = pair_scratch(start)  # each slab uses its own rows' columns
-    pl = _thread_rows(N, pptr[2], T)
-    d2c = np.zeros(T)
-    badc = np.zeros(T, np.bool_)
-    d2p = np.zeros(1)
-    badp = np.zeros(1, np.bool_)
-    nbadc = np.zeros(2 * T, np.int64)
+    d2c = np.empty(T)  # each written by its thread before it is read
+    badc = np.empty(T, np.bool_)
+    nbadc = np.empty(2 * T, np.int64)
     done = 0
-    pending = False  # the previous step's finishing half is still to do
+    if not mid_step:
+        for c in prange(T):
+            d2c[c], badc[c] = _move_thread(c, rows, powner, pa, body, pq, pinvm, pmode, pext, pf,
+                                           pimp, pidx, pptr, integ, gc, g, dt, Lx, False, True)
+        d2p, badp = _move_plates(-1, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
+                                 integ, dt, gc, Lx, False, True)
+        status = _moved_status(d2c, badc, d2p, badp, prm[P_HSKIN2])
+        if status != OK:
+            return status, done, 0
     while done < nsteps:
-        if not mid_step:
-            # one parallel region: finish the previous step and start this one
-            for c in prange(T):
-                if integ == GEAR:
-                    if pending:
-                        d2, bad = correct_predict_gear(pl[c], pl[c + 1], pa, body, gc, g, dt, Lx)
-                    else:
-                        d2, bad = predict_gear(pl[c], pl[c + 1], pa, body, dt, Lx)
-                else:
-                    if pending:
-                        d2, bad = kick_drift_verlet(pl[c], pl[c + 1], pa, body, dt, g, Lx)
-                    else:
-                        d2, bad = drift_verlet(pl[c], pl[c + 1], pa, body, dt, g, Lx)
-                d2c[c] = d2
-                badc[c] = bad
-                if c == 0:
-                    # the plates on the first thread, which has fewer grains for it
-                    if pending:
-                        plates_finish(pa, pq, pinvm, pmode, pext, pf, pimp, pnimp, pidx, pptr,
-                                      integ, dt, gc)
-                    d2p[0], badp[0] = plates_drift(pa, pq, pinvm, pmode, pext, pf, pidx, pptr,
-                                                   integ, dt, Lx)
-            pending = False
-            if badc.any() or badp[0]:
-                return BLOWUP_NAN, done, 0
-            if d2c.max() > prm[P_HSKIN2] or d2p[0] > prm[P_HSKIN2]:
-                return REBUILD, done, 0
-        mid_step = False
         t_eval = clock[0] + dt
+        begin = done + 1 < nsteps
+        # the two regions as one parallel loop in a loop: Numba fuses two
+        # consecutive parallel loops into one region, which would let slabs
+        # 2c+1 and 2c+2 run at once
         for phase in range(2):
             for c in prange(T):
                 s = 2 * c + phase
@@ -757,22 +753,67 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
                                        pa[FX], pa[FY], pa[TQ], Lx, prm[P_KN], prm[P_KT],
                                        prm[P_GN], prm[P_MU], clamp, dt, t_eval, prm[P_MAXOV],
                                        scratch)
-        nbad = nbadc.sum()
+                if phase == 1:
+                    d2c[c], badc[c] = _move_thread(c, rows, powner, pa, body, pq, pinvm, pmode,
+                                                   pext, pf, pimp, pidx, pptr, integ, gc, g, dt,
+                                                   Lx, True, begin)
+        d2p, badp = _move_plates(-1, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
+                                 integ, dt, gc, Lx, True, begin)
+        nbad = _total(nbadc)
         if nbad > 0:
             return BLOWUP_OVERLAP, done, nbad
-        if done + 1 < nsteps:
-            pending = True
-        else:
-            for c in prange(T):
-                if integ == GEAR:
-                    correct_gear(pl[c], pl[c + 1], pa, body, gc, g)
-                else:
-                    kick_verlet(pl[c], pl[c + 1], pa, body, dt, g)
-            plates_finish(pa, pq, pinvm, pmode, pext, pf, pimp, pnimp, pidx, pptr, integ, dt, gc)
+        pnimp[0] += 1
         clock[0] = t_eval
         stepc[0] += 1
         done += 1
+        if begin:
+            status = _moved_status(d2c, badc, d2p, badp, prm[P_HSKIN2])
+            if status != OK:
+                return status, done, 0
     return OK, done, 0
+
+
+# The reductions over the threads' results are serial functions: in a
+# parallel function Numba runs an array's .max() or .sum() as a parallel
+# region of its own, a fork and join (2-3 microseconds) for a few numbers.
+
+@jit
+def _moved_status(d2c, badc, d2p, badp, hskin2):
+    """OK, or BLOWUP_NAN where a thread's grains or the plates went bad, or
+    REBUILD where one moved more than the half skin (hskin2: its square)
+    since the build; d2c/badc per thread, d2p/badp of the plates moved
+    between regions."""
+    bad = badp
+    d2 = d2p
+    for c in range(d2c.shape[0]):
+        bad = bad or badc[c]
+        d2 = max(d2, d2c[c])
+    if bad:
+        return BLOWUP_NAN
+    if d2 > hskin2:
+        return REBUILD
+    return OK
+
+
+@jit
+def _total(a):
+    """Sum of an integer array, serially (see above)."""
+    n = 0
+    for k in range(a.shape[0]):
+        n += a[k]
+    return n
+
+
+@jit
+def _move_thread(c, rows, powner, pa, body, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr, integ,
+                 gc, g, dt, Lx, finish, begin):
+    """Thread c's part of ``advance_threads``' integration: its free grains
+    rows[c]..rows[c+1]-1 and its plates.  Returns (largest squared
+    displacement since the build, bad)."""
+    d2, bad = _move_grains(rows[c], rows[c + 1], pa, body, integ, gc, g, dt, Lx, finish, begin)
+    d2p, badp = _move_plates(c, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr, integ,
+                             dt, gc, Lx, finish, begin)
+    return max(d2, d2p), bad or badp
 
 
 @jit

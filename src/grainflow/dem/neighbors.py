@@ -415,9 +415,9 @@ def slab_bounds(pa, start, nbr, Lx, threads):
 
 
 @jit
-def _slabs_disjoint(start, nbr, slabs):
-    """Whether the rows touched by the pairs of each slab s (its rows and their
-    partners) all lie below those touched by slab s + 2."""
+def _touched_rows(start, nbr, slabs):
+    """Smallest and largest + 1 row (int64, each len(slabs) - 1) the pairs of
+    each slab touch: its rows and their partners."""
     ns = slabs.shape[0] - 1
     lo = np.empty(ns, np.int64)
     hi = np.empty(ns, np.int64)
@@ -428,7 +428,75 @@ def _slabs_disjoint(start, nbr, slabs):
             for k in range(start[i], start[i + 1]):
                 lo[s] = min(lo[s], nbr[k])
                 hi[s] = max(hi[s], nbr[k] + 1)
-    for s in range(ns - 2):
+    return lo, hi
+
+
+@jit
+def _slabs_disjoint(start, nbr, slabs):
+    """Whether the rows touched by the pairs of each slab s (its rows and their
+    partners) all lie below those touched by slab s + 2."""
+    lo, hi = _touched_rows(start, nbr, slabs)
+    for s in range(slabs.shape[0] - 3):
         if hi[s] > lo[s + 2]:
             return False
     return True
+
+
+#: cost of moving one plate grain (the plates' two passes) in units of one
+#: free grain's Verlet pass (docs/benchmark.md, "Seventh round")
+PLATE_GRAIN_COST = 3.7
+
+
+@jit
+def thread_rows(start, nbr, body, pidx, pptr, slabs):
+    """The grains and plates each of the T threads of the threaded step loop
+    moves: row ranges (int64, T + 1) and the thread of each plate (int64, 2;
+    -1: moved between the parallel regions).
+
+    ``kernels.advance_threads`` has thread c move its grains right after its
+    second slab (2c + 1) while the other threads still compute theirs, so
+    its rows must hold no grain another thread's second slab touches: the cut
+    between threads c - 1 and c lies at or above every row the odd slabs below
+    touch and at or below every row those above touch (``slab_bounds`` makes
+    such a cut exist).  Within those limits the cuts give the threads equal
+    cost, a plate grain counting PLATE_GRAIN_COST free grains.  A plate whose
+    grains all lie in one thread's rows is moved by that thread.
+    """
+    N = start.shape[0] - 1
+    T = (slabs.shape[0] - 1) // 2
+    lo, hi = _touched_rows(start, nbr, slabs)
+    cost = np.empty(N)
+    for i in range(N):
+        cost[i] = 1.0 if body[i] == 0 else PLATE_GRAIN_COST
+    total = cost.sum()
+    rows = np.empty(T + 1, np.int64)
+    rows[0] = 0
+    rows[T] = N
+    acc = 0.0
+    i = 0
+    for c in range(1, T):
+        while i < N and acc + cost[i] <= total * c / T:
+            acc += cost[i]
+            i += 1
+        least = 0  # above every row an odd slab of threads below touches
+        most = N  # below every row an odd slab of threads from c on touches
+        for d in range(T):
+            s = 2 * d + 1
+            if slabs[s] == slabs[s + 1]:
+                continue
+            if d < c:
+                least = max(least, hi[s])
+            else:
+                most = min(most, lo[s])
+        rows[c] = min(max(i, least, rows[c - 1]), most)
+    powner = np.full(2, -1, np.int64)
+    for p in range(2):
+        if pptr[p + 1] == pptr[p]:
+            powner[p] = 0  # no grains: nothing to move
+            continue
+        first = pidx[pptr[p]:pptr[p + 1]].min()
+        last = pidx[pptr[p]:pptr[p + 1]].max()
+        for c in range(T):
+            if rows[c] <= first and last < rows[c + 1]:
+                powner[p] = c
+    return rows, powner

@@ -18,7 +18,7 @@ from grainflow.dem.layout import (
     Y2, Y_FIXED, Y_LOAD,
 )
 from grainflow.dem.material import MEAN_PAIR_ME, Material, check_time_step
-from grainflow.dem.neighbors import max_cutoff, rebuild, slab_bounds
+from grainflow.dem.neighbors import max_cutoff, rebuild, slab_bounds, thread_rows
 from grainflow.dem.state import BOTTOM, TOP, State
 
 CHECKPOINT_FORMAT = 2
@@ -59,7 +59,7 @@ class EngineSettings:
     gravity: float = 0.0
     max_overlap: float = 0.1
     #: the threaded loop runs one thread per at least this many grains: below
-    #: it splitting the step (three parallel regions a step, slabs too thin to
+    #: it splitting the step (two parallel regions a step, slabs too thin to
     #: keep the threads apart) costs more than it saves (docs/benchmark.md).
     grains_per_thread: int = 2000
     plate_contact_mass: str = "body"
@@ -381,10 +381,13 @@ class Simulation:
         return max(1, min(self.settings.threads, self._pa.shape[1] // self.settings.grains_per_thread))
 
     def _split_pairs(self):
-        """Slabs of the pair list for the threaded force loop (none on one thread)."""
+        """Slabs of the pair list for the threaded force loop, and the grains
+        and plates each thread moves (none on one thread)."""
         threads = self.threads_used
         if threads > 1:
             self._slabs = slab_bounds(self._pa, self._start, self._nbr, self._Lx, threads)
+            self._rows, self._powner = thread_rows(self._start, self._nbr, self._body, self._pidx,
+                                                   self._pptr, self._slabs)
 
     def _initial_forces(self):
         nbad = K.evaluate_forces(self._pa, self._start, self._nbr, self._cdt, self._ct0, self._cfn,
@@ -423,7 +426,8 @@ class Simulation:
                     self._pimp, self._pnimp, self._pidx, self._pptr, self._prm, self._iprm,
                     self._clock, self._stepc, remaining, mid)
             if threads > 1:
-                status, done, info = K.advance_threads(*args, self._slabs)
+                status, done, info = K.advance_threads(*args, self._slabs, self._rows,
+                                                           self._powner)
             else:
                 status, done, info = K.advance(*args)
             remaining -= done
