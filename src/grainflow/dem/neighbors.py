@@ -59,6 +59,7 @@ def _old_history(pid, start, nbr, cdt, ct0, cfn, cst):
     return hstart, hb, vd, vt0, vfn, vst
 
 
+@pjit
 def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free, threads=1):
     """Cell-sort the particles and build a new half neighbour list.
 
@@ -67,42 +68,12 @@ def rebuild(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free, 
     skin: Verlet skin (d); rmax_free: largest free-grain radius; threads: blocks
     of rows searched in parallel (the list is the same for any count).
     Returns (pa, body, pid, start, nbr, cdt, ct0, cfn, cst) in the new order.
+
+    The row permutation, the pair search and the history carry-over run on
+    the blocks in parallel; each block searches into a buffer of its own
+    (grown and searched again when it fills), and the buffers are joined in
+    row order.
     """
-    if threads > 1:
-        return _rebuild_blocks(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free,
-                               threads)
-    return _rebuild_serial(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free)
-
-
-@jit
-def _rebuild_serial(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free):
-    """``rebuild`` on one thread."""
-    N = pa.shape[1]
-    hist = _old_history(pid, start, nbr, cdt, ct0, cfn, cst)
-    grid, perm, cell, cstart, cellsy = _cell_sort(pa, Lx, 2.0 * rmax_free + skin)
-    pa2, body2, pid2, cell2 = _permuted(pa, body, pid, cell, perm)
-    _permute_rows(pa, perm, pa2, 0, NROW)
-    cap = max(64, start[start.shape[0] - 1] + N)
-    st = np.empty(N + 1, np.int64)
-    while True:
-        nb = np.empty(cap, np.int32)
-        n = _search_rows(0, N, pa2, body2, cell2, cstart, cellsy, grid, Lx, skin, rmax_free, st, nb)
-        if n >= 0:
-            break
-        cap *= 2
-    st[N] = n
-    nb = nb[:n].copy()
-    ndt, nt0, nfn, nst = _new_history(n)
-    _carry_history(0, N, pid2, st, nb, hist, ndt, nt0, nfn, nst)
-    return pa2, body2, pid2, st, nb, ndt, nt0, nfn, nst
-
-
-@pjit
-def _rebuild_blocks(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rmax_free, threads):
-    """``rebuild`` with the row permutation, the pair search and the history
-    carry-over split over ``threads`` blocks of rows in parallel; each block
-    searches into a buffer of its own, the buffers are then joined in row
-    order, so the list is ``_rebuild_serial``'s exactly."""
     N = pa.shape[1]
     T = threads
     hist = _old_history(pid, start, nbr, cdt, ct0, cfn, cst)
@@ -115,13 +86,14 @@ def _rebuild_blocks(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rma
         rows[b] = (N * b) // T
     st = np.empty(N + 1, np.int64)
     cap = max(64, start[start.shape[0] - 1] + N)
-    counts = np.zeros(T + 1, np.int64)
+    counts = np.empty(T + 1, np.int64)
+    counts[0] = 0
     while True:
         buf = np.empty((T, cap), np.int32)
         for b in prange(T):
             counts[b + 1] = _search_rows(rows[b], rows[b + 1], pa2, body2, cell2, cstart, cellsy, grid,
                                          Lx, skin, rmax_free, st, buf[b])
-        if counts[1:].min() >= 0:
+        if _all_found(counts):
             break
         cap *= 2
     for b in range(T):
@@ -135,6 +107,16 @@ def _rebuild_blocks(pa, body, pid, start, nbr, cdt, ct0, cfn, cst, Lx, skin, rma
     for b in prange(T):
         _carry_history(rows[b], rows[b + 1], pid2, st, nb, hist, ndt, nt0, nfn, nst)
     return pa2, body2, pid2, st, nb, ndt, nt0, nfn, nst
+
+
+@jit
+def _all_found(counts):
+    """Whether every block's search fit its buffer (counts[1:] >= 0); a serial
+    loop, where Numba would make counts[1:].min() a parallel region."""
+    for b in range(1, counts.shape[0]):
+        if counts[b] < 0:
+            return False
+    return True
 
 
 @jit
