@@ -27,6 +27,7 @@ from grainflow.dem.layout import (
     BLOWUP_NAN, BLOWUP_OVERLAP, FX, FY, GEAR, GEAR_C, INVI, INVM, OFFX, OFFY, OK, RAD, REBUILD,
     T0, T1, TQ, X0, X1, X_FORCE, X_FREE, X_VELOCITY, XREF, Y0, Y1, Y_LOAD, YREF,
 )
+from grainflow.dem.periodic import minimum_image, wrap
 
 # parameter vector slots (float64 prm, int64 iprm)
 P_DT, P_KN, P_KT, P_GN, P_MU, P_G, P_MAXOV, P_HSKIN2, P_LX = range(9)
@@ -114,18 +115,13 @@ def _sort_pairs(lo, hi, pa, start, nbr, Lx, base, scratch):
     ck = scratch[S_PAIR]
     cn = scratch[S_APART]
     owner = scratch[S_OWNER]
-    hLx = 0.5 * Lx
     one = U(1)
     nc = base
     nn = base
     for k in range(U(start[lo]), U(start[hi])):
         i = U(owner[k])
         j = U(nbr[k])
-        dx = x[i] - x[j]
-        if dx > hLx:
-            dx -= Lx
-        elif dx < -hLx:
-            dx += Lx
+        dx = minimum_image(x[i] - x[j], Lx)
         dy = y[i] - y[j]
         rsum = rad[i] + rad[j]
         touching = U(not dx * dx + dy * dy >= rsum * rsum)
@@ -161,16 +157,11 @@ def _gather_contacts(pa, nbr, cdt, ct0, cst, Lx, t_eval, ck, ci, fscr, lo, hi):
     w = pa[T1]
     rad = pa[RAD]
     invm = pa[INVM]
-    hLx = 0.5 * Lx
     for c in range(lo, hi):
         k = U(ck[c])
         i = U(ci[k])
         j = U(nbr[k])
-        dx = x[i] - x[j]
-        if dx > hLx:
-            dx -= Lx
-        elif dx < -hLx:
-            dx += Lx
+        dx = minimum_image(x[i] - x[j], Lx)
         fscr[C_DX, c] = dx
         fscr[C_DY, c] = y[i] - y[j]
         ri = rad[i]
@@ -283,22 +274,9 @@ def _scatter_contacts(pa, nbr, cdt, cfn, cst, fx, fy, tq, ck, ci, fscr, lo, hi, 
 
 
 @jit
-def _wrap(v, Lx):
-    if v >= Lx:
-        v -= Lx
-    elif v < 0.0:
-        v += Lx
-    return v
-
-
-@jit
 def _disp2(x, y, xr, yr, i, Lx):
     """Squared displacement of particle i since the last build (minimum image in x)."""
-    dx = x[i] - xr[i]
-    if dx > 0.5 * Lx:
-        dx -= Lx
-    elif dx < -0.5 * Lx:
-        dx += Lx
+    dx = minimum_image(x[i] - xr[i], Lx)
     dy = y[i] - yr[i]
     return dx * dx + dy * dy
 
@@ -321,7 +299,6 @@ def kick_drift_verlet(lo, hi, pa, body, dt, g, Lx):
 @jit
 def _verlet_pass(lo, hi, pa, body, dt, g, Lx, finish_previous):
     hdt = 0.5 * dt
-    hLx = 0.5 * Lx
     x = pa[X0]
     y = pa[Y0]
     th = pa[T0]
@@ -360,16 +337,12 @@ def _verlet_pass(lo, hi, pa, body, dt, g, Lx, finish_previous):
         vx[i] = vxi
         vy[i] = vyi
         w[i] = wi
-        xi = _wrap(x[i] + dt * vxi, Lx)
+        xi = wrap(x[i] + dt * vxi, Lx)
         yi = y[i] + dt * vyi
         x[i] = xi
         y[i] = yi
         th[i] += dt * wi
-        dx = xi - xr[i]
-        if dx > hLx:
-            dx -= Lx
-        elif dx < -hLx:
-            dx += Lx
+        dx = minimum_image(xi - xr[i], Lx)
         dy = yi - yr[i]
         d2 = dx * dx + dy * dy
         d2sum += d2
@@ -472,7 +445,7 @@ def _gear_pass(lo, hi, pa, body, gc, g, dt, Lx, correct, predict):
         for i in range(U(lo), U(hi)):
             if body[i] != 0:
                 continue
-            x0[i] = _wrap(x0[i], Lx)
+            x0[i] = wrap(x0[i], Lx)
             fx[i] = 0.0
             fy[i] = 0.0
             tq[i] = 0.0

@@ -17,6 +17,7 @@ from numba import prange
 
 from grainflow._numba import jit, pjit
 from grainflow.dem.layout import NROW, RAD, X0, XREF, Y0, YREF
+from grainflow.dem.periodic import minimum_image
 
 
 @jit
@@ -215,7 +216,6 @@ def _search_rows(lo, hi, pa2, body2, cell2, cstart, cellsy, grid, Lx, skin, rmax
     y = pa2[Y0]
     rad = pa2[RAD]
     cap = nb.shape[0]
-    hLx = 0.5 * Lx
     # cells to scan for one row: cell index and first candidate
     cl_c = np.empty(ncx * ncy + 5, np.int64)
     cl_j0 = np.empty(ncx * ncy + 5, np.int64)
@@ -284,11 +284,7 @@ def _search_rows(lo, hi, pa2, body2, cell2, cstart, cellsy, grid, Lx, skin, rmax
                     continue
                 if lower_only and j <= i:
                     continue
-                dx = xi - x[j]
-                if dx > hLx:
-                    dx -= Lx
-                elif dx < -hLx:
-                    dx += Lx
+                dx = minimum_image(xi - x[j], Lx)
                 dy = yi - y[j]
                 cut = ri + rad[j] + skin
                 if dx * dx + dy * dy < cut * cut:
@@ -366,11 +362,7 @@ def pair_cost(pa, start, nbr, Lx):
         c = 0.0
         for k in range(start[i], start[i + 1]):
             j = nbr[k]
-            dx = x[i] - x[j]
-            if dx > 0.5 * Lx:
-                dx -= Lx
-            elif dx < -0.5 * Lx:
-                dx += Lx
+            dx = minimum_image(x[i] - x[j], Lx)
             dy = y[i] - y[j]
             rsum = rad[i] + rad[j]
             c += TOUCHING_PAIR_COST if dx * dx + dy * dy < rsum * rsum else 1.0
