@@ -2,6 +2,7 @@
 conservation, a resting pile, a disk sliding and rolling on a plane, plates."""
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -351,3 +352,32 @@ def test_pair_forces_split_over_row_ranges_sum_to_the_whole():
     np.testing.assert_allclose(parts.sum(axis=0), whole, rtol=1e-12, atol=1e-9)
     for a, w in zip(hp, hw):
         np.testing.assert_array_equal(a, w)
+
+
+@pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT") == "1", reason="inspects the compiled loop")
+def test_the_threaded_step_has_only_its_two_parallel_loops():
+    """Numba makes an array expression in a parallel function (a .max(), a
+    .sum(), np.zeros) a parallel region of its own, a fork and join for a few
+    numbers, and fuses consecutive parallel loops into one region, which
+    would let slab 2c+1 run beside slab 2c+2 (a race on the grains they
+    share).  ``advance_threads`` must compile to its two loops over the
+    threads (the first half of the first step, the two force phases), none
+    fused.  A fresh compilation, since a cached one keeps no diagnostics."""
+    import numba
+
+    from grainflow._numba import pjit
+    from grainflow.dem import kernels as K
+    from grainflow.dem.warm import tiny_sheared_bed
+
+    state, plates = tiny_sheared_bed(Lx=12.0, rows=4, seed=2)
+    sim = Simulation(state, Material(mu=0.5), EngineSettings(threads=2, grains_per_thread=1), plates)
+    if sim.threads_used < 2 or numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs 2 Numba threads")
+    sim.run(2)
+    sig = K.advance_threads.signatures[0]
+    fresh = pjit(cache=False)(K.advance_threads.py_func)
+    fresh.compile(sig)
+    diagnostics = fresh.get_metadata(sig)["parfor_diagnostics"]
+    loops = diagnostics.get_parfors()
+    assert len(loops) == 2, [str(p.loop_nests) for p in loops]
+    assert not diagnostics.fusion_info and not diagnostics.nested_fusion_info
