@@ -545,12 +545,12 @@ def force_passes(sim, reps=200):
     n, Lx = pa.shape[1], prm[K.P_LX]
     iscr, fscr = K.pair_scratch(start)
     u0 = np.uint64(0)
-    nc, nn = K._sort_pairs(0, n, pa, start, nbr, Lx, u0, iscr)
+    nc, nn = K._sort_pairs(0, n, pa, start, nbr, Lx, u0, iscr, fscr)
     end = np.uint64(nc)
     calls = {
-        "sort": (K._sort_pairs, (0, n, pa, start, nbr, Lx, u0, iscr)),
+        "sort": (K._sort_pairs, (0, n, pa, start, nbr, Lx, u0, iscr, fscr)),
         "clear": (K._end_contacts, (iscr[K.S_APART], u0, nn, cdt, cfn, cst)),
-        "gather": (K._gather_contacts, (pa, nbr, cdt, ct0, cst, Lx, 0.0, iscr[K.S_PAIR],
+        "gather": (K._gather_contacts, (pa, nbr, cdt, ct0, cst, 0.0, iscr[K.S_PAIR],
                                         iscr[K.S_OWNER], fscr, u0, end)),
         "law": (K._contact_law, (fscr, u0, end, prm[K.P_KN], prm[K.P_KT], prm[K.P_GN],
                                  prm[K.P_MU], sim.material.clamp_fn, 0.0, prm[K.P_MAXOV])),

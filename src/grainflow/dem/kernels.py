@@ -92,10 +92,10 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
     """
     iscr, fscr = scratch
     base = U(start[lo])
-    nc, nn = _sort_pairs(lo, hi, pa, start, nbr, Lx, base, iscr)
+    nc, nn = _sort_pairs(lo, hi, pa, start, nbr, Lx, base, iscr, fscr)
     _end_contacts(iscr[S_APART], base, nn, cdt, cfn, cst)
     end = base + nc
-    _gather_contacts(pa, nbr, cdt, ct0, cst, Lx, t_eval, iscr[S_PAIR], iscr[S_OWNER], fscr, base, end)
+    _gather_contacts(pa, nbr, cdt, ct0, cst, t_eval, iscr[S_PAIR], iscr[S_OWNER], fscr, base, end)
     nbad = _contact_law(fscr, base, end, k_n, k_t, gamma_n, mu, clamp, h, maxov)
     _scatter_contacts(pa, nbr, cdt, cfn, cst, fx, fy, tq, iscr[S_PAIR], iscr[S_OWNER], fscr,
                       base, end, U(lo))
@@ -103,7 +103,7 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
 
 
 @jit
-def _sort_pairs(lo, hi, pa, start, nbr, Lx, base, scratch):
+def _sort_pairs(lo, hi, pa, start, nbr, Lx, base, scratch, fscr):
     """Listed pairs of rows lo..hi-1 into touching (scratch[S_PAIR]) and not
     touching (scratch[S_APART]), each list from column base on; returns their
     lengths.  One flat loop over the
@@ -115,6 +115,9 @@ def _sort_pairs(lo, hi, pa, start, nbr, Lx, base, scratch):
     ck = scratch[S_PAIR]
     cn = scratch[S_APART]
     owner = scratch[S_OWNER]
+    dx_ = fscr[C_DX]
+    dy_ = fscr[C_DY]
+    rsum_ = fscr[C_RSUM]
     one = U(1)
     nc = base
     nn = base
@@ -128,6 +131,9 @@ def _sort_pairs(lo, hi, pa, start, nbr, Lx, base, scratch):
         # branch-free: write both slots, advance the list the pair belongs to
         ck[nc] = k
         cn[nn] = k
+        dx_[nc] = dx
+        dy_[nc] = dy
+        rsum_[nc] = rsum
         nc += touching
         nn += one - touching
     return nc - base, nn - base
@@ -146,12 +152,10 @@ def _end_contacts(cn, base, nn, cdt, cfn, cst):
 
 
 @jit
-def _gather_contacts(pa, nbr, cdt, ct0, cst, Lx, t_eval, ck, ci, fscr, lo, hi):
-    """What the contact law reads of the touching pairs ck[lo:hi] (pair k in row ci[k]),
-    into the C_DX..C_D0 rows of fscr; a pair that starts touching gets its
-    start time t_eval and delta_t = 0."""
-    x = pa[X0]
-    y = pa[Y0]
+def _gather_contacts(pa, nbr, cdt, ct0, cst, t_eval, ck, ci, fscr, lo, hi):
+    """What the contact law reads of the touching pairs ck[lo:hi] (pair k in row ci[k])
+    besides their separation, into the C_SINV..C_D0 rows of fscr; a pair that
+    starts touching gets its start time t_eval and delta_t = 0."""
     vx = pa[X1]
     vy = pa[Y1]
     w = pa[T1]
@@ -161,12 +165,8 @@ def _gather_contacts(pa, nbr, cdt, ct0, cst, Lx, t_eval, ck, ci, fscr, lo, hi):
         k = U(ck[c])
         i = U(ci[k])
         j = U(nbr[k])
-        dx = minimum_image(x[i] - x[j], Lx)
-        fscr[C_DX, c] = dx
-        fscr[C_DY, c] = y[i] - y[j]
         ri = rad[i]
         rj = rad[j]
-        fscr[C_RSUM, c] = ri + rj
         fscr[C_SINV, c] = invm[i] + invm[j]
         fscr[C_DVX, c] = vx[i] - vx[j]
         fscr[C_DVY, c] = vy[i] - vy[j]
