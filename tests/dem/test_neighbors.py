@@ -132,10 +132,11 @@ def test_slabs_of_one_phase_never_touch_the_same_grain(threads):
     the grains each touches must lie apart (else two threads add to one grain)."""
     state, plates = random_bed(Lx=40.0, rows=24, spacing=0.99, jitter=0.02)
     sim = Simulation(state, Material(), EngineSettings(skin=0.3), plates)
-    slabs = slab_bounds(sim._pa, sim._start, sim._nbr, sim._Lx, threads)
+    slabs, lo, hi = slab_bounds(sim._pa, sim._start, sim._nbr, sim._Lx, threads)
     assert slabs.shape == (2 * threads + 1,) and slabs[0] == 0 and slabs[-1] == sim.n
     assert np.all(np.diff(slabs) > 0), "a bed this size splits into real slabs"
     spans = [touched_rows(sim._start, sim._nbr, slabs[s], slabs[s + 1]) for s in range(2 * threads)]
+    assert list(zip(lo.tolist(), hi.tolist())) == [tuple(map(int, sp)) for sp in spans]
     for s in range(2 * threads - 2):
         assert spans[s][1] <= spans[s + 2][0], s
     cost = pair_cost(sim._pa, sim._start, sim._nbr, sim._Lx)[slabs]
@@ -146,7 +147,10 @@ def test_slabs_fall_back_to_one_where_a_bed_is_too_thin():
     """A bed of a few rows cannot keep slabs apart: every pair goes in the first."""
     state, plates = random_bed(Lx=12.0, rows=3)
     sim = Simulation(state, Material(), EngineSettings(skin=0.3), plates)
-    assert slab_bounds(sim._pa, sim._start, sim._nbr, sim._Lx, 2).tolist() == [0] + [sim.n] * 4
+    slabs, lo, hi = slab_bounds(sim._pa, sim._start, sim._nbr, sim._Lx, 2)
+    assert slabs.tolist() == [0] + [sim.n] * 4
+    assert (lo[0], hi[0]) == touched_rows(sim._start, sim._nbr, 0, sim.n), "touched rows of the slabs kept"
+    assert np.all(lo[1:] == sim.n) and np.all(hi[1:] == sim.n), "the empty slabs touch nothing"
 
 
 def grain_cost(sim, rows):
@@ -163,8 +167,8 @@ def test_no_other_second_slab_touches_a_threads_grains(threads):
     thread's rows is moved by that thread."""
     state, plates = random_bed(Lx=40.0, rows=24, spacing=0.99, jitter=0.02)
     sim = Simulation(state, Material(), EngineSettings(skin=0.3), plates)
-    slabs = slab_bounds(sim._pa, sim._start, sim._nbr, sim._Lx, threads)
-    rows, powner = thread_rows(sim._start, sim._nbr, sim._body, sim._pidx, sim._pptr, slabs)
+    slabs, lo, hi = slab_bounds(sim._pa, sim._start, sim._nbr, sim._Lx, threads)
+    rows, powner = thread_rows(sim._body, sim._pidx, sim._pptr, slabs, lo, hi)
     assert rows.tolist()[0] == 0 and rows[-1] == sim.n and np.all(np.diff(rows) > 0)
     touched = [np.union1d(np.arange(slabs[s], slabs[s + 1]), sim._nbr[sim._start[slabs[s]]:sim._start[slabs[s + 1]]])
                for s in range(1, 2 * threads, 2)]
@@ -187,12 +191,12 @@ def test_thread_rows_where_all_pairs_are_in_the_first_slab():
     a plate whose grains straddle a cut is moved between the regions (-1)."""
     state, plates = random_bed(Lx=12.0, rows=3)
     sim = Simulation(state, Material(), EngineSettings(skin=0.3), plates)
-    slabs = slab_bounds(sim._pa, sim._start, sim._nbr, sim._Lx, 2)
-    rows, powner = thread_rows(sim._start, sim._nbr, sim._body, sim._pidx, sim._pptr, slabs)
+    slabs, lo, hi = slab_bounds(sim._pa, sim._start, sim._nbr, sim._Lx, 2)
+    rows, powner = thread_rows(sim._body, sim._pidx, sim._pptr, slabs, lo, hi)
     cost = grain_cost(sim, rows)
     assert rows[0] == 0 and rows[-1] == sim.n and abs(cost[0] - cost[1]) <= PLATE_GRAIN_COST
     straddling = np.array([0, sim.n - 1])
-    _, powner = thread_rows(sim._start, sim._nbr, sim._body, straddling, np.array([0, 2, 2]), slabs)
+    _, powner = thread_rows(sim._body, straddling, np.array([0, 2, 2]), slabs, lo, hi)
     assert powner.tolist() == [-1, 0], "a plate without grains has nothing to move"
 
 

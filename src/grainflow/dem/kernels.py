@@ -650,10 +650,9 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
             pending = False
             d2p, badp = _move_plates(0, both, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
                                      integ, dt, gc, Lx, False, True)
-            if bad or badp:
-                return BLOWUP_NAN, done, 0
-            if d2 > prm[P_HSKIN2] or d2p > prm[P_HSKIN2]:
-                return REBUILD, done, 0
+            status = _step_status(max(d2, d2p), bad or badp, prm[P_HSKIN2])
+            if status != OK:
+                return status, done, 0
         mid_step = False
         t_eval = clock[0] + dt
         nbad = pair_forces(0, N, pa, start, nbr, cdt, ct0, cfn, cst, pa[FX], pa[FY], pa[TQ],
@@ -751,21 +750,28 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
 # region of its own, a fork and join (2-3 microseconds) for a few numbers.
 
 @jit
-def _moved_status(d2c, badc, d2p, badp, hskin2):
-    """OK, or BLOWUP_NAN where a thread's grains or the plates went bad, or
-    REBUILD where one moved more than the half skin (hskin2: its square)
-    since the build; d2c/badc per thread, d2p/badp of the plates moved
-    between regions."""
-    bad = badp
-    d2 = d2p
-    for c in range(d2c.shape[0]):
-        bad = bad or badc[c]
-        d2 = max(d2, d2c[c])
+def _step_status(d2, bad, hskin2):
+    """What the positions of a new step allow: BLOWUP_NAN where a grain went
+    bad (non-finite), else REBUILD where one moved more than the half skin
+    since the build (d2: the largest squared displacement, hskin2: the half
+    skin's square), else OK."""
     if bad:
         return BLOWUP_NAN
     if d2 > hskin2:
         return REBUILD
     return OK
+
+
+@jit
+def _moved_status(d2c, badc, d2p, badp, hskin2):
+    """``_step_status`` of the threaded loop: d2c/badc per thread, d2p/badp
+    of the plates moved between regions."""
+    bad = badp
+    d2 = d2p
+    for c in range(d2c.shape[0]):
+        bad = bad or badc[c]
+        d2 = max(d2, d2c[c])
+    return _step_status(d2, bad, hskin2)
 
 
 @jit

@@ -372,7 +372,8 @@ def pair_cost(pa, start, nbr, Lx):
 
 def slab_bounds(pa, start, nbr, Lx, threads):
     """Row ranges of the 2 * threads slabs of the threaded force loop (int64,
-    2 * threads + 1), of nearly equal cost (``pair_cost``).
+    2 * threads + 1), of nearly equal cost (``pair_cost``), and the rows their
+    pairs touch (``_touched_rows``: lowest, highest + 1), for ``thread_rows``.
 
     ``kernels.advance_threads`` has thread c compute slab 2c, then slab 2c+1;
     that no two threads add to the same grain at once needs the grains the
@@ -383,9 +384,11 @@ def slab_bounds(pa, start, nbr, Lx, threads):
     still in parallel.
     """
     slabs = chunk_bounds(pair_cost(pa, start, nbr, Lx), 2 * threads)
-    if not _slabs_disjoint(start, nbr, slabs):
+    lo, hi = _touched_rows(start, nbr, slabs)
+    if not _slabs_disjoint(lo, hi):
         slabs[1:] = start.shape[0] - 1
-    return slabs
+        lo, hi = _touched_rows(start, nbr, slabs)
+    return slabs, lo, hi
 
 
 @jit
@@ -406,11 +409,11 @@ def _touched_rows(start, nbr, slabs):
 
 
 @jit
-def _slabs_disjoint(start, nbr, slabs):
+def _slabs_disjoint(lo, hi):
     """Whether the rows touched by the pairs of each slab s (its rows and their
-    partners) all lie below those touched by slab s + 2."""
-    lo, hi = _touched_rows(start, nbr, slabs)
-    for s in range(slabs.shape[0] - 3):
+    partners; lo, hi from ``_touched_rows``) all lie below those touched by
+    slab s + 2."""
+    for s in range(lo.shape[0] - 2):
         if hi[s] > lo[s + 2]:
             return False
     return True
@@ -422,7 +425,7 @@ PLATE_GRAIN_COST = 3.7
 
 
 @jit
-def thread_rows(start, nbr, body, pidx, pptr, slabs):
+def thread_rows(body, pidx, pptr, slabs, lo, hi):
     """The grains and plates each of the T threads of the threaded step loop
     moves: row ranges (int64, T + 1) and the thread of each plate (int64, 2;
     -1: moved between the parallel regions).
@@ -434,11 +437,11 @@ def thread_rows(start, nbr, body, pidx, pptr, slabs):
     touch and at or below every row those above touch (``slab_bounds`` makes
     such a cut exist).  Within those limits the cuts give the threads equal
     cost, a plate grain counting PLATE_GRAIN_COST free grains.  A plate whose
-    grains all lie in one thread's rows is moved by that thread.
+    grains all lie in one thread's rows is moved by that thread.  slabs, lo,
+    hi: as ``slab_bounds`` returns them.
     """
-    N = start.shape[0] - 1
+    N = body.shape[0]
     T = (slabs.shape[0] - 1) // 2
-    lo, hi = _touched_rows(start, nbr, slabs)
     cost = np.empty(N)
     for i in range(N):
         cost[i] = 1.0 if body[i] == 0 else PLATE_GRAIN_COST
@@ -462,7 +465,7 @@ def thread_rows(start, nbr, body, pidx, pptr, slabs):
                 least = max(least, hi[s])
             else:
                 most = min(most, lo[s])
-        rows[c] = min(max(i, least, rows[c - 1]), most)
+        rows[c] = min(max(i, least), most)  # grows with c: i, least and most do
     powner = np.full(2, -1, np.int64)
     for p in range(2):
         if pptr[p + 1] == pptr[p]:

@@ -385,9 +385,9 @@ class Simulation:
         and plates each thread moves (none on one thread)."""
         threads = self.threads_used
         if threads > 1:
-            self._slabs = slab_bounds(self._pa, self._start, self._nbr, self._Lx, threads)
-            self._rows, self._powner = thread_rows(self._start, self._nbr, self._body, self._pidx,
-                                                   self._pptr, self._slabs)
+            self._slabs, lo, hi = slab_bounds(self._pa, self._start, self._nbr, self._Lx, threads)
+            self._rows, self._powner = thread_rows(self._body, self._pidx, self._pptr, self._slabs,
+                                                   lo, hi)
 
     def _initial_forces(self):
         nbad = K.evaluate_forces(self._pa, self._start, self._nbr, self._cdt, self._ct0, self._cfn,
