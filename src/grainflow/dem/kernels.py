@@ -82,9 +82,10 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
 
     In passes, each a simple loop the processor can overlap: sort the listed
     pairs into touching and not touching without a data-dependent branch
-    (a loop branching on "touching?" mispredicts on about every other pair);
-    clear the history of pairs that stopped touching; gather what the law
-    needs of each touching pair into contiguous rows; apply the contact law
+    (a loop branching on "touching?" mispredicts on about every other pair),
+    keeping the separation and summed radii it computed for each touching
+    pair; clear the history of pairs that stopped touching; gather the rest
+    of what the law needs of each touching pair into contiguous rows; apply the contact law
     to those rows (a loop without indirection, which the compiler
     vectorises); add the forces to the grains and store the history.  The
     same floating-point operations in the same order as a single loop over
@@ -106,9 +107,11 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
 def _sort_pairs(lo, hi, pa, start, nbr, Lx, base, scratch, fscr):
     """Listed pairs of rows lo..hi-1 into touching (scratch[S_PAIR]) and not
     touching (scratch[S_APART]), each list from column base on; returns their
-    lengths.  One flat loop over the
-    pairs (rows from scratch[S_OWNER]): a loop over rows with an inner loop of
-    2-3 pairs mispredicts the inner loop's exit at every row."""
+    lengths.  A touching pair's separation and summed radii go into the same
+    column of fscr's C_DX, C_DY, C_RSUM rows, for the contact law (the gather
+    would otherwise read the positions and radii again).  One flat loop over
+    the pairs (rows from scratch[S_OWNER]): a loop over rows with an inner
+    loop of 2-3 pairs mispredicts the inner loop's exit at every row."""
     x = pa[X0]
     y = pa[Y0]
     rad = pa[RAD]
