@@ -176,6 +176,36 @@ def test_cli_bench_rejects_bad_arguments(capsys):
     assert rc == 1 and "--n 0: allowed >= 1" in err
     rc, _, err = run_cli(["bench", "--init", "/nonexistent/bed.data", "--no-lammps"], capsys)
     assert rc == 1 and "/nonexistent/bed.data" in err
+    rc, _, err = run_cli(["bench", "--n", "500", "--paired", "-1", "--no-lammps"], capsys)
+    assert rc == 1 and "--paired -1: allowed >= 0" in err
+
+
+@needs_engine
+@pytest.mark.skipif(not BED500.is_file(), reason="shared/bench beds not present")
+def test_time_paired_rounds_and_ratios():
+    """Each case runs once a round; the ratios are those of the same round's rates."""
+    r = bench.time_paired(BED500, warmup=5, steps=20, threads=(1, 2), rounds=3, lammps=False)
+    assert r["engine"] == "paired" and r["n"] == 500 and r["rounds"] == 3
+    assert set(r["rates"]) == {"grainflow_1", "grainflow_2"}
+    assert all(len(v) == 3 and min(v) > 0 for v in r["rates"].values())
+    assert set(r["ratios"]) == {"threads_2"}
+    want = np.array(r["rates"]["grainflow_2"]) / np.array(r["rates"]["grainflow_1"])
+    assert np.allclose(r["ratios"]["threads_2"], want)
+    (row,) = bench.summarize_paired(r)
+    assert row["ratio"] == "threads_2" and row["rounds"] == 3
+    assert row["q25"] <= row["median"] <= row["q75"]
+    assert row["median"] == pytest.approx(np.median(want))
+    assert "grainflow 2 threads / grainflow 1 thread" in bench.format_paired([row])
+    with pytest.raises(ValueError, match="rounds = 0: allowed >= 1"):
+        bench.time_paired(BED500, rounds=0, lammps=False)
+
+
+def test_summarize_leaves_paired_results_to_their_own_summary():
+    gf = {"engine": "grainflow", "n": 500, "threads": 1, "particle_steps_per_s": 2.0,
+          "peak_rss_bytes": 1, "bytes_per_grain": 1.0}
+    paired = {"engine": "paired", "n": 500, "threads": [1, 2], "ratios": {"threads_2": [1.5]}}
+    (row,) = bench.summarize([gf, paired])
+    assert row["threads"] == 1 and row["grainflow"] == 2.0
 
 
 @needs_engine
@@ -248,6 +278,24 @@ def test_cli_bench_with_lammps_reports_ratio(capsys):
     assert [r["engine"] for r in rows] == ["grainflow", "lammps"]
     gf, lm = rows
     assert lm["ratio"] == pytest.approx(gf["particle_steps_per_s"] / lm["particle_steps_per_s"])
+
+
+@needs_engine
+@pytest.mark.skipif(not lmp.lammps_status()[0], reason="LAMMPS not importable")
+@pytest.mark.skipif(not BED500.is_file(), reason="shared/bench beds not present")
+def test_cli_bench_paired_with_lammps(capsys):
+    """The paired run in its own process, LAMMPS beside the engine: one result after the
+    separate runs, with per-round ratios against LAMMPS on one rank."""
+    rc, out, err = run_cli(["bench", "--init", str(BED500), "--steps", "50", "--warmup", "10",
+                            "--threads", "1", "--paired", "2", "--json"], capsys)
+    assert rc == 0
+    rows = [json.loads(line) for line in out.splitlines()]
+    assert [r["engine"] for r in rows] == ["grainflow", "lammps", "paired"]
+    p = rows[-1]
+    assert set(p["rates"]) == {"grainflow_1", "lammps_1"} and p["rounds"] == 2
+    want = np.array(p["rates"]["grainflow_1"]) / np.array(p["rates"]["lammps_1"])
+    assert np.allclose(p["ratios"]["lammps_1"], want)
+    assert "grainflow 1 thread / LAMMPS 1 rank" in err
 
 
 @pytest.mark.slow

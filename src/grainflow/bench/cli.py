@@ -22,6 +22,11 @@ def register(subparsers):
                    "mobile, 2 frozen row, 3 plate) instead of the engine-built bed")
     p.add_argument("--repeats", type=int, default=1, help="alternating repetitions of every case (default 1)")
     p.add_argument("--no-lammps", action="store_true", help="time grainflow only")
+    p.add_argument("--paired", type=int, default=0, metavar="ROUNDS",
+                   help="also, for each N, time the thread counts and LAMMPS on one rank against "
+                   "each other in one process, ROUNDS rounds of alternating runs, and print the "
+                   "median per-round ratios: steady where the CPU changes speed between processes "
+                   "(default 0: not run)")
     p.add_argument("--profile", type=int, default=0, metavar="STEPS",
                    help="also profile STEPS further grainflow steps (first repeat) and print where time goes")
     p.add_argument("--scene", default="bed", help="bench scene: bed (default; N = 500, 5000, 20000), "
@@ -49,8 +54,15 @@ def cmd_bench(args):
     threads = args.threads or [1, 2]
     if args.profile < 0:
         raise ValueError(f"--profile {args.profile}: allowed >= 0")
+    if args.paired < 0:
+        raise ValueError(f"--paired {args.paired}: allowed >= 0 (0: no paired run)")
 
     def log(r):
+        if r["engine"] == "paired":
+            print(bench.format_paired(bench.summarize_paired(r)), file=sys.stderr, flush=True)
+            if args.json:
+                print(json.dumps(r), flush=True)
+            return
         print(f"bench: {r['engine']:9s} n={r['n']} threads={r['threads']} steps={r['steps']} "
               f"{r['particle_steps_per_s']:.3e} particle-steps/s ({r['seconds']:.2f} s)",
               file=sys.stderr, flush=True)
@@ -61,7 +73,8 @@ def cmd_bench(args):
         results, note = bench.run_bench(ns, threads, steps=args.steps, warmup=args.warmup,
                                         init=args.init, repeats=args.repeats,
                                         lammps=not args.no_lammps, profile=args.profile,
-                                        seed=args.seed, log=log, scene=args.scene)
+                                        seed=args.seed, log=log, scene=args.scene,
+                                        paired=args.paired)
     except RuntimeError as err:
         if "not settled" in str(err):
             # the dispatcher reports ValueError cleanly; say what to do instead
@@ -71,6 +84,9 @@ def cmd_bench(args):
     summary = bench.summarize(results)
     if not args.json:
         print(bench.format_table(summary, note))
+        paired = [row for r in results if r["engine"] == "paired" for row in bench.summarize_paired(r)]
+        if paired:
+            print(bench.format_paired(paired))
         for r in results:
             if r.get("profile"):
                 print(f"\nprofile, grainflow n={r['n']} threads={r['threads']} (own time, top functions):")

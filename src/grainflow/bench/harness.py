@@ -583,8 +583,122 @@ def run_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profil
     return json.loads(rows[-1])
 
 
+def time_paired(data_file, scene=SCENE, warmup=0, steps=100, threads=(1, 2), rounds=10,
+                lammps=True):
+    """Time the engine on each thread count, and LAMMPS on one rank, against each
+    other in this process: every case set up on the same bed and warmed up,
+    then ``rounds`` rounds of one ``steps``-step run of each case, in an order
+    that rotates from round to round.  A CPU that changes its speed state
+    between processes, or minutes apart, then slows the runs of one round
+    alike, and the ratio within a round stays a measure of the engines.
+
+    lammps: also LAMMPS on one rank (its module must be importable here,
+    :func:`grainflow.bench.lammps.lammps_env` at process start).  Returns a
+    dict with ``engine = "paired"``, ``n``, ``steps``, ``warmup``, ``rounds``,
+    ``threads``, ``threads_used``, ``rates`` (case name -> particle-steps/s of
+    each round; cases ``grainflow_T`` and ``lammps_1``), and ``ratios``
+    (name -> the per-round ratios: ``threads_T`` grainflow on T threads over
+    grainflow on threads[0], ``lammps_T`` grainflow on T threads over LAMMPS
+    on one rank).
+    """
+    if rounds < 1:
+        raise ValueError(f"rounds = {rounds}: allowed >= 1")
+    threads = [int(t) for t in threads]
+    data = read_lammps_data(data_file)
+    n = data.n
+    runs = {}
+    used = {}
+    for t in threads:
+        sim = make_simulation(data, scene, threads=t, drive=True)
+        sim.run(max(int(warmup), 1))
+        runs[f"grainflow_{t}"] = lambda sim=sim: sim.run(int(steps))
+        used[t] = int(sim.threads_used)
+    lmp = None
+    if lammps:
+        from grainflow.bench.lammps import open_lammps
+
+        lmp = open_lammps(os.path.abspath(os.fspath(data_file)), scene, int(warmup))
+        runs["lammps_1"] = lambda: lmp.command(f"run {int(steps)} pre no post no")
+    try:
+        names = list(runs)
+        rates = {name: [] for name in names}
+        for r in range(int(rounds)):
+            shift = r % len(names)
+            for name in names[shift:] + names[:shift]:
+                start = time.perf_counter()
+                runs[name]()
+                rates[name].append(n * steps / (time.perf_counter() - start))
+    finally:
+        if lmp is not None:
+            lmp.close()
+    base = np.array(rates[f"grainflow_{threads[0]}"])
+    ratios = {}
+    for t in threads:
+        gf = np.array(rates[f"grainflow_{t}"])
+        if t != threads[0]:
+            ratios[f"threads_{t}"] = (gf / base).tolist()
+        if lammps:
+            ratios[f"lammps_{t}"] = (gf / np.array(rates["lammps_1"])).tolist()
+    return {"engine": "paired", "n": n, "steps": int(steps), "warmup": int(warmup),
+            "rounds": int(rounds), "threads": threads, "threads_used": used, "rates": rates,
+            "ratios": ratios}
+
+
+def run_paired(data_file, scene=SCENE, warmup=0, steps=100, threads=(1, 2), rounds=10,
+               lammps=True, timeout=3600):
+    """:func:`time_paired` in a fresh process with NUMBA_NUM_THREADS = max(threads)
+    (and LAMMPS's library path, :func:`grainflow.bench.lammps.lammps_env`)."""
+    from grainflow.bench.lammps import lammps_env
+
+    job = {"paired": True, "data_file": os.path.abspath(os.fspath(data_file)), "scene": scene,
+           "warmup": int(warmup), "steps": int(steps), "threads": [int(t) for t in threads],
+           "rounds": int(rounds), "lammps": bool(lammps)}
+    env = lammps_env() if lammps else dict(os.environ)
+    env["NUMBA_NUM_THREADS"] = str(max(job["threads"]))
+    env["OMP_NUM_THREADS"] = env["NUMBA_NUM_THREADS"]
+    res = subprocess.run([sys.executable, "-m", "grainflow.bench.harness", json.dumps(job)],
+                         capture_output=True, text=True, timeout=timeout, env=env)
+    rows = [line for line in res.stdout.splitlines() if line.startswith("{")]
+    if res.returncode != 0 or not rows:
+        tail = "\n".join((res.stdout + res.stderr).strip().splitlines()[-15:])
+        raise RuntimeError(f"paired bench run failed (exit {res.returncode}):\n{tail}")
+    return json.loads(rows[-1])
+
+
+def summarize_paired(result):
+    """Per ratio of a :func:`time_paired` result: its median and quartiles over
+    the rounds.  Returns a list of dicts with ``n``, ``ratio`` (name),
+    ``base_threads`` (the thread count ``threads_T`` ratios are taken
+    against), ``median``, ``q25``, ``q75``, ``rounds``."""
+    out = []
+    for name, vals in result["ratios"].items():
+        q25, med, q75 = (float(v) for v in np.percentile(vals, [25, 50, 75]))
+        out.append({"n": result["n"], "ratio": name, "base_threads": result["threads"][0],
+                    "median": med, "q25": q25, "q75": q75, "rounds": len(vals)})
+    return out
+
+
+def format_paired(rows):
+    """:func:`summarize_paired` rows as plain text for people."""
+    def threads(t):
+        return f"{t} thread{'' if int(t) == 1 else 's'}"
+
+    def label(row):
+        kind, t = row["ratio"].split("_")
+        if kind == "threads":
+            return f"grainflow {threads(t)} / grainflow {threads(row['base_threads'])}"
+        return f"grainflow {threads(t)} / LAMMPS 1 rank"
+
+    lines = ["paired in one process (alternating rounds; median and quartiles of the "
+             "per-round ratios):"]
+    for r in rows:
+        lines.append(f"{r['n']:>6}  {label(r):<40} {r['median']:6.2f}  "
+                     f"({r['q25']:.2f}-{r['q75']:.2f}, {r['rounds']} rounds)")
+    return "\n".join(lines)
+
+
 def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, init=None,
-              repeats=1, lammps=True, profile=0, seed=0, log=None, scene="bed"):
+              repeats=1, lammps=True, profile=0, seed=0, log=None, scene="bed", paired=0):
     """Every case: for each N, repeats x (grainflow and LAMMPS, each thread count), alternating.
 
     ns: bed sizes; threads: thread counts (LAMMPS: MPI ranks when an MPICH
@@ -593,7 +707,9 @@ def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, in
     alternating repetitions; lammps: also run LAMMPS when it is available
     (its results carry ``ratio``: grainflow / LAMMPS of the run just before);
     profile: steps of the profiled grainflow run (0: none).  ``log``: callable
-    receiving each result as it arrives; scene: a name of :data:`SCENES`.
+    receiving each result as it arrives; scene: a name of :data:`SCENES`;
+    paired: if > 0, after each N's repeats, one :func:`run_paired` of that
+    many rounds (the thread counts, and LAMMPS on one rank, in one process).
     Returns (results, lammps_note); each result carries ``scene``.
     """
     name, scene = scene, scene_named(scene)
@@ -601,6 +717,8 @@ def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, in
 
     if repeats < 1:
         raise ValueError(f"repeats = {repeats}: allowed >= 1")
+    if paired < 0:
+        raise ValueError(f"paired = {paired}: allowed >= 0 (0: no paired run)")
     for t in threads:
         if int(t) < 1:
             raise ValueError(f"threads = {t}: allowed >= 1")
@@ -630,6 +748,12 @@ def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, in
                     results.append(r)
                     if log:
                         log(r)
+        if paired:
+            r = _with_load(run_paired, path, scene, w, s, threads, paired, lammps=use_lammps)
+            r.update(bed=path, scene=name)
+            results.append(r)
+            if log:
+                log(r)
     return results, note
 
 
@@ -656,6 +780,7 @@ def summarize(results):
     and largest 1-minute load average around the runs of both engines, None
     where the results do not record it).
     """
+    results = [r for r in results if r["engine"] in ("grainflow", "lammps")]
     keys = sorted({(r["n"], r["threads"]) for r in results})
     out = []
     for n, t in keys:
@@ -729,5 +854,11 @@ def format_table(summary, note=""):
 
 if __name__ == "__main__":
     _job = json.loads(sys.argv[1])
-    print(json.dumps(time_grainflow(_job["data_file"], _job["scene"], _job["warmup"], _job["steps"],
-                                    _job["threads"], _job["profile"])), flush=True)
+    if _job.get("paired"):
+        print(json.dumps(time_paired(_job["data_file"], _job["scene"], _job["warmup"],
+                                     _job["steps"], _job["threads"], _job["rounds"],
+                                     _job["lammps"])), flush=True)
+    else:
+        print(json.dumps(time_grainflow(_job["data_file"], _job["scene"], _job["warmup"],
+                                        _job["steps"], _job["threads"], _job["profile"])),
+              flush=True)

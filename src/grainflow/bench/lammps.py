@@ -303,26 +303,40 @@ def run_lammps(data_file, scene, warmup, steps, ranks=1, omp_threads=1, trace=No
     return out
 
 
-def _worker(job):
-    """Body of the LAMMPS subprocess: set up, warm up, time, write one JSON file per rank."""
+def open_lammps(data_file, scene, warmup, omp_threads=1, extra=()):
+    """A LAMMPS instance set up on the bench scene (:func:`lammps_commands`), the
+    commands ``extra`` given, ``warmup`` steps run and its neighbour lists and
+    forces set up, ready for timed ``run N pre no post no`` commands; the
+    caller closes it.  Needs the ``lammps`` module importable in this process
+    (:func:`lammps_env` at its start)."""
     from lammps import lammps
 
     args = ["-log", "none", "-screen", "none", "-nocite"]
-    omp = job["omp_threads"] > 1
+    omp = omp_threads > 1
     if omp:
-        args += ["-sf", "omp", "-pk", "omp", str(job["omp_threads"])]
+        args += ["-sf", "omp", "-pk", "omp", str(omp_threads)]
     lmp = lammps(cmdargs=args)
     try:
-        lmp.commands_list(lammps_commands(job["data_file"], job["scene"], omp=omp))
-        if job.get("trace"):
-            # x force of the grains on the plate (the addforce load is along y; no gravity
-            # on the plate unless asked, and then along y too); defined before the first
-            # run, as LAMMPS initialises computes there
-            lmp.commands_list(["compute gf_pf plate reduce sum fx", "variable gf_pfx equal c_gf_pf",
-                               "variable gf_py equal xcm(plate,y)"])
-        if job["warmup"] > 0:
-            lmp.command(f"run {job['warmup']} post no")
+        lmp.commands_list(lammps_commands(data_file, scene, omp=omp))
+        lmp.commands_list(list(extra))
+        if warmup > 0:
+            lmp.command(f"run {int(warmup)} post no")
         lmp.command("run 0 post no")  # neighbour lists and forces set up outside the timing
+    except Exception:
+        lmp.close()
+        raise
+    return lmp
+
+
+def _worker(job):
+    """Body of the LAMMPS subprocess: set up, warm up, time, write one JSON file per rank."""
+    # x force of the grains on the plate (the addforce load is along y; no gravity
+    # on the plate unless asked, and then along y too); defined before the first
+    # run, as LAMMPS initialises computes there
+    extra = (["compute gf_pf plate reduce sum fx", "variable gf_pfx equal c_gf_pf",
+              "variable gf_py equal xcm(plate,y)"] if job.get("trace") else [])
+    lmp = open_lammps(job["data_file"], job["scene"], job["warmup"], job["omp_threads"], extra)
+    try:
         start, cpu0 = time.perf_counter(), time.process_time()
         lmp.command(f"run {job['steps']} pre no post no")
         seconds, cpu = time.perf_counter() - start, time.process_time() - cpu0
