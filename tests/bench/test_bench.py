@@ -198,6 +198,9 @@ def test_time_paired_rounds_and_ratios():
     assert "grainflow 2 threads / grainflow 1 thread" in bench.format_paired([row])
     with pytest.raises(ValueError, match="rounds = 0: allowed >= 1"):
         bench.time_paired(BED500, rounds=0, lammps=False)
+    # LAMMPS runs on one rank only, against grainflow on one thread: not without it
+    r = bench.time_paired(BED500, warmup=5, steps=10, threads=(2,), rounds=1, lammps=True)
+    assert set(r["rates"]) == {"grainflow_2"} and r["ratios"] == {}
 
 
 def test_summarize_leaves_paired_results_to_their_own_summary():
@@ -283,19 +286,23 @@ def test_cli_bench_with_lammps_reports_ratio(capsys):
 @needs_engine
 @pytest.mark.skipif(not lmp.lammps_status()[0], reason="LAMMPS not importable")
 @pytest.mark.skipif(not BED500.is_file(), reason="shared/bench beds not present")
-def test_cli_bench_paired_with_lammps(capsys):
+def test_cli_bench_paired_with_lammps(capsys, tmp_path):
     """The paired run in its own process, LAMMPS beside the engine: one result after the
-    separate runs, with per-round ratios against LAMMPS on one rank."""
+    separate runs, with per-round ratios against LAMMPS on one rank, and its lines under
+    the table."""
+    out_file = tmp_path / "bench.jsonl"
     rc, out, err = run_cli(["bench", "--init", str(BED500), "--steps", "50", "--warmup", "10",
-                            "--threads", "1", "--paired", "2", "--json"], capsys)
+                            "--threads", "1", "--paired", "2", "--out", str(out_file)], capsys)
     assert rc == 0
-    rows = [json.loads(line) for line in out.splitlines()]
+    rows = [json.loads(line) for line in out_file.read_text().splitlines()]
     assert [r["engine"] for r in rows] == ["grainflow", "lammps", "paired"]
     p = rows[-1]
     assert set(p["rates"]) == {"grainflow_1", "lammps_1"} and p["rounds"] == 2
     want = np.array(p["rates"]["grainflow_1"]) / np.array(p["rates"]["lammps_1"])
     assert np.allclose(p["ratios"]["lammps_1"], want)
-    assert "grainflow 1 thread / LAMMPS 1 rank" in err
+    assert "bench: paired    n=500 threads=1 and LAMMPS rounds=2 steps=50" in err
+    (line,) = [x for x in out.splitlines() if "grainflow 1 thread / LAMMPS 1 rank" in x]
+    assert f"{np.median(want):6.2f}" in line and "2 rounds" in line
 
 
 @pytest.mark.slow

@@ -59,7 +59,9 @@ def cmd_bench(args):
 
     def log(r):
         if r["engine"] == "paired":
-            print(bench.format_paired(bench.summarize_paired(r)), file=sys.stderr, flush=True)
+            print(f"bench: paired    n={r['n']} threads={','.join(map(str, r['threads']))} "
+                  f"{'and LAMMPS ' if 'lammps_1' in r['rates'] else ''}rounds={r['rounds']} "
+                  f"steps={r['steps']}", file=sys.stderr, flush=True)
             if args.json:
                 print(json.dumps(r), flush=True)
             return

@@ -592,18 +592,20 @@ def time_paired(data_file, scene=SCENE, warmup=0, steps=100, threads=(1, 2), rou
     between processes, or minutes apart, then slows the runs of one round
     alike, and the ratio within a round stays a measure of the engines.
 
-    lammps: also LAMMPS on one rank (its module must be importable here,
-    :func:`grainflow.bench.lammps.lammps_env` at process start).  Returns a
+    lammps: also LAMMPS on one rank, when 1 is among the thread counts (its
+    module must be importable here, :func:`grainflow.bench.lammps.lammps_env`
+    at process start).  Returns a
     dict with ``engine = "paired"``, ``n``, ``steps``, ``warmup``, ``rounds``,
     ``threads``, ``threads_used``, ``rates`` (case name -> particle-steps/s of
     each round; cases ``grainflow_T`` and ``lammps_1``), and ``ratios``
     (name -> the per-round ratios: ``threads_T`` grainflow on T threads over
-    grainflow on threads[0], ``lammps_T`` grainflow on T threads over LAMMPS
+    grainflow on threads[0], ``lammps_1`` grainflow on one thread over LAMMPS
     on one rank).
     """
     if rounds < 1:
         raise ValueError(f"rounds = {rounds}: allowed >= 1")
     threads = [int(t) for t in threads]
+    lammps = lammps and 1 in threads
     data = read_lammps_data(data_file)
     n = data.n
     runs = {}
@@ -633,12 +635,10 @@ def time_paired(data_file, scene=SCENE, warmup=0, steps=100, threads=(1, 2), rou
             lmp.close()
     base = np.array(rates[f"grainflow_{threads[0]}"])
     ratios = {}
-    for t in threads:
-        gf = np.array(rates[f"grainflow_{t}"])
-        if t != threads[0]:
-            ratios[f"threads_{t}"] = (gf / base).tolist()
-        if lammps:
-            ratios[f"lammps_{t}"] = (gf / np.array(rates["lammps_1"])).tolist()
+    if lammps:
+        ratios["lammps_1"] = (np.array(rates["grainflow_1"]) / np.array(rates["lammps_1"])).tolist()
+    for t in threads[1:]:
+        ratios[f"threads_{t}"] = (np.array(rates[f"grainflow_{t}"]) / base).tolist()
     return {"engine": "paired", "n": n, "steps": int(steps), "warmup": int(warmup),
             "rounds": int(rounds), "threads": threads, "threads_used": used, "rates": rates,
             "ratios": ratios}
@@ -687,7 +687,7 @@ def format_paired(rows):
         kind, t = row["ratio"].split("_")
         if kind == "threads":
             return f"grainflow {threads(t)} / grainflow {threads(row['base_threads'])}"
-        return f"grainflow {threads(t)} / LAMMPS 1 rank"
+        return "grainflow 1 thread / LAMMPS 1 rank"
 
     lines = ["paired in one process (alternating rounds; median and quartiles of the "
              "per-round ratios):"]
