@@ -37,6 +37,23 @@ def register(subparsers):
     p.add_argument("--out", help="also write all results as JSON lines to this file")
     p.set_defaults(func=cmd_bench)
 
+    p = subparsers.add_parser(
+        "bench-ab", help="time the engine of two source trees against each other in one process",
+        description="A/B of an engine change: the grainflow packages of two source trees (the "
+        "src folders of two checkouts or git archives) loaded side by side in one process, the "
+        "bench scene set up on the same bed in each, then alternating rounds of one run each; "
+        "prints the median ratio B/A of the rounds and its quartiles.")
+    p.add_argument("src_a", help="source tree A (the reference): a folder holding grainflow/")
+    p.add_argument("src_b", help="source tree B (the change)")
+    p.add_argument("--init", required=True, help="bed to start from (LAMMPS data file, e.g. "
+                   "shared/bench/bed5000_settled.data)")
+    p.add_argument("--threads", type=int, default=1, help="engine threads (default 1)")
+    p.add_argument("--steps", type=int, default=1000, help="steps of each timed run (default 1000)")
+    p.add_argument("--warmup", type=int, default=500, help="untimed steps first (default 500)")
+    p.add_argument("--rounds", type=int, default=20, help="rounds of one run each (default 20)")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.set_defaults(func=cmd_bench_ab)
+
 
 def cmd_bench(args):
     """``grainflow bench``: run the cases, print a table (or JSON lines)."""
@@ -110,4 +127,18 @@ def cmd_bench(args):
         print(f"bench: LAMMPS not run: {note}", file=sys.stderr)
     if args.out:
         write_text(args.out, "".join(json.dumps(r) + "\n" for r in results))
+    return 0
+
+
+def cmd_bench_ab(args):
+    """``grainflow bench-ab``: one A/B in a fresh process, one line (or JSON)."""
+    from grainflow.bench.ab import format_ab, run_ab
+
+    try:
+        r = run_ab(args.src_a, args.src_b, args.init, warmup=args.warmup, steps=args.steps,
+                   threads=args.threads, rounds=args.rounds)
+    except RuntimeError as err:
+        print(f"grainflow bench-ab: error: {err}", file=sys.stderr)
+        return 1
+    print(json.dumps(r) if args.json else format_ab(r))
     return 0

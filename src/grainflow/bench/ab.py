@@ -1,0 +1,125 @@
+"""Two versions of the engine timed against each other in one process: ``grainflow bench-ab``.
+
+A change to the engine is measured against the engine before it: two source
+trees (folders holding a ``grainflow`` package, e.g. ``src`` of a ``git
+archive`` of each commit), each loaded as its own copy of the package in one
+process, the same bed set up in each, then rounds of one run of each in
+alternating order.  On a CPU that changes its speed between processes, or
+minutes apart, the ratio within a round is the measure; fresh processes per
+run compare states of the machine as much as engines.
+
+The process is this file run by path (``python ab.py JOB``), so no copy of the
+package is imported before the two that are timed, and both are compiled
+afresh in it (a minute or two each): Numba's on-disk caches of two copies of
+the package cannot be loaded into one process.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def check_source(src, name):
+    """The absolute path of source tree ``src`` (argument ``name``, for the
+    error); raises ValueError unless it holds a ``grainflow`` package."""
+    path = os.path.abspath(os.fspath(src))
+    if not os.path.isfile(os.path.join(path, "grainflow", "__init__.py")):
+        raise ValueError(f"{name} = {src}: not a source tree; allowed: a folder holding "
+                         "grainflow/__init__.py (the src folder of a checkout or git archive)")
+    return path
+
+
+def run_ab(src_a, src_b, data_file, warmup=500, steps=1000, threads=1, rounds=20, timeout=3600):
+    """Time the engine of source tree ``src_b`` against that of ``src_a`` in one
+    fresh process (NUMBA_NUM_THREADS = threads): the bed ``data_file`` (LAMMPS
+    data, the bench scene) set up in each, ``warmup`` steps, then ``rounds``
+    rounds of one ``steps``-step run of each, A first in even rounds and B
+    first in odd ones.  Returns a dict with ``rates`` (``a``, ``b``: particle-
+    steps/s of each round), ``ratios`` (B over A, per round), ``median``,
+    ``q25``, ``q75`` of those, and the job's parameters."""
+    job = {"a": check_source(src_a, "src_a"), "b": check_source(src_b, "src_b"),
+           "data_file": os.path.abspath(os.fspath(data_file)), "warmup": int(warmup),
+           "steps": int(steps), "threads": int(threads), "rounds": int(rounds)}
+    for key in ("steps", "threads", "rounds"):
+        if job[key] < 1:
+            raise ValueError(f"{key} = {job[key]}: allowed >= 1")
+    if job["warmup"] < 0:
+        raise ValueError(f"warmup = {job['warmup']}: allowed >= 0")
+    if not os.path.isfile(job["data_file"]):
+        raise ValueError(f"data_file = {data_file}: no such file")
+    env = dict(os.environ)
+    env["NUMBA_NUM_THREADS"] = str(job["threads"])
+    env["OMP_NUM_THREADS"] = str(job["threads"])
+    env.pop("PYTHONPATH", None)
+    with tempfile.TemporaryDirectory(prefix="bench-ab-") as cache:
+        # both trees compiled afresh in the process: kernels of the same name loaded
+        # from two on-disk caches into one process collide (Numba's NRT then fails
+        # with "'descr' is NULL")
+        env["NUMBA_CACHE_DIR"] = cache
+        res = subprocess.run([sys.executable, os.path.abspath(__file__), json.dumps(job)],
+                             capture_output=True, text=True, timeout=timeout, env=env)
+    rows = [line for line in res.stdout.splitlines() if line.startswith("{")]
+    if res.returncode != 0 or not rows:
+        tail = "\n".join((res.stdout + res.stderr).strip().splitlines()[-15:])
+        raise RuntimeError(f"bench-ab run failed (exit {res.returncode}):\n{tail}")
+    return json.loads(rows[-1])
+
+
+def format_ab(result):
+    """One line for people: the median ratio B/A, its quartiles, each side's median rate."""
+    import numpy as np
+
+    return (f"B/A {result['median']:.3f} (quartiles {result['q25']:.3f}-{result['q75']:.3f}, "
+            f"{result['rounds']} rounds of {result['steps']} steps, {result['threads']} "
+            f"thread{'' if result['threads'] == 1 else 's'}); median particle-steps/s "
+            f"A {np.median(result['rates']['a']):.3e}, B {np.median(result['rates']['b']):.3e}")
+
+
+def _load(src, data_file, threads, warmup):
+    """A Simulation of the bench scene on ``data_file`` from the grainflow package of
+    ``src`` (a copy of its own: earlier copies are dropped from sys.modules, not
+    from memory), warmed up."""
+    for name in [m for m in sys.modules if m == "grainflow" or m.startswith("grainflow.")]:
+        del sys.modules[name]
+    sys.path.insert(0, src)
+    try:
+        harness = importlib.import_module("grainflow.bench.harness")
+        loaded = os.path.dirname(os.path.dirname(os.path.abspath(harness.__file__)))
+        if os.path.dirname(loaded) != src:
+            raise RuntimeError(f"grainflow came from {loaded}, not from {src}")
+        data = harness.read_lammps_data(data_file)
+        sim = harness.make_simulation(data, harness.SCENE, threads=threads, drive=True)
+    finally:
+        sys.path.remove(src)
+    sim.run(max(warmup, 1))
+    return sim
+
+
+def _worker(job):
+    """Body of the process: set up both, time the rounds, print one JSON line."""
+    import numpy as np
+
+    sims = {"a": _load(job["a"], job["data_file"], job["threads"], job["warmup"]),
+            "b": _load(job["b"], job["data_file"], job["threads"], job["warmup"])}
+    rates = {"a": [], "b": []}
+    for r in range(job["rounds"]):
+        for side in ("a", "b") if r % 2 == 0 else ("b", "a"):
+            sim = sims[side]
+            start = time.perf_counter()
+            sim.run(job["steps"])
+            rates[side].append(sim.n * job["steps"] / (time.perf_counter() - start))
+    ratios = (np.array(rates["b"]) / np.array(rates["a"])).tolist()
+    q25, med, q75 = (float(v) for v in np.percentile(ratios, [25, 50, 75]))
+    print(json.dumps({**job, "rates": rates, "ratios": ratios, "median": med, "q25": q25,
+                      "q75": q75}), flush=True)
+
+
+if __name__ == "__main__":
+    sys.path.pop(0)  # this file's folder: its modules are the package's, loaded per tree
+    _worker(json.loads(sys.argv[-1]))
