@@ -19,7 +19,6 @@ from __future__ import annotations
 import importlib
 import json
 import os
-import subprocess
 import sys
 import tempfile
 import time
@@ -43,6 +42,8 @@ def run_ab(src_a, src_b, data_file, warmup=500, steps=1000, threads=1, rounds=20
     first in odd ones.  Returns a dict with ``rates`` (``a``, ``b``: particle-
     steps/s of each round), ``ratios`` (B over A, per round), ``median``,
     ``q25``, ``q75`` of those, and the job's parameters."""
+    from grainflow.bench.harness import json_run
+
     job = {"a": check_source(src_a, "src_a"), "b": check_source(src_b, "src_b"),
            "data_file": os.path.abspath(os.fspath(data_file)), "warmup": int(warmup),
            "steps": int(steps), "threads": int(threads), "rounds": int(rounds)}
@@ -62,13 +63,8 @@ def run_ab(src_a, src_b, data_file, warmup=500, steps=1000, threads=1, rounds=20
         # from two on-disk caches into one process collide (Numba's NRT then fails
         # with "'descr' is NULL")
         env["NUMBA_CACHE_DIR"] = cache
-        res = subprocess.run([sys.executable, os.path.abspath(__file__), json.dumps(job)],
-                             capture_output=True, text=True, timeout=timeout, env=env)
-    rows = [line for line in res.stdout.splitlines() if line.startswith("{")]
-    if res.returncode != 0 or not rows:
-        tail = "\n".join((res.stdout + res.stderr).strip().splitlines()[-15:])
-        raise RuntimeError(f"bench-ab run failed (exit {res.returncode}):\n{tail}")
-    return json.loads(rows[-1])
+        return json_run([sys.executable, os.path.abspath(__file__), json.dumps(job)], env,
+                        timeout, "bench-ab run")
 
 
 def format_ab(result):

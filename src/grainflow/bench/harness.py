@@ -574,12 +574,19 @@ def run_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profil
     env = dict(os.environ)
     env["NUMBA_NUM_THREADS"] = str(int(threads))
     env["OMP_NUM_THREADS"] = str(int(threads))
-    res = subprocess.run([sys.executable, "-m", "grainflow.bench.harness", json.dumps(job)],
-                         capture_output=True, text=True, timeout=timeout, env=env)
+    return json_run([sys.executable, "-m", "grainflow.bench.harness", json.dumps(job)], env,
+                    timeout, "grainflow bench run")
+
+
+def json_run(cmd, env, timeout, what):
+    """Run ``cmd`` (environment ``env``) and return the last line of its output
+    that starts with "{", as a dict; RuntimeError naming ``what``, with the
+    tail of the output, when it fails or prints none."""
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
     rows = [line for line in res.stdout.splitlines() if line.startswith("{")]
     if res.returncode != 0 or not rows:
         tail = "\n".join((res.stdout + res.stderr).strip().splitlines()[-15:])
-        raise RuntimeError(f"grainflow bench run failed (exit {res.returncode}):\n{tail}")
+        raise RuntimeError(f"{what} failed (exit {res.returncode}):\n{tail}")
     return json.loads(rows[-1])
 
 
@@ -656,13 +663,8 @@ def run_paired(data_file, scene=SCENE, warmup=0, steps=100, threads=(1, 2), roun
     env = lammps_env() if lammps else dict(os.environ)
     env["NUMBA_NUM_THREADS"] = str(max(job["threads"]))
     env["OMP_NUM_THREADS"] = env["NUMBA_NUM_THREADS"]
-    res = subprocess.run([sys.executable, "-m", "grainflow.bench.harness", json.dumps(job)],
-                         capture_output=True, text=True, timeout=timeout, env=env)
-    rows = [line for line in res.stdout.splitlines() if line.startswith("{")]
-    if res.returncode != 0 or not rows:
-        tail = "\n".join((res.stdout + res.stderr).strip().splitlines()[-15:])
-        raise RuntimeError(f"paired bench run failed (exit {res.returncode}):\n{tail}")
-    return json.loads(rows[-1])
+    return json_run([sys.executable, "-m", "grainflow.bench.harness", json.dumps(job)], env,
+                    timeout, "paired bench run")
 
 
 def summarize_paired(result):
