@@ -601,13 +601,12 @@ def time_paired(data_file, scene=SCENE, warmup=0, steps=100, threads=(1, 2), rou
 
     lammps: also LAMMPS on one rank, when 1 is among the thread counts (its
     module must be importable here, :func:`grainflow.bench.lammps.lammps_env`
-    at process start).  Returns a
-    dict with ``engine = "paired"``, ``n``, ``steps``, ``warmup``, ``rounds``,
-    ``threads``, ``threads_used``, ``rates`` (case name -> particle-steps/s of
-    each round; cases ``grainflow_T`` and ``lammps_1``), and ``ratios``
-    (name -> the per-round ratios: ``threads_T`` grainflow on T threads over
-    grainflow on threads[0], ``lammps_1`` grainflow on one thread over LAMMPS
-    on one rank).
+    at process start).  Returns a dict with ``engine = "paired"``, ``n``,
+    ``steps``, ``warmup``, ``rounds``, ``threads``, ``threads_used``,
+    ``rates`` (case name -> particle-steps/s of each round; cases
+    ``grainflow_T`` and ``lammps_1``), and ``ratios`` (name -> the per-round
+    ratios: ``threads_T`` grainflow on T threads over grainflow on
+    threads[0], ``lammps_1`` grainflow on one thread over LAMMPS on one rank).
     """
     if rounds < 1:
         raise ValueError(f"rounds = {rounds}: allowed >= 1")
