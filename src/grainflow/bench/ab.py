@@ -24,6 +24,29 @@ import tempfile
 import time
 
 
+def alternate_rounds(runs, rounds, particle_steps):
+    """Time ``rounds`` rounds of one call of each of ``runs`` (name -> callable),
+    the order rotated by one from round to round; particle_steps: grains x steps
+    of one call.  Returns name -> particle-steps/s of each round."""
+    names = list(runs)
+    rates = {name: [] for name in names}
+    for r in range(int(rounds)):
+        shift = r % len(names)
+        for name in names[shift:] + names[:shift]:
+            start = time.perf_counter()
+            runs[name]()
+            rates[name].append(particle_steps / (time.perf_counter() - start))
+    return rates
+
+
+def quartiles(values):
+    """(first quartile, median, third quartile) of ``values``, as floats."""
+    import numpy as np
+
+    q25, med, q75 = np.percentile(values, [25, 50, 75])
+    return float(q25), float(med), float(q75)
+
+
 def check_source(src, name):
     """The absolute path of source tree ``src`` (argument ``name``, for the
     error); raises ValueError unless it holds a ``grainflow`` package."""
@@ -103,15 +126,11 @@ def _worker(job):
 
     sims = {"a": _load(job["a"], job["data_file"], job["threads"], job["warmup"]),
             "b": _load(job["b"], job["data_file"], job["threads"], job["warmup"])}
-    rates = {"a": [], "b": []}
-    for r in range(job["rounds"]):
-        for side in ("a", "b") if r % 2 == 0 else ("b", "a"):
-            sim = sims[side]
-            start = time.perf_counter()
-            sim.run(job["steps"])
-            rates[side].append(sim.n * job["steps"] / (time.perf_counter() - start))
+    steps = job["steps"]
+    rates = alternate_rounds({side: lambda sim=sim: sim.run(steps) for side, sim in sims.items()},
+                             job["rounds"], sims["a"].n * steps)
     ratios = (np.array(rates["b"]) / np.array(rates["a"])).tolist()
-    q25, med, q75 = (float(v) for v in np.percentile(ratios, [25, 50, 75]))
+    q25, med, q75 = quartiles(ratios)
     print(json.dumps({**job, "rates": rates, "ratios": ratios, "median": med, "q25": q25,
                       "q75": q75}), flush=True)
 

@@ -26,6 +26,7 @@ import time
 
 import numpy as np
 
+from grainflow.bench.ab import alternate_rounds, quartiles
 from grainflow.bench.lammps import cache_dir, peak_rss_bytes
 from grainflow.bench.lammps_data import LammpsData, disc_density_3d, read_lammps_data, write_lammps_data
 
@@ -628,14 +629,7 @@ def time_paired(data_file, scene=SCENE, warmup=0, steps=100, threads=(1, 2), rou
         lmp = open_lammps(os.path.abspath(os.fspath(data_file)), scene, int(warmup))
         runs["lammps_1"] = lambda: lmp.command(f"run {int(steps)} pre no post no")
     try:
-        names = list(runs)
-        rates = {name: [] for name in names}
-        for r in range(int(rounds)):
-            shift = r % len(names)
-            for name in names[shift:] + names[:shift]:
-                start = time.perf_counter()
-                runs[name]()
-                rates[name].append(n * steps / (time.perf_counter() - start))
+        rates = alternate_rounds(runs, rounds, n * steps)
     finally:
         if lmp is not None:
             lmp.close()
@@ -673,7 +667,7 @@ def summarize_paired(result):
     against), ``median``, ``q25``, ``q75``, ``rounds``."""
     out = []
     for name, vals in result["ratios"].items():
-        q25, med, q75 = (float(v) for v in np.percentile(vals, [25, 50, 75]))
+        q25, med, q75 = quartiles(vals)
         out.append({"n": result["n"], "ratio": name, "base_threads": result["threads"][0],
                     "median": med, "q25": q25, "q75": q75, "rounds": len(vals)})
     return out
