@@ -381,3 +381,64 @@ def test_the_threaded_step_has_only_its_two_parallel_loops():
     loops = diagnostics.get_parfors()
     assert len(loops) == 2, [str(p.loop_nests) for p in loops]
     assert not diagnostics.fusion_info and not diagnostics.nested_fusion_info
+
+
+def _verlet_rows(n=64, seed=3):
+    """Particle rows of n grains, every fifth a plate grain, with forces on
+    all of them (plate grains too, as after a force pass)."""
+    from grainflow.dem.layout import NROW, RAD, INVM, INVI, X0, Y0, X1, Y1, T1, FX, FY, TQ, XREF, YREF
+    rng = np.random.default_rng(seed)
+    pa = np.zeros((NROW, n))
+    pa[X0], pa[Y0] = rng.uniform(0, 10, n), rng.uniform(0, 10, n)
+    pa[XREF], pa[YREF] = pa[X0] + rng.normal(0, 0.01, n), pa[Y0]
+    pa[X1], pa[Y1], pa[T1] = rng.normal(0, 1, (3, n))
+    pa[FX], pa[FY], pa[TQ] = rng.normal(0, 100, (3, n))
+    pa[RAD], pa[INVM], pa[INVI] = 0.5, 1.3, 10.0
+    body = np.zeros(n, np.int8)
+    body[::5] = 1
+    return pa, body, np.flatnonzero(body).astype(np.int64)
+
+
+def test_verlet_pass_moves_the_free_grains_only_and_flags_them():
+    """The Verlet pass (every grain moved, then the plate grains' rows put
+    back) against the half-step formulas for the free grains; the plate grains'
+    rows come out untouched, and only free grains count as moved past the
+    half skin or gone non-finite."""
+    from grainflow.dem import kernels as K
+    from grainflow.dem.layout import T0, X0, Y0, X1, Y1, T1, FX, FY, TQ, INVM, INVI
+    dt, g, Lx, hskin2 = 1e-3, 1.0, 10.0, 0.15 ** 2
+    pa, body, pidx = _verlet_rows()
+    keep = K.plate_keep(pidx)
+    free = body == 0
+    want = pa.copy()
+    h = 0.5 * dt
+    for _ in range(2):  # the kick of one step and the drift of the next
+        want[X1, free] += h * want[FX, free] * want[INVM, free]
+        want[Y1, free] += h * (want[FY, free] * want[INVM, free] - g)
+        want[T1, free] += h * want[TQ, free] * want[INVI, free]
+    want[X0, free] = (want[X0, free] + dt * want[X1, free]) % Lx
+    want[Y0, free] += dt * want[Y1, free]
+    want[T0, free] += dt * want[T1, free]
+    want[FX:TQ + 1, free] = 0.0
+    got = pa.copy()
+    moved, bad = K.kick_drift_verlet(0, pa.shape[1], got, body, pidx, keep, dt, g, Lx, hskin2)
+    assert not moved and not bad
+    np.testing.assert_allclose(got[:, free], want[:, free], rtol=1e-13, atol=1e-13)
+    np.testing.assert_array_equal(got[:, ~free], pa[:, ~free])
+    # a plate grain far from its build position, or non-finite, is the plates' business
+    far = pa.copy()
+    far[X0, pidx[2]] += 1.0
+    far[FX, pidx[3]] = np.nan
+    assert K.kick_drift_verlet(0, pa.shape[1], far, body, pidx, keep, dt, g, Lx, hskin2) == (False, False)
+    i = np.flatnonzero(free)[7]
+    for row, value, flags in ((X0, 1.0, (True, False)), (FY, np.inf, (True, True))):
+        one = pa.copy()
+        one[row, i] += value
+        assert K.drift_verlet(0, pa.shape[1], one, body, pidx, keep, dt, g, Lx, hskin2) == flags
+    # a row range moves its own grains and puts back only its own plate grains
+    part = pa.copy()
+    K.kick_verlet(10, 40, part, pidx, keep, dt, g)
+    inside = np.zeros(pa.shape[1], bool)
+    inside[10:40] = True
+    np.testing.assert_array_equal(part[:, ~(inside & free)], pa[:, ~(inside & free)])
+    assert (part[X1, inside & free] != pa[X1, inside & free]).all()

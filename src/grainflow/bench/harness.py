@@ -510,8 +510,9 @@ def kernel_breakdown(sim, reps=200):
     p2 = pa.copy()
     h2 = tuple(a.copy() for a in hist)
     forces = clock(evaluate, p2, start, nbr, *h2, prm, iprm, 0.0)
-    drift_t = clock(drift, 0, n, p2, body, dt, g, Lx)
-    kick_t = clock(kick, 0, n, p2, body, dt, g)
+    keep = K.plate_keep(sim._pidx)
+    drift_t = clock(drift, 0, n, p2, body, sim._pidx, keep, dt, g, Lx, prm[K.P_HSKIN2])
+    kick_t = clock(kick, 0, n, p2, sim._pidx, keep, dt, g)
     args = (pa.copy(), body.copy(), sim._pid.copy(), start.copy(), nbr.copy(),
             *(a.copy() for a in hist), float(Lx), float(sim.settings.skin), sim._rmax_free)
     rebuild(*args)

@@ -284,23 +284,41 @@ def _disp2(x, y, xr, yr, i, Lx):
     return dx * dx + dy * dy
 
 
+#: rows the Verlet pass writes, kept for the plate grains (see ``_verlet_pass``)
+VERLET_ROWS = (X0, Y0, T0, X1, Y1, T1, FX, FY, TQ)
+
+
 @jit
-def drift_verlet(lo, hi, pa, body, dt, g, Lx):
+def plate_keep(pidx):
+    """Scratch of the Verlet pass: room for the rows it writes (VERLET_ROWS)
+    of every plate grain (float64 (9, plate grains))."""
+    return np.empty((len(VERLET_ROWS), pidx.shape[0]))
+
+
+@jit
+def drift_verlet(lo, hi, pa, body, pidx, keep, dt, g, Lx, hskin2):
     """First Verlet half: v += dt/2 a, x += dt v for free grains lo..hi-1; zeroes
-    their forces.  Returns (largest squared displacement since the build, bad)."""
-    return _verlet_pass(lo, hi, pa, body, dt, g, Lx, False)
+    their forces.  Returns (a grain moved more than the half skin since the
+    build, i.e. d^2 > hskin2; a grain went non-finite).  pidx: the plate
+    grains; keep: ``plate_keep(pidx)``."""
+    return _verlet_pass(lo, hi, pa, body, pidx, keep, dt, g, Lx, hskin2, False)
 
 
 @jit
-def kick_drift_verlet(lo, hi, pa, body, dt, g, Lx):
+def kick_drift_verlet(lo, hi, pa, body, pidx, keep, dt, g, Lx, hskin2):
     """The second Verlet half of one step fused with the first half of the
     next, for free grains lo..hi-1: the same operations as ``kick_verlet``
     then ``drift_verlet`` (bitwise), in one pass over memory."""
-    return _verlet_pass(lo, hi, pa, body, dt, g, Lx, True)
+    return _verlet_pass(lo, hi, pa, body, pidx, keep, dt, g, Lx, hskin2, True)
 
 
 @jit
-def _verlet_pass(lo, hi, pa, body, dt, g, Lx, finish_previous):
+def _verlet_pass(lo, hi, pa, body, pidx, keep, dt, g, Lx, hskin2, finish_previous):
+    """Every grain of lo..hi-1 moved, then the plate grains' rows put back:
+    a loop without a branch or a conditional store, which the compiler
+    vectorises (a loop that skips the plate grains, or stores under their
+    mask, runs 2.5x or 4x slower than this)."""
+    _plate_rows(lo, hi, pa, pidx, keep, False)
     hdt = 0.5 * dt
     x = pa[X0]
     y = pa[Y0]
@@ -315,11 +333,9 @@ def _verlet_pass(lo, hi, pa, body, dt, g, Lx, finish_previous):
     invi = pa[INVI]
     xr = pa[XREF]
     yr = pa[YREF]
-    d2max = 0.0
-    d2sum = 0.0
+    moved = U(0)
+    bad = U(0)
     for i in range(U(lo), U(hi)):
-        if body[i] != 0:
-            continue
         im = invm[i]
         ax = hdt * fx[i] * im
         ay = hdt * (fy[i] * im - g)
@@ -348,14 +364,33 @@ def _verlet_pass(lo, hi, pa, body, dt, g, Lx, finish_previous):
         dx = minimum_image(xi - xr[i], Lx)
         dy = yi - yr[i]
         d2 = dx * dx + dy * dy
-        d2sum += d2
-        d2max = max(d2max, d2)
-    return d2max, not d2sum < 1e300
+        free = U(body[i] == 0)
+        moved += free & U(d2 > hskin2)
+        bad += free & U(not d2 < 1e300)
+    _plate_rows(lo, hi, pa, pidx, keep, True)
+    return moved != 0, bad != 0
 
 
 @jit
-def kick_verlet(lo, hi, pa, body, dt, g):
-    """Second Verlet half: v += dt/2 a for free grains lo..hi-1."""
+def _plate_rows(lo, hi, pa, pidx, keep, restore):
+    """Copy the VERLET_ROWS of the plate grains in lo..hi-1 into keep's
+    columns (or back, restore)."""
+    for k in range(pidx.shape[0]):
+        i = pidx[k]
+        if not lo <= i < hi:
+            continue
+        for r in range(len(VERLET_ROWS)):
+            if restore:
+                pa[VERLET_ROWS[r], i] = keep[r, k]
+            else:
+                keep[r, k] = pa[VERLET_ROWS[r], i]
+
+
+@jit
+def kick_verlet(lo, hi, pa, pidx, keep, dt, g):
+    """Second Verlet half: v += dt/2 a for free grains lo..hi-1 (every grain,
+    then the plate grains' rows put back, as in ``_verlet_pass``)."""
+    _plate_rows(lo, hi, pa, pidx, keep, False)
     hdt = 0.5 * dt
     vx = pa[X1]
     vy = pa[Y1]
@@ -366,12 +401,11 @@ def kick_verlet(lo, hi, pa, body, dt, g):
     invm = pa[INVM]
     invi = pa[INVI]
     for i in range(U(lo), U(hi)):
-        if body[i] != 0:
-            continue
         im = invm[i]
         vx[i] += hdt * fx[i] * im
         vy[i] += hdt * (fy[i] * im - g)
         w[i] += hdt * tq[i] * invi[i]
+    _plate_rows(lo, hi, pa, pidx, keep, True)
 
 
 @jit
@@ -585,10 +619,10 @@ def plate_finish(p, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr, integ, dt,
 
 @jit
 def _move_plates(c, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr, integ, dt, gc, Lx,
-                 finish, begin):
+                 hskin2, finish, begin):
     """For the plates p with powner[p] == c: finish the step (finish) and/or
-    begin the next (begin).  Returns (largest squared displacement of their
-    grains since the build, bad)."""
+    begin the next (begin).  Returns (a grain of theirs moved more than the
+    half skin since the build, bad)."""
     d2max = 0.0
     bad = False
     for p in range(2):
@@ -600,27 +634,30 @@ def _move_plates(c, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr, in
             d2, badp = plate_drift(p, pa, pq, pinvm, pmode, pext, pf, pidx, pptr, integ, dt, Lx)
             d2max = max(d2max, d2)
             bad = bad or badp
-    return d2max, bad
+    return d2max > hskin2, bad
 
 
 @jit
-def _move_grains(lo, hi, pa, body, integ, gc, g, dt, Lx, finish, begin):
+def _move_grains(lo, hi, pa, body, pidx, keep, integ, gc, g, dt, Lx, hskin2, finish, begin):
     """For the free grains lo..hi-1: finish the step (finish) and/or begin the
-    next (begin), in one pass.  Returns (largest squared displacement since
-    the build, bad); (0, False) when only finishing."""
+    next (begin), in one pass.  Returns (a grain moved more than the half skin
+    since the build, a grain went non-finite); (False, False) when only
+    finishing.  pidx, keep: the plate grains and ``plate_keep(pidx)``."""
     if integ == GEAR:
         if not begin:
             correct_gear(lo, hi, pa, body, gc, g)
-            return 0.0, False
+            return False, False
         if finish:
-            return correct_predict_gear(lo, hi, pa, body, gc, g, dt, Lx)
-        return predict_gear(lo, hi, pa, body, dt, Lx)
+            d2, bad = correct_predict_gear(lo, hi, pa, body, gc, g, dt, Lx)
+        else:
+            d2, bad = predict_gear(lo, hi, pa, body, dt, Lx)
+        return d2 > hskin2, bad
     if not begin:
-        kick_verlet(lo, hi, pa, body, dt, g)
-        return 0.0, False
+        kick_verlet(lo, hi, pa, pidx, keep, dt, g)
+        return False, False
     if finish:
-        return kick_drift_verlet(lo, hi, pa, body, dt, g, Lx)
-    return drift_verlet(lo, hi, pa, body, dt, g, Lx)
+        return kick_drift_verlet(lo, hi, pa, body, pidx, keep, dt, g, Lx, hskin2)
+    return drift_verlet(lo, hi, pa, body, pidx, keep, dt, g, Lx, hskin2)
 
 
 @jit
@@ -643,17 +680,20 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
     integ = iprm[I_INTEG]
     clamp = iprm[I_CLAMP] != 0
     gc = _gear_coefficients(dt)
+    hskin2 = prm[P_HSKIN2]
     scratch = pair_scratch(start)
+    keep = plate_keep(pidx)
     both = np.zeros(2, np.int64)  # both plates on this thread (c = 0)
     done = 0
     pending = False  # the free grains' finishing half of the previous step is still to do
     while done < nsteps:
         if not mid_step:
-            d2, bad = _move_grains(0, N, pa, body, integ, gc, g, dt, Lx, pending, True)
+            moved, bad = _move_grains(0, N, pa, body, pidx, keep, integ, gc, g, dt, Lx, hskin2,
+                                      pending, True)
             pending = False
-            d2p, badp = _move_plates(0, both, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
-                                     integ, dt, gc, Lx, False, True)
-            status = _step_status(max(d2, d2p), bad or badp, prm[P_HSKIN2])
+            movedp, badp = _move_plates(0, both, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
+                                        integ, dt, gc, Lx, hskin2, False, True)
+            status = _step_status(moved or movedp, bad or badp)
             if status != OK:
                 return status, done, 0
         mid_step = False
@@ -666,9 +706,9 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
         if done + 1 < nsteps:
             pending = True
         else:
-            _move_grains(0, N, pa, body, integ, gc, g, dt, Lx, True, False)
+            _move_grains(0, N, pa, body, pidx, keep, integ, gc, g, dt, Lx, hskin2, True, False)
         _move_plates(0, both, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr, integ, dt, gc, Lx,
-                     True, False)
+                     hskin2, True, False)
         pnimp[0] += 1
         clock[0] = t_eval
         stepc[0] += 1
@@ -701,18 +741,21 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
     integ = iprm[I_INTEG]
     clamp = iprm[I_CLAMP] != 0
     gc = _gear_coefficients(dt)
+    hskin2 = prm[P_HSKIN2]
     scratch = pair_scratch(start)  # each slab uses its own rows' columns
-    d2c = np.empty(T)  # each written by its thread before it is read
+    keep = plate_keep(pidx)  # each thread uses its own grains' columns
+    movedc = np.empty(T, np.bool_)  # each written by its thread before it is read
     badc = np.empty(T, np.bool_)
     nbadc = np.empty(2 * T, np.int64)
     done = 0
     if not mid_step:
         for c in prange(T):
-            d2c[c], badc[c] = _move_thread(c, rows, powner, pa, body, pq, pinvm, pmode, pext, pf,
-                                           pimp, pidx, pptr, integ, gc, g, dt, Lx, False, True)
-        d2p, badp = _move_plates(-1, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
-                                 integ, dt, gc, Lx, False, True)
-        status = _moved_status(d2c, badc, d2p, badp, prm[P_HSKIN2])
+            movedc[c], badc[c] = _move_thread(c, rows, powner, pa, body, pq, pinvm, pmode, pext,
+                                              pf, pimp, pidx, pptr, keep, integ, gc, g, dt, Lx,
+                                              hskin2, False, True)
+        movedp, badp = _move_plates(-1, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
+                                    integ, dt, gc, Lx, hskin2, False, True)
+        status = _moved_status(movedc, badc, movedp, badp)
         if status != OK:
             return status, done, 0
     while done < nsteps:
@@ -729,11 +772,11 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
                                        prm[P_GN], prm[P_MU], clamp, dt, t_eval, prm[P_MAXOV],
                                        scratch)
                 if phase == 1:
-                    d2c[c], badc[c] = _move_thread(c, rows, powner, pa, body, pq, pinvm, pmode,
-                                                   pext, pf, pimp, pidx, pptr, integ, gc, g, dt,
-                                                   Lx, True, begin)
-        d2p, badp = _move_plates(-1, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
-                                 integ, dt, gc, Lx, True, begin)
+                    movedc[c], badc[c] = _move_thread(c, rows, powner, pa, body, pq, pinvm,
+                                                      pmode, pext, pf, pimp, pidx, pptr, keep,
+                                                      integ, gc, g, dt, Lx, hskin2, True, begin)
+        movedp, badp = _move_plates(-1, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
+                                    integ, dt, gc, Lx, hskin2, True, begin)
         nbad = _total(nbadc)
         if nbad > 0:
             return BLOWUP_OVERLAP, done, nbad
@@ -742,7 +785,7 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
         stepc[0] += 1
         done += 1
         if begin:
-            status = _moved_status(d2c, badc, d2p, badp, prm[P_HSKIN2])
+            status = _moved_status(movedc, badc, movedp, badp)
             if status != OK:
                 return status, done, 0
     return OK, done, 0
@@ -753,28 +796,27 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
 # region of its own, a fork and join (2-3 microseconds) for a few numbers.
 
 @jit
-def _step_status(d2, bad, hskin2):
+def _step_status(moved, bad):
     """What the positions of a new step allow: BLOWUP_NAN where a grain went
     bad (non-finite), else REBUILD where one moved more than the half skin
-    since the build (d2: the largest squared displacement, hskin2: the half
-    skin's square), else OK."""
+    since the build (moved), else OK."""
     if bad:
         return BLOWUP_NAN
-    if d2 > hskin2:
+    if moved:
         return REBUILD
     return OK
 
 
 @jit
-def _moved_status(d2c, badc, d2p, badp, hskin2):
-    """``_step_status`` of the threaded loop: d2c/badc per thread, d2p/badp
-    of the plates moved between regions."""
+def _moved_status(movedc, badc, movedp, badp):
+    """``_step_status`` of the threaded loop: movedc/badc per thread,
+    movedp/badp of the plates moved between regions."""
     bad = badp
-    d2 = d2p
-    for c in range(d2c.shape[0]):
+    moved = movedp
+    for c in range(movedc.shape[0]):
         bad = bad or badc[c]
-        d2 = max(d2, d2c[c])
-    return _step_status(d2, bad, hskin2)
+        moved = moved or movedc[c]
+    return _step_status(moved, bad)
 
 
 @jit
@@ -787,15 +829,16 @@ def _total(a):
 
 
 @jit
-def _move_thread(c, rows, powner, pa, body, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr, integ,
-                 gc, g, dt, Lx, finish, begin):
+def _move_thread(c, rows, powner, pa, body, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr, keep,
+                 integ, gc, g, dt, Lx, hskin2, finish, begin):
     """Thread c's part of ``advance_threads``' integration: its free grains
-    rows[c]..rows[c+1]-1 and its plates.  Returns (largest squared
-    displacement since the build, bad)."""
-    d2, bad = _move_grains(rows[c], rows[c + 1], pa, body, integ, gc, g, dt, Lx, finish, begin)
-    d2p, badp = _move_plates(c, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr, integ,
-                             dt, gc, Lx, finish, begin)
-    return max(d2, d2p), bad or badp
+    rows[c]..rows[c+1]-1 and its plates.  Returns (a grain moved more than
+    the half skin since the build, bad)."""
+    moved, bad = _move_grains(rows[c], rows[c + 1], pa, body, pidx, keep, integ, gc, g, dt, Lx,
+                              hskin2, finish, begin)
+    movedp, badp = _move_plates(c, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
+                                integ, dt, gc, Lx, hskin2, finish, begin)
+    return moved or movedp, bad or badp
 
 
 @jit
