@@ -351,6 +351,44 @@ def test_profile_and_kernel_breakdown():
 
 
 @needs_engine
+@pytest.mark.skipif(not (BENCH_DIR / "bed5000_settled.data").is_file(),
+                    reason="shared/bench beds not present")
+def test_thread_split_adds_each_regions_slowest_share_on_copies():
+    import numba
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs NUMBA_NUM_THREADS >= 2")
+    sim = bench.make_simulation(read_lammps_data(BENCH_DIR / "bed5000_settled.data"), bench.SCENE,
+                                threads=2)
+    sim.run(5)
+    assert sim.threads_used == 2
+    before = [a.copy() for a in (sim._pa, sim._cdt, sim._cst)]
+    k = bench.thread_split(sim, reps=5)
+    assert all(np.array_equal(a, b) for a, b in zip(before, (sim._pa, sim._cdt, sim._cst)))
+    assert len(k["slabs"]) == 4 and len(k["moves"]) == 2 and min(k["slabs"] + k["moves"]) > 0
+    s, m = k["slabs"], k["moves"]
+    assert k["regions"] == [max(s[0], s[2]), max(s[1] + m[0], s[3] + m[1])]
+    assert k["step"] == pytest.approx(sum(k["regions"]))
+    assert k["serial"] == pytest.approx(sum(s) + sum(m))
+    assert k["speedup"] == pytest.approx(k["serial"] / k["step"])
+    assert 1.0 <= k["speedup"] <= 2.0  # the slowest share of a region is at least the mean
+    with pytest.raises(RuntimeError, match="one thread"):
+        bench.thread_split(bench.make_simulation(read_lammps_data(BED500), bench.SCENE), reps=1)
+
+
+@needs_engine
+@pytest.mark.skipif(not (BENCH_DIR / "bed5000_settled.data").is_file(),
+                    reason="shared/bench beds not present")
+def test_cli_profile_on_two_threads_prints_the_thread_split(capsys):
+    rc, out, _ = run_cli(["bench", "--init", str(BENCH_DIR / "bed5000_settled.data"), "--steps",
+                          "20", "--warmup", "5", "--threads", "2", "--profile", "10",
+                          "--no-lammps"], capsys)
+    assert rc == 0
+    (line,) = [x for x in out.splitlines() if x.startswith("thread split, n=5000, 2 threads")]
+    assert "regions" in line and "on one thread: at most" in line
+
+
+@needs_engine
 @pytest.mark.skipif(not BED500.is_file(), reason="shared/bench beds not present")
 def test_scratch_bytes_is_what_the_force_kernel_allocates():
     from grainflow.dem import kernels as K

@@ -27,6 +27,11 @@ def register(subparsers):
                    "each other in one process, ROUNDS rounds of alternating runs, and print the "
                    "median per-round ratios: steady where the CPU changes speed between processes "
                    "(default 0: not run)")
+    p.add_argument("--concurrent", type=int, default=0, metavar="ROUNDS",
+                   help="also, for each N, time separate engine processes: one on one thread "
+                   "alone, two on one thread at once, one on two threads, ROUNDS alternating "
+                   "rounds, and print the median per-round ratios: the first two give the most "
+                   "two threads could gain on this machine (default 0: not run)")
     p.add_argument("--profile", type=int, default=0, metavar="STEPS",
                    help="also profile STEPS further grainflow steps (first repeat) and print where time goes")
     p.add_argument("--scene", default="bed", help="bench scene: bed (default; N = 500, 5000, 20000), "
@@ -73,12 +78,20 @@ def cmd_bench(args):
         raise ValueError(f"--profile {args.profile}: allowed >= 0")
     if args.paired < 0:
         raise ValueError(f"--paired {args.paired}: allowed >= 0 (0: no paired run)")
+    if args.concurrent < 0:
+        raise ValueError(f"--concurrent {args.concurrent}: allowed >= 0 (0: no concurrent run)")
 
     def log(r):
         if r["engine"] == "paired":
             print(f"bench: paired    n={r['n']} threads={','.join(map(str, r['threads']))} "
                   f"{'and LAMMPS ' if 'lammps_1' in r['rates'] else ''}rounds={r['rounds']} "
                   f"steps={r['steps']}", file=sys.stderr, flush=True)
+            if args.json:
+                print(json.dumps(r), flush=True)
+            return
+        if r["engine"] == "concurrent":
+            print(f"bench: concurrent n={r['n']} rounds={r['rounds']} steps={r['steps']}",
+                  file=sys.stderr, flush=True)
             if args.json:
                 print(json.dumps(r), flush=True)
             return
@@ -93,7 +106,7 @@ def cmd_bench(args):
                                         init=args.init, repeats=args.repeats,
                                         lammps=not args.no_lammps, profile=args.profile,
                                         seed=args.seed, log=log, scene=args.scene,
-                                        paired=args.paired)
+                                        paired=args.paired, concurrent=args.concurrent)
     except RuntimeError as err:
         if "not settled" in str(err):
             # the dispatcher reports ValueError cleanly; say what to do instead
@@ -106,6 +119,12 @@ def cmd_bench(args):
         paired = [row for r in results if r["engine"] == "paired" for row in bench.summarize_paired(r)]
         if paired:
             print(bench.format_paired(paired))
+        from grainflow.bench.concurrent import format_concurrent, summarize_concurrent
+
+        concurrent = [row for r in results if r["engine"] == "concurrent"
+                      for row in summarize_concurrent(r)]
+        if concurrent:
+            print(format_concurrent(concurrent))
         for r in results:
             if r.get("profile"):
                 print(f"\nprofile, grainflow n={r['n']} threads={r['threads']} (own time, top functions):")
@@ -123,6 +142,14 @@ def cmd_bench(args):
                 if passes:
                     print("force kernel passes, microseconds: "
                           + ", ".join(f"{name} {us:.1f}" for name, us in passes.items()))
+            if r.get("thread_split_us"):
+                k = r["thread_split_us"]
+                print(f"thread split, n={r['n']}, {r['threads']} threads, each share timed alone, "
+                      f"microseconds: slabs {' '.join(f'{us:.1f}' for us in k['slabs'])}; moves "
+                      f"{' '.join(f'{us:.1f}' for us in k['moves'])}; regions "
+                      f"{' + '.join(f'{us:.1f}' for us in k['regions'])} = {k['step']:.1f} against "
+                      f"{k['serial']:.1f} on one thread: at most {k['speedup']:.2f}x before "
+                      "starting and joining the regions")
     if not any(r["engine"] == "lammps" for r in results):
         print(f"bench: LAMMPS not run: {note}", file=sys.stderr)
     if args.out:

@@ -415,7 +415,9 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
     Simulation plus the force kernel's scratch, :func:`scratch_bytes`),
     ``setup_seconds`` (reading, building, first step: compile or cache load),
     ``plate_vx`` (check that the drive held), ``contacts_per_grain`` (mean
-    contacts of a grain at the end: dense or gas-like).
+    contacts of a grain at the end: dense or gas-like); with profile, also
+    ``kernels_us`` (one thread, :func:`kernel_breakdown`) or ``thread_split_us``
+    (several, :func:`thread_split`).
     """
     t0 = time.perf_counter()
     data = read_lammps_data(data_file)
@@ -440,8 +442,11 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
            "contacts_per_grain": float(np.mean(sim.contact_counts()))}
     if profile:
         out["profile"] = profile_run(sim, int(profile))
+        reps = max(20, min(int(profile), 500))
         if threads == 1:
-            out["kernels_us"] = kernel_breakdown(sim, reps=max(20, min(int(profile), 500)))
+            out["kernels_us"] = kernel_breakdown(sim, reps=reps)
+        elif sim.threads_used > 1:
+            out["thread_split_us"] = thread_split(sim, reps=reps)
     return out
 
 
@@ -569,6 +574,64 @@ def force_passes(sim, reps=200):
     return out
 
 
+def thread_split(sim, reps=200):
+    """Where a threaded step's time goes, for a simulation run on T > 1 threads:
+    CPU microseconds of each thread's share of the step, each timed alone on
+    this (one) thread on copies of ``sim``'s arrays, ``reps`` calls each in
+    five rounds (the median round kept).
+
+    Returns a dict: ``slabs`` (the force kernel on each of the 2T slabs of the
+    pair list), ``moves`` (each thread's Verlet pass over its grains),
+    ``regions`` (the slowest thread of each of the step's two parallel
+    regions: slab 2c, then slab 2c+1 and the move of thread c, see
+    ``grainflow.dem.kernels.advance_threads``), ``step`` (their sum: the
+    threaded step on a machine that runs T threads each as fast as one alone,
+    before the cost of starting and joining the regions), ``serial`` (all of
+    the shares in a row) and ``speedup`` (serial / step).  Raises RuntimeError
+    on a one-thread run or where the engine internals it uses are gone.
+    """
+    try:
+        from grainflow.dem import kernels as K
+        from grainflow.dem.layout import FX, FY, TQ
+
+        pa, start, nbr, prm = sim._pa.copy(), sim._start, sim._nbr, sim._prm
+        hist = tuple(a.copy() for a in (sim._cdt, sim._ct0, sim._cfn, sim._cst))
+        body, pidx = sim._body, sim._pidx
+        slabs, rows = (sim._slabs, sim._rows) if sim.threads_used > 1 else (None, None)
+    except (AttributeError, ImportError) as err:
+        raise RuntimeError(f"thread split needs engine internals that are gone: {err}") from err
+    if slabs is None:
+        raise RuntimeError("thread split: the run uses one thread (no slabs)")
+    T = rows.shape[0] - 1
+    scratch = K.pair_scratch(start)
+    keep = K.plate_keep(pidx)
+    Lx = prm[K.P_LX]
+
+    calls = [(K.pair_forces, (slabs[s], slabs[s + 1], pa, start, nbr, *hist, pa[FX], pa[FY],
+                              pa[TQ], Lx, prm[K.P_KN], prm[K.P_KT], prm[K.P_GN], prm[K.P_MU],
+                              sim.material.clamp_fn, 0.0, 0.0, prm[K.P_MAXOV], scratch))
+             for s in range(2 * T)]
+    calls += [(K.kick_drift_verlet, (rows[c], rows[c + 1], pa, body, pidx, keep, prm[K.P_DT],
+                                     prm[K.P_G], Lx, prm[K.P_HSKIN2])) for c in range(T)]
+    for fn, args in calls:
+        fn(*args)
+    rounds = 5  # each share timed in every round, the median kept: the CPU changes speed
+    times = [[] for _ in calls]
+    for _ in range(rounds):
+        for k, (fn, args) in enumerate(calls):
+            t = time.thread_time()  # not the process's: its idle worker threads spin a while
+            for _ in range(max(1, reps // rounds)):
+                fn(*args)
+            times[k].append((time.thread_time() - t) / max(1, reps // rounds) * 1e6)
+    us = [float(np.median(t)) for t in times]
+    slab_us, move_us = us[:2 * T], us[2 * T:]
+    regions = [max(slab_us[2 * c] for c in range(T)),
+               max(slab_us[2 * c + 1] + move_us[c] for c in range(T))]
+    serial = sum(slab_us) + sum(move_us)
+    return {"slabs": slab_us, "moves": move_us, "regions": regions, "step": sum(regions),
+            "serial": serial, "speedup": serial / sum(regions)}
+
+
 def run_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profile=0, timeout=3600):
     """:func:`time_grainflow` in a fresh process with NUMBA_NUM_THREADS = threads."""
     job = {"data_file": os.path.abspath(os.fspath(data_file)), "scene": scene, "warmup": int(warmup),
@@ -694,7 +757,8 @@ def format_paired(rows):
 
 
 def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, init=None,
-              repeats=1, lammps=True, profile=0, seed=0, log=None, scene="bed", paired=0):
+              repeats=1, lammps=True, profile=0, seed=0, log=None, scene="bed", paired=0,
+              concurrent=0):
     """Every case: for each N, repeats x (grainflow and LAMMPS, each thread count), alternating.
 
     ns: bed sizes; threads: thread counts (LAMMPS: MPI ranks when an MPICH
@@ -705,7 +769,9 @@ def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, in
     profile: steps of the profiled grainflow run (0: none).  ``log``: callable
     receiving each result as it arrives; scene: a name of :data:`SCENES`;
     paired: if > 0, after each N's repeats, one :func:`run_paired` of that
-    many rounds (the thread counts, and LAMMPS on one rank, in one process).
+    many rounds (the thread counts, and LAMMPS on one rank, in one process);
+    concurrent: if > 0, then one :func:`grainflow.bench.concurrent.run_concurrent`
+    of that many rounds (what the machine gives two processes at once).
     Returns (results, lammps_note); each result carries ``scene``.
     """
     name, scene = scene, scene_named(scene)
@@ -715,6 +781,8 @@ def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, in
         raise ValueError(f"repeats = {repeats}: allowed >= 1")
     if paired < 0:
         raise ValueError(f"paired = {paired}: allowed >= 0 (0: no paired run)")
+    if concurrent < 0:
+        raise ValueError(f"concurrent = {concurrent}: allowed >= 0 (0: no concurrent run)")
     for t in threads:
         if int(t) < 1:
             raise ValueError(f"threads = {t}: allowed >= 1")
@@ -746,6 +814,14 @@ def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, in
                         log(r)
         if paired:
             r = _with_load(run_paired, path, scene, w, s, threads, paired, lammps=use_lammps)
+            r.update(bed=path, scene=name)
+            results.append(r)
+            if log:
+                log(r)
+        if concurrent:
+            from grainflow.bench.concurrent import run_concurrent
+
+            r = _with_load(run_concurrent, path, scene, w, s, concurrent)
             r.update(bed=path, scene=name)
             results.append(r)
             if log:
