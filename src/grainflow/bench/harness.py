@@ -594,7 +594,9 @@ def thread_split(sim, reps=200):
         from grainflow.dem import kernels as K
         from grainflow.dem.layout import FX, FY, TQ
 
-        pa, start, nbr, prm = sim._pa.copy(), sim._start, sim._nbr, sim._prm
+        # two copies: the Verlet passes move the grains, the force kernel must not see it
+        pa, moved = sim._pa.copy(), sim._pa.copy()
+        start, nbr, prm = sim._start, sim._nbr, sim._prm
         hist = tuple(a.copy() for a in (sim._cdt, sim._ct0, sim._cfn, sim._cst))
         body, pidx = sim._body, sim._pidx
         slabs, rows = (sim._slabs, sim._rows) if sim.threads_used > 1 else (None, None)
@@ -611,7 +613,7 @@ def thread_split(sim, reps=200):
                               pa[TQ], Lx, prm[K.P_KN], prm[K.P_KT], prm[K.P_GN], prm[K.P_MU],
                               sim.material.clamp_fn, 0.0, 0.0, prm[K.P_MAXOV], scratch))
              for s in range(2 * T)]
-    calls += [(K.kick_drift_verlet, (rows[c], rows[c + 1], pa, body, pidx, keep, prm[K.P_DT],
+    calls += [(K.kick_drift_verlet, (rows[c], rows[c + 1], moved, body, pidx, keep, prm[K.P_DT],
                                      prm[K.P_G], Lx, prm[K.P_HSKIN2])) for c in range(T)]
     for fn, args in calls:
         fn(*args)
