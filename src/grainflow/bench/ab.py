@@ -47,6 +47,29 @@ def quartiles(values):
     return float(q25), float(med), float(q75)
 
 
+def ratio_rows(result, **extra):
+    """Per ratio of a rounds result (a dict with ``n`` and ``ratios``: name ->
+    per-round ratios): its median and quartiles over the rounds.  Returns a list
+    of dicts with ``n``, ``ratio`` (name), ``median``, ``q25``, ``q75``,
+    ``rounds`` and the items of ``extra``."""
+    out = []
+    for name, vals in result["ratios"].items():
+        q25, med, q75 = quartiles(vals)
+        out.append({"n": result["n"], "ratio": name, "median": med, "q25": q25, "q75": q75,
+                    "rounds": len(vals), **extra})
+    return out
+
+
+def format_ratio_rows(title, rows, label, width):
+    """:func:`ratio_rows` rows as plain text for people: ``title``, then a line a
+    row with N, ``label(row)`` padded to ``width``, the median and quartiles."""
+    lines = [f"{title} (alternating rounds; median and quartiles of the per-round ratios):"]
+    for r in rows:
+        lines.append(f"{r['n']:>6}  {label(r):<{width}} {r['median']:6.2f}  "
+                     f"({r['q25']:.2f}-{r['q75']:.2f}, {r['rounds']} rounds)")
+    return "\n".join(lines)
+
+
 def check_source(src, name):
     """The absolute path of source tree ``src`` (argument ``name``, for the
     error); raises ValueError unless it holds a ``grainflow`` package."""

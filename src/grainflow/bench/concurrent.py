@@ -19,7 +19,7 @@ import sys
 import tempfile
 import time
 
-from grainflow.bench.ab import alternate_rounds
+from grainflow.bench.ab import alternate_rounds, format_ratio_rows, ratio_rows
 
 #: the cases of a round, and the ratios reported (name -> (numerator, denominator))
 CASES = ("alone", "together", "threads_2")
@@ -139,16 +139,8 @@ def run_concurrent(data_file, scene, warmup=0, steps=100, rounds=10, timeout=360
 
 def summarize_concurrent(result):
     """Per ratio of a :func:`run_concurrent` result: median and quartiles over the
-    rounds.  Returns a list of dicts with ``n``, ``ratio``, ``median``, ``q25``,
-    ``q75``, ``rounds``."""
-    from grainflow.bench.ab import quartiles
-
-    out = []
-    for name, vals in result["ratios"].items():
-        q25, med, q75 = quartiles(vals)
-        out.append({"n": result["n"], "ratio": name, "median": med, "q25": q25, "q75": q75,
-                    "rounds": len(vals)})
-    return out
+    rounds (:func:`grainflow.bench.ab.ratio_rows`)."""
+    return ratio_rows(result)
 
 
 LABELS = {"together": "two 1-thread processes at once / one alone (the ceiling)",
@@ -158,12 +150,7 @@ LABELS = {"together": "two 1-thread processes at once / one alone (the ceiling)"
 
 def format_concurrent(rows):
     """:func:`summarize_concurrent` rows as plain text for people."""
-    lines = ["concurrent processes (alternating rounds; median and quartiles of the per-round "
-             "ratios):"]
-    for r in rows:
-        lines.append(f"{r['n']:>6}  {LABELS[r['ratio']]:<58} {r['median']:6.2f}  "
-                     f"({r['q25']:.2f}-{r['q75']:.2f}, {r['rounds']} rounds)")
-    return "\n".join(lines)
+    return format_ratio_rows("concurrent processes", rows, lambda r: LABELS[r["ratio"]], 58)
 
 
 def _serve(job):

@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from grainflow.bench.ab import alternate_rounds, quartiles
+from grainflow.bench.ab import alternate_rounds, format_ratio_rows, ratio_rows
 from grainflow.bench.lammps import cache_dir, peak_rss_bytes
 from grainflow.bench.lammps_data import LammpsData, disc_density_3d, read_lammps_data, write_lammps_data
 
@@ -728,15 +728,9 @@ def run_paired(data_file, scene=SCENE, warmup=0, steps=100, threads=(1, 2), roun
 
 def summarize_paired(result):
     """Per ratio of a :func:`time_paired` result: its median and quartiles over
-    the rounds.  Returns a list of dicts with ``n``, ``ratio`` (name),
-    ``base_threads`` (the thread count ``threads_T`` ratios are taken
-    against), ``median``, ``q25``, ``q75``, ``rounds``."""
-    out = []
-    for name, vals in result["ratios"].items():
-        q25, med, q75 = quartiles(vals)
-        out.append({"n": result["n"], "ratio": name, "base_threads": result["threads"][0],
-                    "median": med, "q25": q25, "q75": q75, "rounds": len(vals)})
-    return out
+    the rounds (:func:`grainflow.bench.ab.ratio_rows`, with ``base_threads``: the
+    thread count ``threads_T`` ratios are taken against)."""
+    return ratio_rows(result, base_threads=result["threads"][0])
 
 
 def format_paired(rows):
@@ -750,12 +744,7 @@ def format_paired(rows):
             return f"grainflow {threads(t)} / grainflow {threads(row['base_threads'])}"
         return "grainflow 1 thread / LAMMPS 1 rank"
 
-    lines = ["paired in one process (alternating rounds; median and quartiles of the "
-             "per-round ratios):"]
-    for r in rows:
-        lines.append(f"{r['n']:>6}  {label(r):<40} {r['median']:6.2f}  "
-                     f"({r['q25']:.2f}-{r['q75']:.2f}, {r['rounds']} rounds)")
-    return "\n".join(lines)
+    return format_ratio_rows("paired in one process", rows, label, 40)
 
 
 def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, init=None,
