@@ -27,13 +27,14 @@ def test_rounds_time_each_case_and_ratios_are_those_of_the_same_round():
         want = np.array(r["rates"][num]) / np.array(r["rates"][den])
         assert np.allclose(r["ratios"][name], want)
     assert len(r["spread_together"]) == 3 and min(r["spread_together"]) >= 1.0
-    assert r["threads_used"] in (1, 2)
     rows = concurrent.summarize_concurrent(r)
     assert [row["ratio"] for row in rows] == list(concurrent.RATIOS)
     assert all(row["q25"] <= row["median"] <= row["q75"] and row["rounds"] == 3 for row in rows)
     text = concurrent.format_concurrent(rows)
     assert "two 1-thread processes at once / one alone (the ceiling)" in text
     assert f"{np.median(r['ratios']['together']):6.2f}" in text
+    # 500 grains are too few for two threads (EngineSettings.grains_per_thread): said so
+    assert r["threads_used"] == 1 and "grainflow 2 threads (1 used) / 1 thread" in text
 
 
 @pytest.mark.parametrize("kwargs, message", [
@@ -74,5 +75,5 @@ def test_cli_prints_the_ratios_under_the_table(capsys, tmp_path):
     rows = [json.loads(line) for line in out_file.read_text().splitlines()]
     assert [r["engine"] for r in rows] == ["grainflow", "concurrent"]
     assert "bench: concurrent n=500 rounds=2 steps=30" in err
-    (line,) = [x for x in out.splitlines() if "grainflow 2 threads / 1 thread" in x]
+    (line,) = [x for x in out.splitlines() if "grainflow 2 threads (1 used) / 1 thread" in x]
     assert f"{np.median(rows[-1]['ratios']['threads_2']):6.2f}" in line and "2 rounds" in line

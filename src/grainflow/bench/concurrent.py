@@ -88,7 +88,8 @@ def run_concurrent(data_file, scene, warmup=0, steps=100, rounds=10, timeout=360
     particle-steps/s of each round, ``together`` counting both runs' steps),
     ``spread_together`` (per round, the slower run's time over the faster's:
     how unevenly the machine served the two) and ``ratios`` (name -> per-round
-    ratios, see :data:`RATIOS`)."""
+    ratios, see :data:`RATIOS`).  timeout: seconds a worker that failed is given
+    to exit before it is killed."""
     for key, value in (("steps", steps), ("rounds", rounds)):
         if int(value) < 1:
             raise ValueError(f"{key} = {value}: allowed >= 1")
@@ -139,8 +140,9 @@ def run_concurrent(data_file, scene, warmup=0, steps=100, rounds=10, timeout=360
 
 def summarize_concurrent(result):
     """Per ratio of a :func:`run_concurrent` result: median and quartiles over the
-    rounds (:func:`grainflow.bench.ab.ratio_rows`)."""
-    return ratio_rows(result)
+    rounds (:func:`grainflow.bench.ab.ratio_rows`, with ``threads_used``: of the
+    two-thread worker, 1 on a bed too small for two)."""
+    return ratio_rows(result, threads_used=result["threads_used"])
 
 
 LABELS = {"together": "two 1-thread processes at once / one alone (the ceiling)",
@@ -150,7 +152,13 @@ LABELS = {"together": "two 1-thread processes at once / one alone (the ceiling)"
 
 def format_concurrent(rows):
     """:func:`summarize_concurrent` rows as plain text for people."""
-    return format_ratio_rows("concurrent processes", rows, lambda r: LABELS[r["ratio"]], 58)
+    def label(row):
+        text = LABELS[row["ratio"]]
+        if row["threads_used"] < 2:
+            text = text.replace("2 threads", "2 threads (1 used)")
+        return text
+
+    return format_ratio_rows("concurrent processes", rows, label, 58)
 
 
 def _serve(job):
