@@ -24,6 +24,14 @@ import tempfile
 import time
 
 
+def thread_env(threads, env=None):
+    """A copy of ``env`` (default: this process's environment) for an engine
+    process on ``threads`` threads (NUMBA_NUM_THREADS and OMP_NUM_THREADS)."""
+    out = dict(os.environ if env is None else env)
+    out["NUMBA_NUM_THREADS"] = out["OMP_NUM_THREADS"] = str(int(threads))
+    return out
+
+
 def alternate_rounds(runs, rounds, particle_steps):
     """Time ``rounds`` rounds of one call of each of ``runs`` (name -> callable),
     the order rotated by one from round to round; particle_steps: grains x steps
@@ -100,9 +108,7 @@ def run_ab(src_a, src_b, data_file, warmup=500, steps=1000, threads=1, rounds=20
         raise ValueError(f"warmup = {job['warmup']}: allowed >= 0")
     if not os.path.isfile(job["data_file"]):
         raise ValueError(f"data_file = {data_file}: no such file")
-    env = dict(os.environ)
-    env["NUMBA_NUM_THREADS"] = str(job["threads"])
-    env["OMP_NUM_THREADS"] = str(job["threads"])
+    env = thread_env(job["threads"])
     env.pop("PYTHONPATH", None)
     with tempfile.TemporaryDirectory(prefix="bench-ab-") as cache:
         # both trees compiled afresh in the process: kernels of the same name loaded

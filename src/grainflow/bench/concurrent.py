@@ -19,7 +19,7 @@ import sys
 import tempfile
 import time
 
-from grainflow.bench.ab import alternate_rounds, format_ratio_rows, ratio_rows
+from grainflow.bench.ab import alternate_rounds, format_ratio_rows, ratio_rows, thread_env
 
 #: the cases of a round, and the ratios reported (name -> (numerator, denominator))
 CASES = ("alone", "together", "threads_2")
@@ -33,9 +33,7 @@ class _Worker:
     with one JSON line; its stderr goes to a file, for the error message."""
 
     def __init__(self, job, threads, timeout):
-        env = dict(os.environ)
-        env["NUMBA_NUM_THREADS"] = str(int(threads))
-        env["OMP_NUM_THREADS"] = str(int(threads))
+        env = thread_env(threads)
         self.timeout = timeout
         self.err = tempfile.TemporaryFile(mode="w+")
         self.proc = subprocess.Popen(

@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from grainflow.bench.ab import alternate_rounds, format_ratio_rows, ratio_rows
+from grainflow.bench.ab import alternate_rounds, format_ratio_rows, ratio_rows, thread_env
 from grainflow.bench.lammps import cache_dir, peak_rss_bytes
 from grainflow.bench.lammps_data import LammpsData, disc_density_3d, read_lammps_data, write_lammps_data
 
@@ -540,7 +540,7 @@ def kernel_breakdown(sim, reps=200):
 def force_passes(sim, reps=200):
     """CPU microseconds of each pass of the force kernel (``sort``, ``clear``,
     ``gather``, ``law``, ``scatter``, see ``grainflow.dem.kernels.pair_forces``),
-    each timed alone ``reps`` times on copies of ``sim``'s arrays, one thread."""
+    each timed alone on copies of ``sim``'s arrays on this thread (:func:`call_us`)."""
     try:
         from grainflow.dem import kernels as K
         from grainflow.dem.layout import FX, FY, TQ
@@ -564,21 +564,32 @@ def force_passes(sim, reps=200):
         "scatter": (K._scatter_contacts, (pa, nbr, cdt, cfn, cst, pa[FX], pa[FY], pa[TQ],
                                           iscr[K.S_PAIR], iscr[K.S_OWNER], fscr, u0, end, u0)),
     }
-    out = {}
-    for name, (fn, args) in calls.items():
+    return call_us(calls, reps)
+
+
+def call_us(calls, reps=200, rounds=5):
+    """CPU microseconds of one call of each of ``calls`` (name -> (function,
+    args)), on this thread: each called once (compiled, caches warm), then
+    ``rounds`` rounds of ``reps // rounds`` calls of each, the median round
+    kept (the CPU changes speed).  Thread CPU time, not the process's: a
+    threaded run's idle worker threads spin a while.  Returns name -> us."""
+    for fn, args in calls.values():
         fn(*args)
-        t = time.process_time()
-        for _ in range(reps):
-            fn(*args)
-        out[name] = (time.process_time() - t) / reps * 1e6
-    return out
+    per_round = max(1, int(reps) // rounds)
+    times = {name: [] for name in calls}
+    for _ in range(rounds):
+        for name, (fn, args) in calls.items():
+            t = time.thread_time()
+            for _ in range(per_round):
+                fn(*args)
+            times[name].append((time.thread_time() - t) / per_round * 1e6)
+    return {name: float(np.median(t)) for name, t in times.items()}
 
 
 def thread_split(sim, reps=200):
     """Where a threaded step's time goes, for a simulation run on T > 1 threads:
     CPU microseconds of each thread's share of the step, each timed alone on
-    this (one) thread on copies of ``sim``'s arrays, ``reps`` calls each in
-    five rounds (the median round kept).
+    this (one) thread on copies of ``sim``'s arrays (:func:`call_us`).
 
     Returns a dict: ``slabs`` (the force kernel on each of the 2T slabs of the
     pair list), ``moves`` (each thread's Verlet pass over its grains),
@@ -609,24 +620,17 @@ def thread_split(sim, reps=200):
     keep = K.plate_keep(pidx)
     Lx = prm[K.P_LX]
 
-    calls = [(K.pair_forces, (slabs[s], slabs[s + 1], pa, start, nbr, *hist, pa[FX], pa[FY],
-                              pa[TQ], Lx, prm[K.P_KN], prm[K.P_KT], prm[K.P_GN], prm[K.P_MU],
-                              sim.material.clamp_fn, 0.0, 0.0, prm[K.P_MAXOV], scratch))
-             for s in range(2 * T)]
-    calls += [(K.kick_drift_verlet, (rows[c], rows[c + 1], moved, body, pidx, keep, prm[K.P_DT],
-                                     prm[K.P_G], Lx, prm[K.P_HSKIN2])) for c in range(T)]
-    for fn, args in calls:
-        fn(*args)
-    rounds = 5  # each share timed in every round, the median kept: the CPU changes speed
-    times = [[] for _ in calls]
-    for _ in range(rounds):
-        for k, (fn, args) in enumerate(calls):
-            t = time.thread_time()  # not the process's: its idle worker threads spin a while
-            for _ in range(max(1, reps // rounds)):
-                fn(*args)
-            times[k].append((time.thread_time() - t) / max(1, reps // rounds) * 1e6)
-    us = [float(np.median(t)) for t in times]
-    slab_us, move_us = us[:2 * T], us[2 * T:]
+    calls = {("slab", s): (K.pair_forces, (slabs[s], slabs[s + 1], pa, start, nbr, *hist, pa[FX],
+                                           pa[FY], pa[TQ], Lx, prm[K.P_KN], prm[K.P_KT],
+                                           prm[K.P_GN], prm[K.P_MU], sim.material.clamp_fn, 0.0,
+                                           0.0, prm[K.P_MAXOV], scratch))
+             for s in range(2 * T)}
+    calls.update({("move", c): (K.kick_drift_verlet, (rows[c], rows[c + 1], moved, body, pidx,
+                                                      keep, prm[K.P_DT], prm[K.P_G], Lx,
+                                                      prm[K.P_HSKIN2])) for c in range(T)})
+    us = call_us(calls, reps)
+    slab_us = [us["slab", s] for s in range(2 * T)]
+    move_us = [us["move", c] for c in range(T)]
     regions = [max(slab_us[2 * c] for c in range(T)),
                max(slab_us[2 * c + 1] + move_us[c] for c in range(T))]
     serial = sum(slab_us) + sum(move_us)
@@ -638,11 +642,8 @@ def run_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profil
     """:func:`time_grainflow` in a fresh process with NUMBA_NUM_THREADS = threads."""
     job = {"data_file": os.path.abspath(os.fspath(data_file)), "scene": scene, "warmup": int(warmup),
            "steps": int(steps), "threads": int(threads), "profile": int(profile)}
-    env = dict(os.environ)
-    env["NUMBA_NUM_THREADS"] = str(int(threads))
-    env["OMP_NUM_THREADS"] = str(int(threads))
-    return json_run([sys.executable, "-m", "grainflow.bench.harness", json.dumps(job)], env,
-                    timeout, "grainflow bench run")
+    return json_run([sys.executable, "-m", "grainflow.bench.harness", json.dumps(job)],
+                    thread_env(threads), timeout, "grainflow bench run")
 
 
 def json_run(cmd, env, timeout, what):
@@ -719,9 +720,7 @@ def run_paired(data_file, scene=SCENE, warmup=0, steps=100, threads=(1, 2), roun
     job = {"paired": True, "data_file": os.path.abspath(os.fspath(data_file)), "scene": scene,
            "warmup": int(warmup), "steps": int(steps), "threads": [int(t) for t in threads],
            "rounds": int(rounds), "lammps": bool(lammps)}
-    env = lammps_env() if lammps else dict(os.environ)
-    env["NUMBA_NUM_THREADS"] = str(max(job["threads"]))
-    env["OMP_NUM_THREADS"] = env["NUMBA_NUM_THREADS"]
+    env = thread_env(max(job["threads"]), lammps_env() if lammps else None)
     return json_run([sys.executable, "-m", "grainflow.bench.harness", json.dumps(job)], env,
                     timeout, "paired bench run")
 
