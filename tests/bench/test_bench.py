@@ -342,7 +342,7 @@ def test_profile_and_kernel_breakdown():
     assert any(name.startswith("advance ") for name in names)  # the stepping kernel, by name
     assert 0 < sum(p["share"] for p in r["profile"]) <= 1.0 + 1e-9
     k = r["kernels_us"]
-    for key in ("step", "forces", "drift", "kick", "rebuild"):
+    for key in ("step", "forces", "verlet", "rebuild"):
         assert k[key] > 0, key
     assert k["pairs_per_grain"] >= k["contacts_per_grain"] >= 0
     assert set(k["force_passes"]) == {"sort", "clear", "gather", "law", "scatter"}

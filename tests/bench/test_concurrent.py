@@ -60,6 +60,20 @@ def test_a_worker_that_fails_reports_its_error(tmp_path):
     assert "bad.data:2: header has no 'xlo xhi' line" in str(err.value)
 
 
+def test_a_worker_that_hangs_is_killed_at_the_timeout():
+    import os
+    import sys
+    import time
+
+    hung = concurrent._Worker([sys.executable, "-c", "import time; time.sleep(60)"], dict(os.environ),
+                              timeout=1)
+    t0 = time.monotonic()
+    with pytest.raises(RuntimeError, match="no answer within timeout = 1 s: killed"):
+        hung.answer()
+    assert time.monotonic() - t0 < 30 and hung.proc.poll() is not None
+    hung.close()
+
+
 def test_cli_rejects_negative_rounds(capsys):
     rc = main(["bench", "--n", "500", "--concurrent", "-1", "--no-lammps"])
     assert rc == 1 and "--concurrent -1: allowed >= 0" in capsys.readouterr().err

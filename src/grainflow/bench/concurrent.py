@@ -14,9 +14,11 @@ from __future__ import annotations
 
 import json
 import os
+import queue
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 
 from grainflow.bench.ab import alternate_rounds, format_ratio_rows, ratio_rows, thread_env
@@ -28,18 +30,25 @@ RATIOS = {"together": ("together", "alone"), "threads_2": ("threads_2", "alone")
 
 
 class _Worker:
-    """One engine process set up on the bench bed and warmed up, that runs
-    ``steps`` steps each time it is told to (a line on its stdin) and answers
-    with one JSON line; its stderr goes to a file, for the error message."""
+    """One engine process (``argv``, started with the environment ``env``) set up
+    on the bench bed and warmed up, that runs ``steps`` steps each time it is
+    told to (a line on its stdin) and answers with one JSON line; its stderr
+    goes to a file, for the error message.  timeout: seconds it is given for
+    each answer (the set-up's or a run's) before it is killed."""
 
-    def __init__(self, job, threads, timeout):
-        env = thread_env(threads)
+    def __init__(self, argv, env, timeout):
         self.timeout = timeout
         self.err = tempfile.TemporaryFile(mode="w+")
-        self.proc = subprocess.Popen(
-            [sys.executable, "-m", "grainflow.bench.concurrent",
-             json.dumps({**job, "threads": int(threads)})],
-            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.err, text=True, env=env)
+        self.proc = subprocess.Popen(argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     stderr=self.err, text=True, env=env)
+        # its stdout read on a thread of its own, so that an answer can be waited for with a timeout
+        self.lines = queue.Queue()
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self):
+        for line in self.proc.stdout:
+            self.lines.put(line)
+        self.lines.put("")
 
     def send(self):
         """Tell it to run once."""
@@ -48,13 +57,18 @@ class _Worker:
 
     def answer(self):
         """Its next JSON line, as a dict; RuntimeError with its output's tail when
-        it exits instead."""
-        line = self.proc.stdout.readline()
+        it exits instead, or gives no answer within the timeout (it is killed)."""
+        try:
+            line = self.lines.get(timeout=self.timeout)
+        except queue.Empty:
+            self.proc.kill()
+            line = f"no answer within timeout = {self.timeout} s: killed\n"
         if not line.startswith("{"):
             try:
                 self.proc.wait(timeout=self.timeout)
             except subprocess.TimeoutExpired:
                 self.proc.kill()
+                self.proc.wait()
             self.err.seek(0)
             tail = "\n".join((line + self.err.read()).strip().splitlines()[-15:])
             raise RuntimeError(f"concurrent bench worker failed (exit {self.proc.returncode}):\n{tail}")
@@ -86,8 +100,8 @@ def run_concurrent(data_file, scene, warmup=0, steps=100, rounds=10, timeout=360
     particle-steps/s of each round, ``together`` counting both runs' steps),
     ``spread_together`` (per round, the slower run's time over the faster's:
     how unevenly the machine served the two) and ``ratios`` (name -> per-round
-    ratios, see :data:`RATIOS`).  timeout: seconds a worker that failed is given
-    to exit before it is killed."""
+    ratios, see :data:`RATIOS`).  timeout: seconds a worker is given to set up,
+    for each run, and to exit after a failure, before it is killed."""
     for key, value in (("steps", steps), ("rounds", rounds)):
         if int(value) < 1:
             raise ValueError(f"{key} = {value}: allowed >= 1")
@@ -100,7 +114,9 @@ def run_concurrent(data_file, scene, warmup=0, steps=100, rounds=10, timeout=360
     workers = []
     try:
         for threads in (1, 1, 2):
-            workers.append(_Worker(job, threads, timeout))
+            argv = [sys.executable, "-m", "grainflow.bench.concurrent",
+                    json.dumps({**job, "threads": threads})]
+            workers.append(_Worker(argv, thread_env(threads), timeout))
         ready = [w.answer() for w in workers]
         n = ready[0]["n"]
         one, other, two = workers

@@ -471,69 +471,66 @@ def profile_run(sim, steps, top=12):
     return rows[:top]
 
 
-def kernel_breakdown(sim, reps=200):
-    """Time the engine's kernels one by one on copies of a running simulation's arrays.
+def kernel_breakdown(sim, reps=200, rounds=5):
+    """Where a one-thread step's time goes: the engine's kernels timed one by one
+    on copies of a running simulation's arrays, beside the step itself.
 
-    A diagnostic for the engine developer: it calls ``grainflow.dem.kernels``
-    (``evaluate_forces``, ``drift_verlet``, ``kick_verlet``) and the
-    neighbour-list ``rebuild`` directly on copies, ``reps`` times each, one
-    thread, and compares with the per-step cost of ``Simulation.run`` measured
-    just before.  Times are CPU times of this one-thread process, which other
-    load on the machine disturbs less than wall time.  Returns a dict of CPU
-    microseconds per step: ``step`` (whole
-    step, rebuilds included), ``forces``, ``drift``, ``kick``, ``rebuild`` (one
-    call) and ``rebuild_per_step`` (times the rebuild rate), ``other`` (the rest:
-    plates, loop), plus ``pairs`` in the neighbour list and ``contacts``
-    (touching pairs), per grain.  Uses engine internals, so it raises
-    RuntimeError naming what is missing when the engine has changed shape.
+    A diagnostic for the engine developer.  The step: ``Simulation.run`` in
+    ``rounds`` rounds of ``reps // rounds`` steps, the median round; the parts
+    (:func:`call_us`, the same clock): ``forces`` (``pair_forces`` over all rows
+    with the step's prebuilt scratch), ``verlet`` (``kick_drift_verlet``, the one
+    pass over the grains a step makes: the kick of the step before and the drift
+    of this one) and the neighbour-list ``rebuild`` (one call).  CPU time of the
+    calling thread, which other load on the machine disturbs less than wall
+    time.  Returns a dict of microseconds per step: ``step`` (rebuilds
+    included), ``forces``, ``verlet``, ``rebuild`` (one call) and
+    ``rebuild_per_step`` (times the rebuild rate of the timed steps), ``other``
+    (the rest: plates, the loop, calls), ``force_passes`` (:func:`force_passes`),
+    and the ``pairs`` in the neighbour list and the ``contacts`` (touching pairs)
+    per grain.  Uses engine internals, so it raises RuntimeError naming what is
+    missing when the engine has changed shape.
     """
     try:
         from grainflow.dem import kernels as K
+        from grainflow.dem.layout import FX, FY, TQ
         from grainflow.dem.neighbors import rebuild
 
-        pa, body = sim._pa, sim._body
+        pa, body, pidx = sim._pa, sim._body, sim._pidx
         hist = (sim._cdt, sim._ct0, sim._cfn, sim._cst)
-        prm, iprm, start, nbr = sim._prm, sim._iprm, sim._start, sim._nbr
-        dt, g, Lx = prm[K.P_DT], prm[K.P_G], prm[K.P_LX]
-        evaluate, drift, kick = K.evaluate_forces, K.drift_verlet, K.kick_verlet
+        prm, start, nbr = sim._prm, sim._start, sim._nbr
     except (AttributeError, ImportError) as err:
         raise RuntimeError(f"kernel breakdown needs engine internals that are gone: {err}") from err
-    n = pa.shape[1]
+    n, Lx = pa.shape[1], prm[K.P_LX]
+    per_round = max(1, int(reps) // rounds)
     before_steps, before_rebuilds = sim.step, sim.n_rebuilds
-    t0 = time.process_time()
-    sim.run(reps)
-    step = (time.process_time() - t0) / reps
+    step_us = []
+    for _ in range(rounds):
+        t0 = time.thread_time()
+        sim.run(per_round)
+        step_us.append((time.thread_time() - t0) / per_round * 1e6)
     rebuild_rate = (sim.n_rebuilds - before_rebuilds) / max(sim.step - before_steps, 1)
 
-    def clock(fn, *args):
-        fn(*args)
-        t = time.process_time()
-        for _ in range(reps):
-            fn(*args)
-        return (time.process_time() - t) / reps
-
-    p2 = pa.copy()
+    # two copies: the Verlet pass moves the grains, the force kernel must not see it
+    p2, moved = pa.copy(), pa.copy()
     h2 = tuple(a.copy() for a in hist)
-    forces = clock(evaluate, p2, start, nbr, *h2, prm, iprm, 0.0)
-    keep = K.plate_keep(sim._pidx)
-    drift_t = clock(drift, 0, n, p2, body, sim._pidx, keep, dt, g, Lx, prm[K.P_HSKIN2])
-    kick_t = clock(kick, 0, n, p2, sim._pidx, keep, dt, g)
-    args = (pa.copy(), body.copy(), sim._pid.copy(), start.copy(), nbr.copy(),
-            *(a.copy() for a in hist), float(Lx), float(sim.settings.skin), sim._rmax_free)
-    rebuild(*args)
-    reb_reps = max(1, reps // 20)
-    t = time.process_time()
-    for _ in range(reb_reps):
-        rebuild(*args)
-    reb = (time.process_time() - t) / reb_reps
-    passes = force_passes(sim, reps)
-    us = 1e6
-    out = {"step": step * us, "forces": forces * us, "drift": drift_t * us, "kick": kick_t * us,
-           "force_passes": passes,
-           "rebuild": reb * us, "rebuild_per_step": reb * rebuild_rate * us,
+    calls = {
+        "forces": (K.pair_forces, (0, n, p2, start, nbr, *h2, p2[FX], p2[FY], p2[TQ], Lx,
+                                   prm[K.P_KN], prm[K.P_KT], prm[K.P_GN], prm[K.P_MU],
+                                   sim.material.clamp_fn, 0.0, 0.0, prm[K.P_MAXOV],
+                                   K.pair_scratch(start))),
+        "verlet": (K.kick_drift_verlet, (0, n, moved, body, pidx, K.plate_keep(pidx), prm[K.P_DT],
+                                         prm[K.P_G], Lx, prm[K.P_HSKIN2])),
+    }
+    us = call_us(calls, reps, rounds)
+    rebuild_args = (pa.copy(), body.copy(), sim._pid.copy(), start.copy(), nbr.copy(),
+                    *(a.copy() for a in hist), float(Lx), float(sim.settings.skin), sim._rmax_free)
+    us.update(call_us({"rebuild": (rebuild, rebuild_args)}, max(rounds, int(reps) // 20), rounds))
+    out = {"step": float(np.median(step_us)), "forces": us["forces"], "verlet": us["verlet"],
+           "force_passes": force_passes(sim, reps),
+           "rebuild": us["rebuild"], "rebuild_per_step": us["rebuild"] * rebuild_rate,
            "rebuilds_per_1000_steps": 1000 * rebuild_rate,
            "pairs_per_grain": nbr.shape[0] / n, "contacts_per_grain": int((sim._cst != 0).sum()) / n}
-    out["other"] = out["step"] - out["forces"] - out["drift"] - out["kick"] - out["rebuild_per_step"]
+    out["other"] = out["step"] - out["forces"] - out["verlet"] - out["rebuild_per_step"]
     return out
 
 
