@@ -83,21 +83,15 @@ def cmd_bench(args):
 
     def log(r):
         if r["engine"] == "paired":
-            print(f"bench: paired    n={r['n']} threads={','.join(map(str, r['threads']))} "
-                  f"{'and LAMMPS ' if 'lammps_1' in r['rates'] else ''}rounds={r['rounds']} "
-                  f"steps={r['steps']}", file=sys.stderr, flush=True)
-            if args.json:
-                print(json.dumps(r), flush=True)
-            return
-        if r["engine"] == "concurrent":
-            print(f"bench: concurrent n={r['n']} rounds={r['rounds']} steps={r['steps']}",
-                  file=sys.stderr, flush=True)
-            if args.json:
-                print(json.dumps(r), flush=True)
-            return
-        print(f"bench: {r['engine']:9s} n={r['n']} threads={r['threads']} steps={r['steps']} "
-              f"{r['particle_steps_per_s']:.3e} particle-steps/s ({r['seconds']:.2f} s)",
-              file=sys.stderr, flush=True)
+            line = (f"paired    n={r['n']} threads={','.join(map(str, r['threads']))} "
+                    f"{'and LAMMPS ' if 'lammps_1' in r['rates'] else ''}rounds={r['rounds']} "
+                    f"steps={r['steps']}")
+        elif r["engine"] == "concurrent":
+            line = f"concurrent n={r['n']} rounds={r['rounds']} steps={r['steps']}"
+        else:
+            line = (f"{r['engine']:9s} n={r['n']} threads={r['threads']} steps={r['steps']} "
+                    f"{r['particle_steps_per_s']:.3e} particle-steps/s ({r['seconds']:.2f} s)")
+        print(f"bench: {line}", file=sys.stderr, flush=True)
         if args.json:
             print(json.dumps({k: v for k, v in r.items() if k != "profile"}), flush=True)
 

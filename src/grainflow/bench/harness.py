@@ -491,47 +491,56 @@ def kernel_breakdown(sim, reps=200, rounds=5):
     missing when the engine has changed shape.
     """
     try:
-        from grainflow.dem import kernels as K
-        from grainflow.dem.layout import FX, FY, TQ
         from grainflow.dem.neighbors import rebuild
 
-        pa, body, pidx = sim._pa, sim._body, sim._pidx
+        pa, nbr = sim._pa, sim._nbr
         hist = (sim._cdt, sim._ct0, sim._cfn, sim._cst)
-        prm, start, nbr = sim._prm, sim._start, sim._nbr
+        n = pa.shape[1]
+        # two copies: the Verlet pass moves the grains, the force kernel must not see it
+        calls = {"forces": _force_call(sim, 0, n, pa.copy(), tuple(a.copy() for a in hist)),
+                 "verlet": _verlet_call(sim, 0, n, pa.copy())}
+        rebuild_args = (pa.copy(), sim._body.copy(), sim._pid.copy(), sim._start.copy(), nbr.copy(),
+                        *(a.copy() for a in hist), sim._Lx, float(sim.settings.skin), sim._rmax_free)
     except (AttributeError, ImportError) as err:
         raise RuntimeError(f"kernel breakdown needs engine internals that are gone: {err}") from err
-    n, Lx = pa.shape[1], prm[K.P_LX]
     per_round = max(1, int(reps) // rounds)
     before_steps, before_rebuilds = sim.step, sim.n_rebuilds
-    step_us = []
-    for _ in range(rounds):
-        t0 = time.thread_time()
-        sim.run(per_round)
-        step_us.append((time.thread_time() - t0) / per_round * 1e6)
+    step_us = call_us({"step": (sim.run, (per_round,))}, rounds, rounds)["step"] / per_round
     rebuild_rate = (sim.n_rebuilds - before_rebuilds) / max(sim.step - before_steps, 1)
-
-    # two copies: the Verlet pass moves the grains, the force kernel must not see it
-    p2, moved = pa.copy(), pa.copy()
-    h2 = tuple(a.copy() for a in hist)
-    calls = {
-        "forces": (K.pair_forces, (0, n, p2, start, nbr, *h2, p2[FX], p2[FY], p2[TQ], Lx,
-                                   prm[K.P_KN], prm[K.P_KT], prm[K.P_GN], prm[K.P_MU],
-                                   sim.material.clamp_fn, 0.0, 0.0, prm[K.P_MAXOV],
-                                   K.pair_scratch(start))),
-        "verlet": (K.kick_drift_verlet, (0, n, moved, body, pidx, K.plate_keep(pidx), prm[K.P_DT],
-                                         prm[K.P_G], Lx, prm[K.P_HSKIN2])),
-    }
     us = call_us(calls, reps, rounds)
-    rebuild_args = (pa.copy(), body.copy(), sim._pid.copy(), start.copy(), nbr.copy(),
-                    *(a.copy() for a in hist), float(Lx), float(sim.settings.skin), sim._rmax_free)
     us.update(call_us({"rebuild": (rebuild, rebuild_args)}, max(rounds, int(reps) // 20), rounds))
-    out = {"step": float(np.median(step_us)), "forces": us["forces"], "verlet": us["verlet"],
+    out = {"step": step_us, "forces": us["forces"], "verlet": us["verlet"],
            "force_passes": force_passes(sim, reps),
            "rebuild": us["rebuild"], "rebuild_per_step": us["rebuild"] * rebuild_rate,
            "rebuilds_per_1000_steps": 1000 * rebuild_rate,
            "pairs_per_grain": nbr.shape[0] / n, "contacts_per_grain": int((sim._cst != 0).sum()) / n}
     out["other"] = out["step"] - out["forces"] - out["verlet"] - out["rebuild_per_step"]
     return out
+
+
+def _force_call(sim, lo, hi, pa, hist):
+    """(function, args) of ``sim``'s force kernel on rows lo..hi-1 of ``pa`` and
+    ``hist`` (copies of its particle rows and pair history) with a scratch of its
+    own, the history not advanced (h = 0): every call does the same work."""
+    from grainflow.dem import kernels as K
+    from grainflow.dem.layout import FX, FY, TQ
+
+    prm = sim._prm
+    return K.pair_forces, (lo, hi, pa, sim._start, sim._nbr, *hist, pa[FX], pa[FY], pa[TQ],
+                           prm[K.P_LX], prm[K.P_KN], prm[K.P_KT], prm[K.P_GN], prm[K.P_MU],
+                           sim.material.clamp_fn, 0.0, 0.0, prm[K.P_MAXOV],
+                           K.pair_scratch(sim._start))
+
+
+def _verlet_call(sim, lo, hi, pa):
+    """(function, args) of ``sim``'s Verlet pass (``kick_drift_verlet``, the one
+    pass over the grains a step makes) on grains lo..hi-1 of ``pa`` (a copy of its
+    particle rows)."""
+    from grainflow.dem import kernels as K
+
+    prm = sim._prm
+    return K.kick_drift_verlet, (lo, hi, pa, sim._body, sim._pidx, K.plate_keep(sim._pidx),
+                                 prm[K.P_DT], prm[K.P_G], prm[K.P_LX], prm[K.P_HSKIN2])
 
 
 def force_passes(sim, reps=200):
@@ -599,32 +608,18 @@ def thread_split(sim, reps=200):
     on a one-thread run or where the engine internals it uses are gone.
     """
     try:
-        from grainflow.dem import kernels as K
-        from grainflow.dem.layout import FX, FY, TQ
-
+        slabs, rows = (sim._slabs, sim._rows) if sim.threads_used > 1 else (None, None)
+        if slabs is None:
+            raise RuntimeError("thread split: the run uses one thread (no slabs)")
         # two copies: the Verlet passes move the grains, the force kernel must not see it
         pa, moved = sim._pa.copy(), sim._pa.copy()
-        start, nbr, prm = sim._start, sim._nbr, sim._prm
         hist = tuple(a.copy() for a in (sim._cdt, sim._ct0, sim._cfn, sim._cst))
-        body, pidx = sim._body, sim._pidx
-        slabs, rows = (sim._slabs, sim._rows) if sim.threads_used > 1 else (None, None)
+        T = rows.shape[0] - 1
+        calls = {("slab", s): _force_call(sim, slabs[s], slabs[s + 1], pa, hist)
+                 for s in range(2 * T)}
+        calls.update({("move", c): _verlet_call(sim, rows[c], rows[c + 1], moved) for c in range(T)})
     except (AttributeError, ImportError) as err:
         raise RuntimeError(f"thread split needs engine internals that are gone: {err}") from err
-    if slabs is None:
-        raise RuntimeError("thread split: the run uses one thread (no slabs)")
-    T = rows.shape[0] - 1
-    scratch = K.pair_scratch(start)
-    keep = K.plate_keep(pidx)
-    Lx = prm[K.P_LX]
-
-    calls = {("slab", s): (K.pair_forces, (slabs[s], slabs[s + 1], pa, start, nbr, *hist, pa[FX],
-                                           pa[FY], pa[TQ], Lx, prm[K.P_KN], prm[K.P_KT],
-                                           prm[K.P_GN], prm[K.P_MU], sim.material.clamp_fn, 0.0,
-                                           0.0, prm[K.P_MAXOV], scratch))
-             for s in range(2 * T)}
-    calls.update({("move", c): (K.kick_drift_verlet, (rows[c], rows[c + 1], moved, body, pidx,
-                                                      keep, prm[K.P_DT], prm[K.P_G], Lx,
-                                                      prm[K.P_HSKIN2])) for c in range(T)})
     us = call_us(calls, reps)
     slab_us = [us["slab", s] for s in range(2 * T)]
     move_us = [us["move", c] for c in range(T)]
