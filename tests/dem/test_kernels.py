@@ -321,7 +321,7 @@ def test_pair_forces_match_the_contact_law_summed_pair_by_pair():
     got_hist = tuple(a.copy() for a in hist)
     f = np.zeros((3, pa.shape[1]))
     nbad = K.pair_forces(0, pa.shape[1], pa, start, nbr, *got_hist, f[0], f[1], f[2], Lx, *law,
-                         True, 1e-4, 2.5, 0.1, K.pair_scratch(start))
+                         True, 1e-4, 2.5, 0.1, K.pair_scratch(start, pa))
     touching = want_hist[3] != 0
     assert 50 < touching.sum() < 0.8 * nbr.shape[0]
     assert nbad == want_bad and 0 < nbad < touching.sum()
@@ -342,9 +342,9 @@ def test_pair_forces_split_over_row_ranges_sum_to_the_whole():
     n = pa.shape[1]
     whole, hw = np.zeros((3, n)), tuple(a.copy() for a in hist)
     K.pair_forces(0, n, pa, start, nbr, *hw, whole[0], whole[1], whole[2], Lx, *law,
-                  K.pair_scratch(start))
+                  K.pair_scratch(start, pa))
     parts, hp = np.zeros((2, 3, n)), tuple(a.copy() for a in hist)
-    scratch = K.pair_scratch(start)
+    scratch = K.pair_scratch(start, pa)
     b = chunk_bounds(start, 2)
     for c in range(2):
         K.pair_forces(b[c], b[c + 1], pa, start, nbr, *hp, parts[c, 0], parts[c, 1], parts[c, 2],

@@ -393,8 +393,7 @@ def scratch_bytes(sim):
     loop allocates it per call, so ``array_bytes`` does not see it)."""
     from grainflow.dem import kernels as K
 
-    iscr, fscr = K.pair_scratch(sim._start)
-    return int(iscr.nbytes + fscr.nbytes)
+    return int(sum(a.nbytes for a in K.pair_scratch(sim._start, sim._pa)))
 
 
 def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profile=0):
@@ -529,7 +528,7 @@ def _force_call(sim, lo, hi, pa, hist):
     return K.pair_forces, (lo, hi, pa, sim._start, sim._nbr, *hist, pa[FX], pa[FY], pa[TQ],
                            prm[K.P_LX], prm[K.P_KN], prm[K.P_KT], prm[K.P_GN], prm[K.P_MU],
                            sim.material.clamp_fn, 0.0, 0.0, prm[K.P_MAXOV],
-                           K.pair_scratch(sim._start))
+                           K.pair_scratch(sim._start, pa))
 
 
 def _verlet_call(sim, lo, hi, pa):
@@ -545,8 +544,10 @@ def _verlet_call(sim, lo, hi, pa):
 
 def force_passes(sim, reps=200):
     """CPU microseconds of each pass of the force kernel (``sort``, ``clear``,
-    ``gather``, ``law``, ``scatter``, see ``grainflow.dem.kernels.pair_forces``),
-    each timed alone on copies of ``sim``'s arrays on this thread (:func:`call_us`)."""
+    ``gather``, ``law``, ``scatter``, see ``grainflow.dem.kernels.pair_forces``)
+    and of the ``pack`` of the positions the sort reads, which the step makes
+    after its moves, each timed alone on copies of ``sim``'s arrays on this
+    thread (:func:`call_us`)."""
     try:
         from grainflow.dem import kernels as K
         from grainflow.dem.layout import FX, FY, TQ
@@ -556,19 +557,21 @@ def force_passes(sim, reps=200):
     except (AttributeError, ImportError) as err:
         raise RuntimeError(f"force passes need engine internals that are gone: {err}") from err
     n, Lx = pa.shape[1], prm[K.P_LX]
-    iscr, fscr = K.pair_scratch(start)
+    iscr, fscr, packed = K.pair_scratch(start, pa)
     u0 = np.uint64(0)
-    nc, nn = K._sort_pairs(0, n, pa, start, nbr, Lx, u0, iscr, fscr)
+    nc, nn = K._sort_pairs(0, n, packed, start, nbr, Lx, u0, iscr, fscr)
     end = np.uint64(nc)
     calls = {
-        "sort": (K._sort_pairs, (0, n, pa, start, nbr, Lx, u0, iscr, fscr)),
+        "pack": (K.pack_grains, (0, n, pa, packed)),
+        "sort": (K._sort_pairs, (0, n, packed, start, nbr, Lx, u0, iscr, fscr)),
         "clear": (K._end_contacts, (iscr[K.S_APART], u0, nn, cdt, cfn, cst)),
-        "gather": (K._gather_contacts, (pa, nbr, cdt, ct0, cst, 0.0, iscr[K.S_PAIR],
-                                        iscr[K.S_OWNER], fscr, u0, end)),
+        "gather": (K._gather_contacts, (packed, cdt, ct0, cst, 0.0, iscr[K.S_PAIR],
+                                        iscr[K.S_I], iscr[K.S_J], fscr, u0, end)),
         "law": (K._contact_law, (fscr, u0, end, prm[K.P_KN], prm[K.P_KT], prm[K.P_GN],
                                  prm[K.P_MU], sim.material.clamp_fn, 0.0, prm[K.P_MAXOV])),
-        "scatter": (K._scatter_contacts, (pa, nbr, cdt, cfn, cst, pa[FX], pa[FY], pa[TQ],
-                                          iscr[K.S_PAIR], iscr[K.S_OWNER], fscr, u0, end, u0)),
+        "scatter": (K._scatter_contacts, (pa, cdt, cfn, cst, pa[FX], pa[FY], pa[TQ],
+                                          iscr[K.S_PAIR], iscr[K.S_I], iscr[K.S_J], fscr, u0, end,
+                                          u0)),
     }
     return call_us(calls, reps)
 

@@ -28,6 +28,10 @@ from grainflow.dem.layout import (
     T0, T1, TQ, X0, X1, X_FORCE, X_FREE, X_VELOCITY, XREF, Y0, Y1, Y_LOAD, YREF,
 )
 from grainflow.dem.periodic import minimum_image, wrap
+from grainflow.dem.simd import (
+    LANES, PACK_WIDTH, PK_INVM, PK_R, PK_RW, PK_VX, PK_VY, PK_X, PK_Y, VECTOR_PASSES, gather_block,
+    pack_block, sort_block,
+)
 
 # parameter vector slots (float64 prm, int64 iprm)
 P_DT, P_KN, P_KT, P_GN, P_MU, P_G, P_MAXOV, P_HSKIN2, P_LX = range(9)
@@ -39,10 +43,11 @@ I_INTEG, I_CLAMP = range(2)
 U = np.uint64
 
 
-#: integer scratch rows of the force kernel (uint32, (3, pairs)): the touching
-#: pairs, the listed pairs not touching, and the row i of every listed pair
-#: (filled by ``pair_scratch``)
-S_PAIR, S_APART, S_OWNER = range(3)
+#: integer scratch rows of the force kernel (uint32, (S_ROWS, pairs)): the
+#: touching pairs, the listed pairs not touching, the row i of every listed
+#: pair (filled by ``pair_scratch``), and the rows i and j of each touching pair
+S_PAIR, S_APART, S_OWNER, S_I, S_J = range(5)
+S_ROWS = 5
 #: float scratch rows, one column per touching pair: what the contact law reads
 #: (separation, summed radii and inverse masses, relative velocity, R_i w_i,
 #: R_j w_j, stored delta_t)
@@ -54,19 +59,84 @@ C_ROWS = 9
 
 
 @jit
-def pair_scratch(start):
+def pair_scratch(start, pa):
     """Scratch of ``pair_forces`` for the pair list with row starts ``start``
-    (CSR, N + 1): (uint32 (3, pairs), float64 (C_ROWS, pairs)); its S_OWNER
-    row holds the row i of each listed pair, so the kernel's first pass runs
-    over the pairs in one flat loop."""
+    (CSR, N + 1) and the grains ``pa``: (uint32 (S_ROWS, pairs), float64
+    (C_ROWS, pairs), float64 (N, PACK_WIDTH)).  Its S_OWNER row holds the row
+    i of each listed pair, so the kernel's first pass runs over the pairs in
+    one flat loop; the last is what the sort and the gather read of every
+    grain, packed (``pack_grains``; the step loops pack it again after every
+    move)."""
     npairs = start[start.shape[0] - 1]
     n = max(npairs, 1)
-    iscr = np.empty((3, n), np.uint32)
+    iscr = np.empty((S_ROWS, n), np.uint32)
     owner = iscr[S_OWNER]
     for i in range(start.shape[0] - 1):
         for k in range(start[i], start[i + 1]):
             owner[k] = i
-    return iscr, np.empty((C_ROWS, n))
+    packed = np.zeros((pa.shape[1], PACK_WIDTH))
+    pack_grains(0, pa.shape[1], pa, packed)
+    return iscr, np.empty((C_ROWS, n)), packed
+
+
+@jit
+def _pack_grain(pa, i, packed):
+    """Grain i's row of ``packed``: x, y, R (the sort's half), v_x, v_y, R omega,
+    1/m (the gather's), see ``simd``; column 3 zero."""
+    packed[i, PK_X] = pa[X0, i]
+    packed[i, PK_Y] = pa[Y0, i]
+    packed[i, PK_R] = pa[RAD, i]
+    packed[i, PK_R + 1] = 0.0
+    packed[i, PK_VX] = pa[X1, i]
+    packed[i, PK_VY] = pa[Y1, i]
+    packed[i, PK_RW] = pa[RAD, i] * pa[T1, i]
+    packed[i, PK_INVM] = pa[INVM, i]
+
+
+@jit
+def pack_grains(lo, hi, pa, packed):
+    """Rows lo..hi-1 of the packed block the sort and the gather read
+    (``pair_scratch``), from the grains' rows in ``pa``; with VECTOR_PASSES in
+    blocks of LANES (``simd.pack_block``)."""
+    first = np.int64(lo)
+    if VECTOR_PASSES:
+        while first + LANES <= np.int64(hi):
+            pack_block(pa[X0], pa[Y0], pa[RAD], pa[X1], pa[Y1], pa[T1], pa[INVM], packed, first)
+            first += LANES
+    for i in range(U(first), U(hi)):
+        _pack_grain(pa, i, packed)
+
+
+@jit
+def pack_free_grains(lo, hi, pa, body, packed):
+    """``pack_grains`` for the free grains (body 0) of lo..hi-1: what a
+    thread of ``advance_threads`` moves (a plate's grains may be another's),
+    a block of LANES at once where it holds no plate grain."""
+    first = np.int64(lo)
+    while first + LANES <= np.int64(hi):
+        plate = 0
+        for i in range(first, first + LANES):
+            plate += body[i] != 0
+        if plate == 0:
+            pack_grains(first, first + LANES, pa, packed)
+        else:
+            for i in range(U(first), U(first + LANES)):
+                if body[i] == 0:
+                    _pack_grain(pa, i, packed)
+        first += LANES
+    for i in range(U(first), U(hi)):
+        if body[i] == 0:
+            _pack_grain(pa, i, packed)
+
+
+@jit
+def pack_plate_grains(c, powner, pa, pidx, pptr, packed):
+    """``pack_grains`` for the grains of the plates p with powner[p] == c."""
+    for p in range(2):
+        if powner[p] != c:
+            continue
+        for k in range(pptr[p], pptr[p + 1]):
+            _pack_grain(pa, U(pidx[k]), packed)
 
 
 @jit
@@ -77,8 +147,8 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
     Updates the history (delta_t, start time, last F_n, state) of each pair;
     h is the history time increment (dt, or 0 for an evaluation that does not
     advance it).  scratch: ``pair_scratch`` of the pair list (rows lo..hi-1
-    use only its columns start[lo]..start[hi]-1).  Returns the number of
-    overlaps above maxov * (R_i + R_j).
+    use only its columns start[lo]..start[hi]-1), its packed positions those
+    of ``pa`` now.  Returns the number of overlaps above maxov * (R_i + R_j).
 
     In passes, each a simple loop the processor can overlap: sort the listed
     pairs into touching and not touching without a data-dependent branch
@@ -91,49 +161,65 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
     same floating-point operations in the same order as a single loop over
     the pairs, so the result is bitwise the same.
     """
-    iscr, fscr = scratch
+    iscr, fscr, packed = scratch
     base = U(start[lo])
-    nc, nn = _sort_pairs(lo, hi, pa, start, nbr, Lx, base, iscr, fscr)
+    nc, nn = _sort_pairs(lo, hi, packed, start, nbr, Lx, base, iscr, fscr)
     _end_contacts(iscr[S_APART], base, nn, cdt, cfn, cst)
     end = base + nc
-    _gather_contacts(pa, nbr, cdt, ct0, cst, t_eval, iscr[S_PAIR], iscr[S_OWNER], fscr, base, end)
+    _gather_contacts(packed, cdt, ct0, cst, t_eval, iscr[S_PAIR], iscr[S_I], iscr[S_J], fscr,
+                     base, end)
     nbad = _contact_law(fscr, base, end, k_n, k_t, gamma_n, mu, clamp, h, maxov)
-    _scatter_contacts(pa, nbr, cdt, cfn, cst, fx, fy, tq, iscr[S_PAIR], iscr[S_OWNER], fscr,
+    _scatter_contacts(pa, cdt, cfn, cst, fx, fy, tq, iscr[S_PAIR], iscr[S_I], iscr[S_J], fscr,
                       base, end, U(lo))
     return nbad
 
 
 @jit
-def _sort_pairs(lo, hi, pa, start, nbr, Lx, base, scratch, fscr):
+def _sort_pairs(lo, hi, packed, start, nbr, Lx, base, scratch, fscr):
     """Listed pairs of rows lo..hi-1 into touching (scratch[S_PAIR]) and not
     touching (scratch[S_APART]), each list from column base on; returns their
-    lengths.  A touching pair's separation and summed radii go into the same
-    column of fscr's C_DX, C_DY, C_RSUM rows, for the contact law (the gather
-    would otherwise read the positions and radii again).  One flat loop over
+    lengths.  A touching pair's rows go into the same column of scratch's
+    S_I and S_J rows, its separation and summed radii into fscr's C_DX, C_DY,
+    C_RSUM rows, for the contact law (the gather would otherwise read the
+    positions and radii again).  One flat loop over
     the pairs (rows from scratch[S_OWNER]): a loop over rows with an inner
-    loop of 2-3 pairs mispredicts the inner loop's exit at every row."""
-    x = pa[X0]
-    y = pa[Y0]
-    rad = pa[RAD]
+    loop of 2-3 pairs mispredicts the inner loop's exit at every row.  With
+    VECTOR_PASSES, blocks of LANES pairs (``simd.sort_block``, bitwise the same)
+    and this loop for the rest.  packed: ``pair_scratch``'s block of the grains."""
     ck = scratch[S_PAIR]
     cn = scratch[S_APART]
     owner = scratch[S_OWNER]
+    ci = scratch[S_I]
+    cj = scratch[S_J]
     dx_ = fscr[C_DX]
     dy_ = fscr[C_DY]
     rsum_ = fscr[C_RSUM]
+    first = np.int64(start[lo])
+    end = np.int64(start[hi])
+    nc_block = np.int64(base)
+    nn_block = np.int64(base)
+    if VECTOR_PASSES:
+        while first + LANES <= end:
+            touching = sort_block(packed, owner, nbr, first, ck, cn, ci, cj, dx_, dy_, rsum_,
+                                  nc_block, nn_block, Lx)
+            nc_block += touching
+            nn_block += LANES - touching
+            first += LANES
     one = U(1)
-    nc = base
-    nn = base
-    for k in range(U(start[lo]), U(start[hi])):
+    nc = U(nc_block)
+    nn = U(nn_block)
+    for k in range(U(first), U(end)):
         i = U(owner[k])
         j = U(nbr[k])
-        dx = minimum_image(x[i] - x[j], Lx)
-        dy = y[i] - y[j]
-        rsum = rad[i] + rad[j]
+        dx = minimum_image(packed[i, PK_X] - packed[j, PK_X], Lx)
+        dy = packed[i, PK_Y] - packed[j, PK_Y]
+        rsum = packed[i, PK_R] + packed[j, PK_R]
         touching = U(not dx * dx + dy * dy >= rsum * rsum)
         # branch-free: write both slots, advance the list the pair belongs to
         ck[nc] = k
         cn[nn] = k
+        ci[nc] = i
+        cj[nc] = j
         dx_[nc] = dx
         dy_[nc] = dy
         rsum_[nc] = rsum
@@ -155,30 +241,38 @@ def _end_contacts(cn, base, nn, cdt, cfn, cst):
 
 
 @jit
-def _gather_contacts(pa, nbr, cdt, ct0, cst, t_eval, ck, ci, fscr, lo, hi):
-    """What the contact law reads of the touching pairs ck[lo:hi] (pair k in row ci[k])
-    besides their separation, into the C_SINV..C_D0 rows of fscr; a pair that
-    starts touching gets its start time t_eval and delta_t = 0."""
-    vx = pa[X1]
-    vy = pa[Y1]
-    w = pa[T1]
-    rad = pa[RAD]
-    invm = pa[INVM]
+def _gather_contacts(packed, cdt, ct0, cst, t_eval, ck, ci, cj, fscr, lo, hi):
+    """What the contact law reads of the touching pairs ck[lo:hi] (rows ci, cj
+    in the same columns) besides their separation, into the C_SINV..C_D0 rows
+    of fscr; a pair that starts touching gets its start time t_eval and
+    delta_t = 0.  The grains' part from ``packed`` (``pair_scratch``), with
+    VECTOR_PASSES in blocks of LANES (``simd.gather_block``, bitwise the same);
+    the history's in a loop of its own."""
+    sinv_ = fscr[C_SINV]
+    dvx_ = fscr[C_DVX]
+    dvy_ = fscr[C_DVY]
+    rwi_ = fscr[C_RWI]
+    rwj_ = fscr[C_RWJ]
+    first = np.int64(lo)
+    if VECTOR_PASSES:
+        while first + LANES <= np.int64(hi):
+            gather_block(packed, ci, cj, first, sinv_, dvx_, dvy_, rwi_, rwj_)
+            first += LANES
+    for c in range(U(first), hi):
+        i = U(ci[c])
+        j = U(cj[c])
+        sinv_[c] = packed[i, PK_INVM] + packed[j, PK_INVM]
+        dvx_[c] = packed[i, PK_VX] - packed[j, PK_VX]
+        dvy_[c] = packed[i, PK_VY] - packed[j, PK_VY]
+        rwi_[c] = packed[i, PK_RW]
+        rwj_[c] = packed[j, PK_RW]
+    d0_ = fscr[C_D0]
     for c in range(lo, hi):
         k = U(ck[c])
-        i = U(ci[k])
-        j = U(nbr[k])
-        ri = rad[i]
-        rj = rad[j]
-        fscr[C_SINV, c] = invm[i] + invm[j]
-        fscr[C_DVX, c] = vx[i] - vx[j]
-        fscr[C_DVY, c] = vy[i] - vy[j]
-        fscr[C_RWI, c] = ri * w[i]
-        fscr[C_RWJ, c] = rj * w[j]
         state = cst[k]
         if state == 0:
             ct0[k] = t_eval
-        fscr[C_D0, c] = cdt[k] if state != 0 else 0.0
+        d0_[c] = cdt[k] if state != 0 else 0.0
 
 
 @jit
@@ -229,8 +323,8 @@ def _contact_law(fscr, lo, hi, k_n, k_t, gamma_n, mu, clamp, h, maxov):
 
 
 @jit
-def _scatter_contacts(pa, nbr, cdt, cfn, cst, fx, fy, tq, ck, ci, fscr, lo, hi, first_row):
-    """Add the forces of the touching pairs ck[lo:hi] (pair k in row ci[k]) to the grains
+def _scatter_contacts(pa, cdt, cfn, cst, fx, fy, tq, ck, ci, cj, fscr, lo, hi, first_row):
+    """Add the forces of the touching pairs ck[lo:hi] (rows ci, cj in the same columns) to the grains
     (fx, fy, tq) and store their history, in list order.
 
     A row's contributions accumulate in registers and are added to its total
@@ -249,8 +343,8 @@ def _scatter_contacts(pa, nbr, cdt, cfn, cst, fx, fy, tq, ck, ci, fscr, lo, hi, 
     tqi = 0.0
     for c in range(lo, hi):
         k = U(ck[c])
-        i = U(ci[k])
-        j = U(nbr[k])
+        i = U(ci[c])
+        j = U(cj[c])
         new_row = i != cur
         fx[cur] += fxi if new_row else 0.0
         fy[cur] += fyi if new_row else 0.0
@@ -681,7 +775,7 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
     clamp = iprm[I_CLAMP] != 0
     gc = _gear_coefficients(dt)
     hskin2 = prm[P_HSKIN2]
-    scratch = pair_scratch(start)
+    scratch = pair_scratch(start, pa)
     keep = plate_keep(pidx)
     both = np.zeros(2, np.int64)  # both plates on this thread (c = 0)
     done = 0
@@ -696,6 +790,7 @@ def advance(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf
             status = _step_status(moved or movedp, bad or badp)
             if status != OK:
                 return status, done, 0
+            pack_grains(0, N, pa, scratch[2])
         mid_step = False
         t_eval = clock[0] + dt
         nbad = pair_forces(0, N, pa, start, nbr, cdt, ct0, cfn, cst, pa[FX], pa[FY], pa[TQ],
@@ -742,7 +837,7 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
     clamp = iprm[I_CLAMP] != 0
     gc = _gear_coefficients(dt)
     hskin2 = prm[P_HSKIN2]
-    scratch = pair_scratch(start)  # each slab uses its own rows' columns
+    scratch = pair_scratch(start, pa)  # each slab uses its own rows' columns
     keep = plate_keep(pidx)  # each thread uses its own grains' columns
     movedc = np.empty(T, np.bool_)  # each written by its thread before it is read
     badc = np.empty(T, np.bool_)
@@ -752,9 +847,10 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
         for c in prange(T):
             movedc[c], badc[c] = _move_thread(c, rows, powner, pa, body, pq, pinvm, pmode, pext,
                                               pf, pimp, pidx, pptr, keep, integ, gc, g, dt, Lx,
-                                              hskin2, False, True)
+                                              hskin2, False, True, scratch[2])
         movedp, badp = _move_plates(-1, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
                                     integ, dt, gc, Lx, hskin2, False, True)
+        pack_plate_grains(-1, powner, pa, pidx, pptr, scratch[2])
         status = _moved_status(movedc, badc, movedp, badp)
         if status != OK:
             return status, done, 0
@@ -774,9 +870,12 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
                 if phase == 1:
                     movedc[c], badc[c] = _move_thread(c, rows, powner, pa, body, pq, pinvm,
                                                       pmode, pext, pf, pimp, pidx, pptr, keep,
-                                                      integ, gc, g, dt, Lx, hskin2, True, begin)
+                                                      integ, gc, g, dt, Lx, hskin2, True, begin,
+                                                      scratch[2])
         movedp, badp = _move_plates(-1, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
                                     integ, dt, gc, Lx, hskin2, True, begin)
+        if begin:
+            pack_plate_grains(-1, powner, pa, pidx, pptr, scratch[2])
         nbad = _total(nbadc)
         if nbad > 0:
             return BLOWUP_OVERLAP, done, nbad
@@ -830,14 +929,19 @@ def _total(a):
 
 @jit
 def _move_thread(c, rows, powner, pa, body, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr, keep,
-                 integ, gc, g, dt, Lx, hskin2, finish, begin):
+                 integ, gc, g, dt, Lx, hskin2, finish, begin, packed):
     """Thread c's part of ``advance_threads``' integration: its free grains
-    rows[c]..rows[c+1]-1 and its plates.  Returns (a grain moved more than
-    the half skin since the build, bad)."""
+    rows[c]..rows[c+1]-1 and its plates, their rows of ``packed`` packed again
+    when a step begins (the grains of plates moved between the regions are
+    packed there).  Returns (a grain moved more than the half skin since the
+    build, bad)."""
     moved, bad = _move_grains(rows[c], rows[c + 1], pa, body, pidx, keep, integ, gc, g, dt, Lx,
                               hskin2, finish, begin)
     movedp, badp = _move_plates(c, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
                                 integ, dt, gc, Lx, hskin2, finish, begin)
+    if begin:
+        pack_free_grains(rows[c], rows[c + 1], pa, body, packed)
+        pack_plate_grains(c, powner, pa, pidx, pptr, packed)
     return moved or movedp, bad or badp
 
 
@@ -853,7 +957,7 @@ def evaluate_forces(pa, start, nbr, cdt, ct0, cfn, cst, prm, iprm, t_eval):
     return pair_forces(0, N, pa, start, nbr, cdt, ct0, cfn, cst, pa[FX], pa[FY], pa[TQ],
                        prm[P_LX], prm[P_KN], prm[P_KT], prm[P_GN], prm[P_MU],
                        iprm[I_CLAMP] != 0, 0.0, t_eval, prm[P_MAXOV],
-                       pair_scratch(start))
+                       pair_scratch(start, pa))
 
 
 @jit
