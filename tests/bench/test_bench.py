@@ -345,7 +345,7 @@ def test_profile_and_kernel_breakdown():
     for key in ("step", "forces", "verlet", "rebuild"):
         assert k[key] > 0, key
     assert k["pairs_per_grain"] >= k["contacts_per_grain"] >= 0
-    assert set(k["force_passes"]) == {"pack", "sort", "clear", "gather", "law", "scatter"}
+    assert set(k["force_passes"]) == {"pack", "sort", "gather", "law", "scatter", "history"}
     assert all(us >= 0 for us in k["force_passes"].values())
     assert r["cpu_seconds"] > 0 and r["particle_steps_per_cpu_s"] == pytest.approx(500 * 50 / r["cpu_seconds"])
 
@@ -398,8 +398,8 @@ def test_scratch_bytes_is_what_the_force_kernel_allocates():
     iscr, fscr, packed = K.pair_scratch(sim._start, sim._pa)
     assert sim._start[-1] > 100
     assert bench.scratch_bytes(sim) == iscr.nbytes + fscr.nbytes + packed.nbytes
-    # per listed pair: 5 uint32 rows (touching, apart, owner row, the rows of a touching
-    # pair) and 9 float64 rows; per grain: its packed row (8 float64)
+    # per listed pair: 5 uint32 rows (touching, owner row, the rows of a touching pair,
+    # block masks) and 9 float64 rows; per grain: its packed row (8 float64)
     assert bench.scratch_bytes(sim) == sim._start[-1] * (5 * 4 + 9 * 8) + sim._pa.shape[1] * 8 * 8
 
 

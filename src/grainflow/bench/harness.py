@@ -543,8 +543,8 @@ def _verlet_call(sim, lo, hi, pa):
 
 
 def force_passes(sim, reps=200):
-    """CPU microseconds of each pass of the force kernel (``sort``, ``clear``,
-    ``gather``, ``law``, ``scatter``, see ``grainflow.dem.kernels.pair_forces``)
+    """CPU microseconds of each pass of the force kernel (``sort``, ``gather``,
+    ``law``, ``scatter``, ``history``, see ``grainflow.dem.kernels.pair_forces``)
     and of the ``pack`` of the positions the sort reads, which the step makes
     after its moves, each timed alone on copies of ``sim``'s arrays on this
     thread (:func:`call_us`)."""
@@ -559,19 +559,18 @@ def force_passes(sim, reps=200):
     n, Lx = pa.shape[1], prm[K.P_LX]
     iscr, fscr, packed = K.pair_scratch(start, pa)
     u0 = np.uint64(0)
-    nc, nn = K._sort_pairs(0, n, packed, start, nbr, Lx, u0, iscr, fscr)
+    nc = K._sort_pairs(0, n, packed, start, nbr, Lx, u0, iscr, fscr)
     end = np.uint64(nc)
     calls = {
         "pack": (K.pack_grains, (0, n, pa, packed)),
         "sort": (K._sort_pairs, (0, n, packed, start, nbr, Lx, u0, iscr, fscr)),
-        "clear": (K._end_contacts, (iscr[K.S_APART], u0, nn, cdt, cfn, cst)),
         "gather": (K._gather_contacts, (packed, cdt, ct0, cst, 0.0, iscr[K.S_PAIR],
                                         iscr[K.S_I], iscr[K.S_J], fscr, u0, end)),
         "law": (K._contact_law, (fscr, u0, end, prm[K.P_KN], prm[K.P_KT], prm[K.P_GN],
                                  prm[K.P_MU], sim.material.clamp_fn, 0.0, prm[K.P_MAXOV])),
-        "scatter": (K._scatter_contacts, (pa, cdt, cfn, cst, pa[FX], pa[FY], pa[TQ],
-                                          iscr[K.S_PAIR], iscr[K.S_I], iscr[K.S_J], fscr, u0, end,
-                                          u0)),
+        "scatter": (K._scatter_contacts, (pa, pa[FX], pa[FY], pa[TQ], iscr[K.S_I], iscr[K.S_J],
+                                          fscr, u0, end, u0)),
+        "history": (K._store_history, (0, n, start, iscr, fscr, cdt, cfn, cst, u0, end)),
     }
     return call_us(calls, reps)
 

@@ -30,7 +30,7 @@ from grainflow.dem.layout import (
 from grainflow.dem.periodic import minimum_image, wrap
 from grainflow.dem.simd import (
     LANES, PACK_WIDTH, PK_INVM, PK_R, PK_RW, PK_VX, PK_VY, PK_X, PK_Y, VECTOR_PASSES, gather_block,
-    pack_block, sort_block,
+    history_block, pack_block, sort_block,
 )
 
 # parameter vector slots (float64 prm, int64 iprm)
@@ -44,10 +44,13 @@ U = np.uint64
 
 
 #: integer scratch rows of the force kernel (uint32, (S_ROWS, pairs)): the
-#: touching pairs, the listed pairs not touching, the row i of every listed
-#: pair (filled by ``pair_scratch``), and the rows i and j of each touching pair
-S_PAIR, S_APART, S_OWNER, S_I, S_J = range(5)
+#: touching pairs, the row i of every listed pair (filled by
+#: ``pair_scratch``), the rows i and j of each touching pair, and the mask of
+#: the touching pairs of each block of LANES listed pairs (VECTOR_PASSES)
+S_PAIR, S_OWNER, S_I, S_J, S_MASK = range(5)
 S_ROWS = 5
+#: set bits of each byte value (the touching pairs of a block's mask)
+_POPCOUNT8 = np.array([bin(m).count("1") for m in range(256)], np.int64)
 #: float scratch rows, one column per touching pair: what the contact law reads
 #: (separation, summed radii and inverse masses, relative velocity, R_i w_i,
 #: R_j w_j, stored delta_t)
@@ -150,64 +153,64 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
     use only its columns start[lo]..start[hi]-1), its packed positions those
     of ``pa`` now.  Returns the number of overlaps above maxov * (R_i + R_j).
 
-    In passes, each a simple loop the processor can overlap: sort the listed
-    pairs into touching and not touching without a data-dependent branch
+    In passes, each a simple loop the processor can overlap: pick the
+    touching pairs out of the listed ones without a data-dependent branch
     (a loop branching on "touching?" mispredicts on about every other pair),
-    keeping the separation and summed radii it computed for each touching
-    pair; clear the history of pairs that stopped touching; gather the rest
-    of what the law needs of each touching pair into contiguous rows; apply the contact law
-    to those rows (a loop without indirection, which the compiler
-    vectorises); add the forces to the grains and store the history.  The
+    keeping the rows, the separation and the summed radii it computed for
+    each; gather the rest of what the law needs of each touching pair into
+    contiguous rows; apply the contact law to those rows (a loop without
+    indirection, which the compiler vectorises); add the forces to the
+    grains; store the history of every listed pair (the touching ones', and
+    cleared for those that stopped touching).  With VECTOR_PASSES the sort,
+    the gather and the history run in blocks of LANES pairs (``simd``).  The
     same floating-point operations in the same order as a single loop over
     the pairs, so the result is bitwise the same.
     """
     iscr, fscr, packed = scratch
     base = U(start[lo])
-    nc, nn = _sort_pairs(lo, hi, packed, start, nbr, Lx, base, iscr, fscr)
-    _end_contacts(iscr[S_APART], base, nn, cdt, cfn, cst)
+    nc = _sort_pairs(lo, hi, packed, start, nbr, Lx, base, iscr, fscr)
     end = base + nc
     _gather_contacts(packed, cdt, ct0, cst, t_eval, iscr[S_PAIR], iscr[S_I], iscr[S_J], fscr,
                      base, end)
     nbad = _contact_law(fscr, base, end, k_n, k_t, gamma_n, mu, clamp, h, maxov)
-    _scatter_contacts(pa, cdt, cfn, cst, fx, fy, tq, iscr[S_PAIR], iscr[S_I], iscr[S_J], fscr,
-                      base, end, U(lo))
+    _scatter_contacts(pa, fx, fy, tq, iscr[S_I], iscr[S_J], fscr, base, end, U(lo))
+    _store_history(lo, hi, start, iscr, fscr, cdt, cfn, cst, base, end)
     return nbad
 
 
 @jit
 def _sort_pairs(lo, hi, packed, start, nbr, Lx, base, scratch, fscr):
-    """Listed pairs of rows lo..hi-1 into touching (scratch[S_PAIR]) and not
-    touching (scratch[S_APART]), each list from column base on; returns their
-    lengths.  A touching pair's rows go into the same column of scratch's
-    S_I and S_J rows, its separation and summed radii into fscr's C_DX, C_DY,
-    C_RSUM rows, for the contact law (the gather would otherwise read the
-    positions and radii again).  One flat loop over
-    the pairs (rows from scratch[S_OWNER]): a loop over rows with an inner
-    loop of 2-3 pairs mispredicts the inner loop's exit at every row.  With
-    VECTOR_PASSES, blocks of LANES pairs (``simd.sort_block``, bitwise the same)
-    and this loop for the rest.  packed: ``pair_scratch``'s block of the grains."""
+    """The touching pairs among the listed pairs of rows lo..hi-1, into
+    scratch[S_PAIR] from column base on; returns their number.  A touching
+    pair's rows go into the same column of scratch's S_I and S_J rows, its
+    separation and summed radii into fscr's C_DX, C_DY, C_RSUM rows, for the
+    contact law (the gather would otherwise read the positions and radii
+    again).  One flat loop over the pairs (rows from scratch[S_OWNER]): a loop
+    over rows with an inner loop of 2-3 pairs mispredicts the inner loop's exit
+    at every row.  With VECTOR_PASSES, blocks of LANES pairs from start[lo]
+    (``simd.sort_block``, bitwise the same), their masks into scratch[S_MASK]
+    from column base on, and this loop for the rest.  packed:
+    ``pair_scratch``'s block of the grains."""
     ck = scratch[S_PAIR]
-    cn = scratch[S_APART]
     owner = scratch[S_OWNER]
     ci = scratch[S_I]
     cj = scratch[S_J]
+    masks = scratch[S_MASK]
     dx_ = fscr[C_DX]
     dy_ = fscr[C_DY]
     rsum_ = fscr[C_RSUM]
     first = np.int64(start[lo])
     end = np.int64(start[hi])
     nc_block = np.int64(base)
-    nn_block = np.int64(base)
     if VECTOR_PASSES:
+        b = np.int64(base)
         while first + LANES <= end:
-            touching = sort_block(packed, owner, nbr, first, ck, cn, ci, cj, dx_, dy_, rsum_,
-                                  nc_block, nn_block, Lx)
-            nc_block += touching
-            nn_block += LANES - touching
+            found = sort_block(packed, owner, nbr, first, ck, ci, cj, dx_, dy_, rsum_, nc_block, Lx)
+            masks[b] = found & 255
+            nc_block += found >> 8
+            b += 1
             first += LANES
-    one = U(1)
     nc = U(nc_block)
-    nn = U(nn_block)
     for k in range(U(first), U(end)):
         i = U(owner[k])
         j = U(nbr[k])
@@ -215,26 +218,48 @@ def _sort_pairs(lo, hi, packed, start, nbr, Lx, base, scratch, fscr):
         dy = packed[i, PK_Y] - packed[j, PK_Y]
         rsum = packed[i, PK_R] + packed[j, PK_R]
         touching = U(not dx * dx + dy * dy >= rsum * rsum)
-        # branch-free: write both slots, advance the list the pair belongs to
+        # branch-free: write the slot, advance when the pair touches
         ck[nc] = k
-        cn[nn] = k
         ci[nc] = i
         cj[nc] = j
         dx_[nc] = dx
         dy_[nc] = dy
         rsum_[nc] = rsum
         nc += touching
-        nn += one - touching
-    return nc - base, nn - base
+    return nc - base
 
 
 @jit
-def _end_contacts(cn, base, nn, cdt, cfn, cst):
-    """Clear the history of the listed pairs cn[base:base+nn] that touched
-    at the last evaluation and touch no more."""
-    for c in range(base, base + nn):
-        k = U(cn[c])
-        if cst[k] != 0:
+def _store_history(lo, hi, start, scratch, fscr, cdt, cfn, cst, base, end):
+    """After the contact law, the history of the listed pairs of rows lo..hi-1:
+    a touching pair (scratch[S_PAIR][base:end], in list order) takes its
+    delta_t, F_n and state (2 sliding, 1 stuck) from fscr's columns; a pair
+    that touched at the last evaluation and touches no more is cleared.  With
+    VECTOR_PASSES the blocks ``_sort_pairs`` made (``simd.history_block``,
+    their masks in scratch[S_MASK]), then pair by pair."""
+    ck = scratch[S_PAIR]
+    d_ = fscr[C_D]
+    fn_ = fscr[C_FN]
+    slide_ = fscr[C_SLIDE]
+    first = np.int64(start[lo])
+    c = np.int64(base)
+    if VECTOR_PASSES:
+        masks = scratch[S_MASK]
+        b = np.int64(base)
+        while first + LANES <= np.int64(start[hi]):
+            mask = np.int64(masks[b])
+            history_block(mask, c, d_, fn_, slide_, cdt, cfn, cst, first)
+            c += _POPCOUNT8[mask]
+            b += 1
+            first += LANES
+    cu = U(c)
+    for k in range(U(first), U(start[hi])):
+        if cu < end and ck[cu] == k:
+            cdt[k] = d_[cu]
+            cfn[k] = fn_[cu]
+            cst[k] = 2 if slide_[cu] != 0.0 else 1
+            cu += U(1)
+        elif cst[k] != 0:
             cst[k] = 0
             cdt[k] = 0.0
             cfn[k] = 0.0
@@ -323,9 +348,9 @@ def _contact_law(fscr, lo, hi, k_n, k_t, gamma_n, mu, clamp, h, maxov):
 
 
 @jit
-def _scatter_contacts(pa, cdt, cfn, cst, fx, fy, tq, ck, ci, cj, fscr, lo, hi, first_row):
-    """Add the forces of the touching pairs ck[lo:hi] (rows ci, cj in the same columns) to the grains
-    (fx, fy, tq) and store their history, in list order.
+def _scatter_contacts(pa, fx, fy, tq, ci, cj, fscr, lo, hi, first_row):
+    """Add the forces of the touching pairs in columns lo..hi-1 (rows ci, cj in
+    the same columns) to the grains (fx, fy, tq), in list order.
 
     A row's contributions accumulate in registers and are added to its total
     when the next row starts, without a branch (adding 0.0 otherwise, which
@@ -334,15 +359,11 @@ def _scatter_contacts(pa, cdt, cfn, cst, fx, fy, tq, ck, ci, cj, fscr, lo, hi, f
     fx_ = fscr[C_FX]
     fy_ = fscr[C_FY]
     ft_ = fscr[C_FT]
-    d_ = fscr[C_D]
-    fn_ = fscr[C_FN]
-    slide_ = fscr[C_SLIDE]
     cur = first_row
     fxi = 0.0
     fyi = 0.0
     tqi = 0.0
     for c in range(lo, hi):
-        k = U(ck[c])
         i = U(ci[c])
         j = U(cj[c])
         new_row = i != cur
@@ -356,9 +377,6 @@ def _scatter_contacts(pa, cdt, cfn, cst, fx, fy, tq, ck, ci, cj, fscr, lo, hi, f
         fxk = fx_[c]
         fyk = fy_[c]
         ft = ft_[c]
-        cdt[k] = d_[c]
-        cfn[k] = fn_[c]
-        cst[k] = 2 if slide_[c] != 0.0 else 1
         fxi += fxk
         fyi += fyk
         tqi += rad[i] * ft

@@ -124,26 +124,26 @@ def _store_vector(builder, context, signature, args, n, index, value):
 
 
 @intrinsic
-def sort_block(typingctx, packed, owner, nbr, k, ck, cn, ci, cj, dx_out, dy_out, rsum_out, nc, nn,
-               Lx):
-    """Listed pairs k..k+7 into touching and not touching, as ``kernels._sort_pairs``
-    does one pair at a time: pair k + l (rows owner[k + l], nbr[k + l]) goes to
-    ck[nc + ...], its rows to ci and cj and its separation and summed radii to
-    dx_out, dy_out, rsum_out in the same columns, when touching, else to
-    cn[nn + ...].  Writes eight columns from nc and from nn (the caller's arrays
-    must have them); returns how many of the eight touch.  packed: float64
-    (N, PACK_WIDTH); k, nc, nn: int64; Lx: the period in x (d)."""
-    uints = (owner, ck, cn, ci, cj)
+def sort_block(typingctx, packed, owner, nbr, k, ck, ci, cj, dx_out, dy_out, rsum_out, nc, Lx):
+    """The touching pairs of listed pairs k..k+7, as ``kernels._sort_pairs``
+    finds them one at a time: pair k + l (rows owner[k + l], nbr[k + l]) goes
+    to ck[nc + ...], its rows to ci and cj and its separation and summed radii
+    to dx_out, dy_out, rsum_out in the same columns, when touching.  Writes
+    eight columns from nc (the caller's arrays must have them); returns the
+    mask of the touching pairs (bit l for pair k + l) plus 256 times their
+    number.  packed: float64 (N, PACK_WIDTH); k, nc: int64; Lx: the period in
+    x (d)."""
+    uints = (owner, ck, ci, cj)
     if not (_is_c_array(packed, types.float64, 2) and _is_c_array(nbr, types.int32, 1)
             and all(_is_c_array(a, types.uint32, 1) for a in uints)
             and all(_is_c_array(a, types.float64, 1) for a in (dx_out, dy_out, rsum_out))
-            and all(t == types.int64 for t in (k, nc, nn)) and Lx == types.float64):
+            and all(t == types.int64 for t in (k, nc)) and Lx == types.float64):
         return None
-    sig = types.int64(packed, owner, nbr, k, ck, cn, ci, cj, dx_out, dy_out, rsum_out, nc, nn, Lx)
+    sig = types.int64(packed, owner, nbr, k, ck, ci, cj, dx_out, dy_out, rsum_out, nc, Lx)
 
     def codegen(context, builder, signature, args):
-        k, nc, nn, Lx = args[3], args[11], args[12], args[13]
-        ptr = {n: _data(context, builder, signature.args[n], args[n]) for n in range(11)
+        k, nc, Lx = args[3], args[10], args[11]
+        ptr = {n: _data(context, builder, signature.args[n], args[n]) for n in range(10)
                if n != 3}
         rows_i = _load_vector(builder, ptr[1], k, _I32, _VI32, 4)
         rows_j = _load_vector(builder, ptr[2], k, _I32, _VI32, 4)
@@ -163,15 +163,16 @@ def sort_block(typingctx, packed, owner, nbr, k, ck, cn, ci, cj, dx_out, dy_out,
         pairs = builder.add(_splat(builder, builder.trunc(k, _I32), _VI32),
                             ir.Constant(_VI32, list(range(LANES))))
         _compress_store(builder, pairs, ptr[4], nc, touching, _I32, "v8i32")
-        _compress_store(builder, pairs, ptr[5], nn, builder.not_(touching), _I32, "v8i32")
-        _compress_store(builder, rows_i, ptr[6], nc, touching, _I32, "v8i32")
-        _compress_store(builder, rows_j, ptr[7], nc, touching, _I32, "v8i32")
-        _compress_store(builder, dx, ptr[8], nc, touching, _F64, "v8f64")
-        _compress_store(builder, dy, ptr[9], nc, touching, _F64, "v8f64")
-        _compress_store(builder, rsum, ptr[10], nc, touching, _F64, "v8f64")
+        _compress_store(builder, rows_i, ptr[5], nc, touching, _I32, "v8i32")
+        _compress_store(builder, rows_j, ptr[6], nc, touching, _I32, "v8i32")
+        _compress_store(builder, dx, ptr[7], nc, touching, _F64, "v8f64")
+        _compress_store(builder, dy, ptr[8], nc, touching, _F64, "v8f64")
+        _compress_store(builder, rsum, ptr[9], nc, touching, _F64, "v8f64")
+        mask = builder.bitcast(touching, _I8)
         popcount = cgutils.get_or_insert_function(builder.module, ir.FunctionType(_I8, [_I8]),
                                                   "llvm.ctpop.i8")
-        return builder.zext(builder.call(popcount, [builder.bitcast(touching, _I8)]), _I64)
+        count = builder.zext(builder.call(popcount, [mask]), _I64)
+        return builder.add(builder.zext(mask, _I64), builder.mul(count, ir.Constant(_I64, 256)))
 
     return sig, codegen
 
@@ -247,6 +248,49 @@ def pack_block(typingctx, x, y, rad, vx, vy, w, invm, packed, i0):
                     ptr = builder.gep(pk, [at], source_etype=_F64)
                     builder.store(_shuffle(builder, u, v, mask),
                                   builder.bitcast(ptr, _VF.as_pointer()), align=8)
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def history_block(typingctx, mask, c, d_in, fn_in, slide_in, cdt, cfn, cst, k):
+    """The history of listed pairs k..k+7 after the contact law, as
+    ``kernels._store_history`` writes it one pair at a time: the touching
+    pairs (bits of mask, ``sort_block``'s) take delta_t, F_n and the state
+    (2 sliding, 1 stuck) from columns c, c+1, ... of d_in, fn_in, slide_in
+    (expanded into their lanes); the others that touched before are cleared,
+    the rest left as they are.  mask, c, k: int64."""
+    if not (all(t == types.int64 for t in (mask, c, k))
+            and all(_is_c_array(a, types.float64, 1) for a in (d_in, fn_in, slide_in, cdt, cfn))
+            and _is_c_array(cst, types.uint8, 1)):
+        return None
+    sig = types.void(mask, c, d_in, fn_in, slide_in, cdt, cfn, cst, k)
+
+    def codegen(context, builder, signature, args):
+        mask, c, k = args[0], args[1], args[8]
+        ptr = {n: _data(context, builder, signature.args[n], args[n]) for n in range(2, 8)}
+        touching = builder.bitcast(builder.trunc(mask, _I8), _VB)
+        expand = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(_VF, [ir.PointerType(), _VB, _VF]),
+            "llvm.masked.expandload.v8f64")
+        zero = ir.Constant(_VF, [0.0] * LANES)
+        new = [builder.call(expand, [builder.gep(ptr[n], [c], source_etype=_F64), touching, zero])
+               for n in (2, 3, 4)]
+        v8 = ir.VectorType(_I8, LANES)
+        old_state = _load_vector(builder, ptr[7], k, _I8, v8, 1)
+        touched = builder.icmp_unsigned("!=", old_state, ir.Constant(v8, [0] * LANES))
+        for n, value in ((5, new[0]), (6, new[1])):
+            old = _load_vector(builder, ptr[n], k, _F64, _VF, 8)
+            apart = builder.select(touched, zero, old)
+            at = builder.gep(ptr[n], [k], source_etype=_F64)
+            builder.store(builder.select(touching, value, apart),
+                          builder.bitcast(at, _VF.as_pointer()), align=8)
+        sliding = builder.fcmp_unordered("!=", new[2], zero)
+        state = builder.select(sliding, ir.Constant(v8, [2] * LANES), ir.Constant(v8, [1] * LANES))
+        state = builder.select(touching, state, ir.Constant(v8, [0] * LANES))
+        at = builder.gep(ptr[7], [k], source_etype=_I8)
+        builder.store(state, builder.bitcast(at, v8.as_pointer()), align=1)
         return context.get_dummy_value()
 
     return sig, codegen
