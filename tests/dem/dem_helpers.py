@@ -1,5 +1,7 @@
 """Shared builders for the engine tests."""
 
+import math
+
 import numpy as np
 
 from grainflow.dem import PlateControl, make_state, plate_chain
@@ -58,3 +60,30 @@ def random_bed(Lx=12.0, rows=6, seed=3, jitter=0.05, spacing=1.02):
     top = PlateControl("velocity", 2.0, "load", 10 * Lx) if spacing >= 1 else PlateControl("velocity", 2.0)
     plates = {1: PlateControl("fixed"), 2: top}
     return state, plates
+
+
+def random_pairs(n=300, Lx=12.0, seed=3):
+    """A dense random layer of n grains (periodic in x) and its brute-force half
+    pair list within R_i + R_j + 0.3, as the kernels take them; some pairs touch,
+    some do not, and some not touching carry a stale history that must be cleared."""
+    from grainflow.dem.layout import INVM, NROW, RAD, X0, X1, Y0, Y1, T1
+    rng = np.random.default_rng(seed)
+    pa = np.zeros((NROW, n))
+    pa[X0] = rng.uniform(0, Lx, n)
+    pa[Y0] = rng.uniform(0, n / Lx * 0.75, n)
+    pa[RAD] = rng.uniform(0.45, 0.55, n)
+    pa[INVM] = 1.0 / (4.0 / math.pi * (2 * pa[RAD]) ** 2)
+    pa[X1], pa[Y1], pa[T1] = rng.normal(0, 1, (3, n))
+    start, nbr = [0], []
+    for i in range(n):
+        for j in range(i + 1, n):
+            dx = (pa[X0, i] - pa[X0, j] + Lx / 2) % Lx - Lx / 2
+            if math.hypot(dx, pa[Y0, i] - pa[Y0, j]) < pa[RAD, i] + pa[RAD, j] + 0.3:
+                nbr.append(j)
+        start.append(len(nbr))
+    m = len(nbr)
+    cst = rng.integers(0, 3, m).astype(np.uint8)
+    cdt = np.where(cst != 0, rng.normal(0, 1e-4, m), 0.0)
+    ct0 = np.where(cst != 0, rng.uniform(0, 1, m), 0.0)
+    cfn = np.where(cst != 0, rng.uniform(0, 10, m), 0.0)
+    return pa, np.array(start, np.int64), np.array(nbr, np.int32), (cdt, ct0, cfn, cst), Lx

@@ -6,6 +6,7 @@ import os
 
 import numpy as np
 import pytest
+from dem_helpers import random_pairs
 
 from grainflow.dem import EngineSettings, Material, PlateControl, Simulation, make_state, plate_chain
 
@@ -250,33 +251,6 @@ def test_bottom_plate_load_pushes_up():
     assert sim.sample().plate_y[0] == pytest.approx(0.5 * 4.0 / M * sim.time ** 2, rel=1e-9)
 
 
-def _random_pairs(n=300, Lx=12.0, seed=3):
-    """A dense random layer of n grains (periodic in x) and its brute-force half
-    pair list within R_i + R_j + 0.3, as the kernels take them; some pairs touch,
-    some do not, and some not touching carry a stale history that must be cleared."""
-    from grainflow.dem.layout import INVM, NROW, RAD, X0, X1, Y0, Y1, T1
-    rng = np.random.default_rng(seed)
-    pa = np.zeros((NROW, n))
-    pa[X0] = rng.uniform(0, Lx, n)
-    pa[Y0] = rng.uniform(0, n / Lx * 0.75, n)
-    pa[RAD] = rng.uniform(0.45, 0.55, n)
-    pa[INVM] = 1.0 / (4.0 / math.pi * (2 * pa[RAD]) ** 2)
-    pa[X1], pa[Y1], pa[T1] = rng.normal(0, 1, (3, n))
-    start, nbr = [0], []
-    for i in range(n):
-        for j in range(i + 1, n):
-            dx = (pa[X0, i] - pa[X0, j] + Lx / 2) % Lx - Lx / 2
-            if math.hypot(dx, pa[Y0, i] - pa[Y0, j]) < pa[RAD, i] + pa[RAD, j] + 0.3:
-                nbr.append(j)
-        start.append(len(nbr))
-    m = len(nbr)
-    cst = rng.integers(0, 3, m).astype(np.uint8)
-    cdt = np.where(cst != 0, rng.normal(0, 1e-4, m), 0.0)
-    ct0 = np.where(cst != 0, rng.uniform(0, 1, m), 0.0)
-    cfn = np.where(cst != 0, rng.uniform(0, 10, m), 0.0)
-    return pa, np.array(start, np.int64), np.array(nbr, np.int32), (cdt, ct0, cfn, cst), Lx
-
-
 def _direct_pair_forces(pa, start, nbr, hist, Lx, k_n, k_t, gamma_n, mu, h, t_eval, maxov):
     """The contact law summed pair by pair in plain Python (the reference);
     also counts the overlaps above maxov (R_i + R_j)."""
@@ -315,7 +289,7 @@ def test_pair_forces_match_the_contact_law_summed_pair_by_pair():
     """The two-pass force kernel (touching pairs sorted out first) against a
     plain loop over the pairs: forces, torques and every pair's history."""
     from grainflow.dem import kernels as K
-    pa, start, nbr, hist, Lx = _random_pairs()
+    pa, start, nbr, hist, Lx = random_pairs()
     law = (2e5, 2e5 / 3, 16.7, 0.3)
     want, want_hist, want_bad = _direct_pair_forces(pa, start, nbr, hist, Lx, *law, 1e-4, 2.5, 0.1)
     got_hist = tuple(a.copy() for a in hist)
@@ -337,7 +311,7 @@ def test_pair_forces_split_over_row_ranges_sum_to_the_whole():
     forces of one range over all rows, sharing one scratch."""
     from grainflow.dem import kernels as K
     from grainflow.dem.neighbors import chunk_bounds
-    pa, start, nbr, hist, Lx = _random_pairs(seed=5)
+    pa, start, nbr, hist, Lx = random_pairs(seed=5)
     law = (2e5, 2e5 / 3, 16.7, 0.3, True, 1e-4, 2.5, 0.5)
     n = pa.shape[1]
     whole, hw = np.zeros((3, n)), tuple(a.copy() for a in hist)

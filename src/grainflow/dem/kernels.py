@@ -383,9 +383,10 @@ def _scatter_contacts(pa, fx, fy, tq, ci, cj, fscr, lo, hi, first_row):
         fx[j] -= fxk
         fy[j] -= fyk
         tq[j] += rad[j] * ft
-    fx[cur] += fxi
-    fy[cur] += fyi
-    tq[cur] += tqi
+    if hi > lo:  # first_row may be N (a slab of no rows)
+        fx[cur] += fxi
+        fy[cur] += fyi
+        tq[cur] += tqi
 
 
 @jit
