@@ -342,10 +342,10 @@ def test_profile_and_kernel_breakdown():
     assert any(name.startswith("advance ") for name in names)  # the stepping kernel, by name
     assert 0 < sum(p["share"] for p in r["profile"]) <= 1.0 + 1e-9
     k = r["kernels_us"]
-    for key in ("step", "forces", "verlet", "rebuild"):
+    for key in ("step", "forces", "verlet", "pack", "rebuild"):
         assert k[key] > 0, key
     assert k["pairs_per_grain"] >= k["contacts_per_grain"] >= 0
-    assert set(k["force_passes"]) == {"pack", "sort", "gather", "law", "scatter", "history"}
+    assert set(k["force_passes"]) == {"sort", "gather", "law", "scatter", "history"}
     assert all(us >= 0 for us in k["force_passes"].values())
     assert r["cpu_seconds"] > 0 and r["particle_steps_per_cpu_s"] == pytest.approx(500 * 50 / r["cpu_seconds"])
 

@@ -1,6 +1,7 @@
 """The scene protocols on tiny systems: labels, controls, kicks, steady-state detection."""
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -219,6 +220,21 @@ def test_bed_velocity_is_resolved_to_one_bin_of_flux_thickness():
     drifting = _creeping_bed(rng, 5.0)
     res = steady_test(drifting, 2.5, steady_floors(drifting, 5.0, 1.0))
     assert res.failing == ["bed_velocity"]
+
+
+def test_a_series_with_no_value_has_no_floor_and_no_warning():
+    """A run whose interface is never found (an all-NaN interface_height series)
+    gets a NaN floor for it, quietly; the steady test calls it not finite."""
+    import warnings
+
+    from grainflow.scenes.protocols import steady_floors
+
+    series = {**_creeping_bed(np.random.default_rng(4), 0.0), "interface_height": np.full(400, np.nan)}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        floors = steady_floors(series, 5.0, 1.0)
+    assert math.isnan(floors["interface_height"])
+    assert np.isfinite(floors["sigma_yx_plate"]) and np.isfinite(floors["bed_velocity"])
 
 
 def test_the_momentum_uptake_is_resolved_like_the_plate_stress():

@@ -128,6 +128,7 @@ def cmd_bench(args):
                 k = r["kernels_us"]
                 print(f"kernels, n={r['n']}, one thread, microseconds per step: step {k['step']:.1f} = "
                       f"forces {k['forces']:.1f} + Verlet pass {k['verlet']:.1f} + "
+                      f"pack {k['pack']:.1f} + "
                       f"rebuild {k['rebuild_per_step']:.1f} ({k['rebuild']:.0f} per call, "
                       f"{k['rebuilds_per_1000_steps']:.1f} per 1000 steps) + other {k['other']:.1f}; "
                       f"{k['pairs_per_grain']:.2f} listed pairs and {k['contacts_per_grain']:.2f} "

@@ -479,10 +479,11 @@ def kernel_breakdown(sim, reps=200, rounds=5):
     (:func:`call_us`, the same clock): ``forces`` (``pair_forces`` over all rows
     with the step's prebuilt scratch), ``verlet`` (``kick_drift_verlet``, the one
     pass over the grains a step makes: the kick of the step before and the drift
-    of this one) and the neighbour-list ``rebuild`` (one call).  CPU time of the
+    of this one), ``pack`` (``pack_grains``: what the force kernel reads of the
+    grains, packed after the moves) and the neighbour-list ``rebuild`` (one call).  CPU time of the
     calling thread, which other load on the machine disturbs less than wall
     time.  Returns a dict of microseconds per step: ``step`` (rebuilds
-    included), ``forces``, ``verlet``, ``rebuild`` (one call) and
+    included), ``forces``, ``verlet``, ``pack``, ``rebuild`` (one call) and
     ``rebuild_per_step`` (times the rebuild rate of the timed steps), ``other``
     (the rest: plates, the loop, calls), ``force_passes`` (:func:`force_passes`),
     and the ``pairs`` in the neighbour list and the ``contacts`` (touching pairs)
@@ -490,6 +491,7 @@ def kernel_breakdown(sim, reps=200, rounds=5):
     missing when the engine has changed shape.
     """
     try:
+        from grainflow.dem import kernels as K
         from grainflow.dem.neighbors import rebuild
 
         pa, nbr = sim._pa, sim._nbr
@@ -497,7 +499,8 @@ def kernel_breakdown(sim, reps=200, rounds=5):
         n = pa.shape[1]
         # two copies: the Verlet pass moves the grains, the force kernel must not see it
         calls = {"forces": _force_call(sim, 0, n, pa.copy(), tuple(a.copy() for a in hist)),
-                 "verlet": _verlet_call(sim, 0, n, pa.copy())}
+                 "verlet": _verlet_call(sim, 0, n, pa.copy()),
+                 "pack": (K.pack_grains, (0, n, pa, K.pair_scratch(sim._start, pa)[2]))}
         rebuild_args = (pa.copy(), sim._body.copy(), sim._pid.copy(), sim._start.copy(), nbr.copy(),
                         *(a.copy() for a in hist), sim._Lx, float(sim.settings.skin), sim._rmax_free)
     except (AttributeError, ImportError) as err:
@@ -508,12 +511,13 @@ def kernel_breakdown(sim, reps=200, rounds=5):
     rebuild_rate = (sim.n_rebuilds - before_rebuilds) / max(sim.step - before_steps, 1)
     us = call_us(calls, reps, rounds)
     us.update(call_us({"rebuild": (rebuild, rebuild_args)}, max(rounds, int(reps) // 20), rounds))
-    out = {"step": step_us, "forces": us["forces"], "verlet": us["verlet"],
+    out = {"step": step_us, "forces": us["forces"], "verlet": us["verlet"], "pack": us["pack"],
            "force_passes": force_passes(sim, reps),
            "rebuild": us["rebuild"], "rebuild_per_step": us["rebuild"] * rebuild_rate,
            "rebuilds_per_1000_steps": 1000 * rebuild_rate,
            "pairs_per_grain": nbr.shape[0] / n, "contacts_per_grain": int((sim._cst != 0).sum()) / n}
-    out["other"] = out["step"] - out["forces"] - out["verlet"] - out["rebuild_per_step"]
+    out["other"] = (out["step"] - out["forces"] - out["verlet"] - out["pack"]
+                    - out["rebuild_per_step"])
     return out
 
 
@@ -544,10 +548,8 @@ def _verlet_call(sim, lo, hi, pa):
 
 def force_passes(sim, reps=200):
     """CPU microseconds of each pass of the force kernel (``sort``, ``gather``,
-    ``law``, ``scatter``, ``history``, see ``grainflow.dem.kernels.pair_forces``)
-    and of the ``pack`` of the positions the sort reads, which the step makes
-    after its moves, each timed alone on copies of ``sim``'s arrays on this
-    thread (:func:`call_us`)."""
+    ``law``, ``scatter``, ``history``, see ``grainflow.dem.kernels.pair_forces``),
+    each timed alone on copies of ``sim``'s arrays on this thread (:func:`call_us`)."""
     try:
         from grainflow.dem import kernels as K
         from grainflow.dem.layout import FX, FY, TQ
@@ -562,7 +564,6 @@ def force_passes(sim, reps=200):
     nc = K._sort_pairs(0, n, packed, start, nbr, Lx, u0, iscr, fscr)
     end = np.uint64(nc)
     calls = {
-        "pack": (K.pack_grains, (0, n, pa, packed)),
         "sort": (K._sort_pairs, (0, n, packed, start, nbr, Lx, u0, iscr, fscr)),
         "gather": (K._gather_contacts, (packed, cdt, ct0, cst, 0.0, iscr[K.S_PAIR],
                                         iscr[K.S_I], iscr[K.S_J], fscr, u0, end)),

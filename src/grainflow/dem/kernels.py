@@ -150,8 +150,8 @@ def pair_forces(lo, hi, pa, start, nbr, cdt, ct0, cfn, cst, fx, fy, tq,
     Updates the history (delta_t, start time, last F_n, state) of each pair;
     h is the history time increment (dt, or 0 for an evaluation that does not
     advance it).  scratch: ``pair_scratch`` of the pair list (rows lo..hi-1
-    use only its columns start[lo]..start[hi]-1), its packed positions those
-    of ``pa`` now.  Returns the number of overlaps above maxov * (R_i + R_j).
+    use only its columns start[lo]..start[hi]-1), its packed block packed
+    from ``pa`` as it is now.  Returns the number of overlaps above maxov * (R_i + R_j).
 
     In passes, each a simple loop the processor can overlap: pick the
     touching pairs out of the listed ones without a data-dependent branch
@@ -430,7 +430,7 @@ def _verlet_pass(lo, hi, pa, body, pidx, keep, dt, g, Lx, hskin2, finish_previou
     """Every grain of lo..hi-1 moved, then the plate grains' rows put back:
     a loop without a branch or a conditional store, which the compiler
     vectorises (a loop that skips the plate grains, or stores under their
-    mask, runs 2.5x or 4x slower than this)."""
+    mask, is several times slower: docs/benchmark.md, eleventh round)."""
     _plate_rows(lo, hi, pa, pidx, keep, False)
     hdt = 0.5 * dt
     x = pa[X0]
@@ -909,10 +909,6 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
     return OK, done, 0
 
 
-# The reductions over the threads' results are serial functions: in a
-# parallel function Numba runs an array's .max() or .sum() as a parallel
-# region of its own, a fork and join (2-3 microseconds) for a few numbers.
-
 @jit
 def _step_status(moved, bad):
     """What the positions of a new step allow: BLOWUP_NAN where a grain went
@@ -924,6 +920,10 @@ def _step_status(moved, bad):
         return REBUILD
     return OK
 
+
+# The reductions over the threads' results are serial functions: in a
+# parallel function Numba runs an array's .max() or .sum() as a parallel
+# region of its own, a fork and join for a few numbers.
 
 @jit
 def _moved_status(movedc, badc, movedp, badp):

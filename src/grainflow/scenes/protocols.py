@@ -631,15 +631,21 @@ def steady_floors(series, drive_speed, bin_height):
     whose mean is 2 % of V, for a resolution of 0.04 % of V.)  momentum_uptake, which
     must vanish, is resolved like the plate stress it is part of (1 % of its mean).
     """
-    floors = {name: STEADY_RESOLUTION[name][0] + STEADY_RESOLUTION[name][1] * abs(float(np.nanmean(x)))
+    floors = {name: STEADY_RESOLUTION[name][0] + STEADY_RESOLUTION[name][1] * abs(_mean_of_defined(x))
               for name, x in series.items() if name in STEADY_RESOLUTION}
     if "bed_velocity" in series:
-        speed = drive_speed if drive_speed is not None else abs(float(np.nanmean(series["plate_vx"])))
-        floors["bed_velocity"] = abs(float(speed)) * bin_height / float(np.nanmean(series["plate_height"]))
+        speed = drive_speed if drive_speed is not None else abs(_mean_of_defined(series["plate_vx"]))
+        floors["bed_velocity"] = abs(float(speed)) * bin_height / _mean_of_defined(series["plate_height"])
     if "momentum_uptake" in series:
         floors["momentum_uptake"] = STEADY_RESOLUTION["sigma_yx_plate"][1] * abs(
-            float(np.nanmean(series["sigma_yx_plate"])))
+            _mean_of_defined(series["sigma_yx_plate"]))
     return floors
+
+
+def _mean_of_defined(x):
+    """Mean of the values of x that are not NaN; NaN (without NumPy's warning) when none is."""
+    x = np.asarray(x, dtype=float)
+    return float(np.nanmean(x)) if (~np.isnan(x)).any() else math.nan
 
 
 #: observables of :func:`deep_observables` that vanish in a steady state (tested by their mean)
