@@ -115,6 +115,16 @@ def test_summarize_records_the_load_around_the_runs():
         bench.format_table([s]))
 
 
+def test_the_table_says_when_the_force_kernel_ran_pair_by_pair():
+    run = {"n": 500, "threads": 1, "particle_steps_per_s": 1e7, "peak_rss_bytes": 1, "bytes_per_grain": 1.0}
+    rows = [{**run, "engine": "grainflow", "vector_passes": False}, {**run, "engine": "lammps"}]
+    (s,) = bench.summarize(rows)
+    assert s["vector_passes"] is False
+    assert "pair by pair" in bench.format_table([s])
+    rows[0]["vector_passes"] = True
+    assert "pair by pair" not in bench.format_table(bench.summarize(rows))
+
+
 def test_pair_coeffs_follow_the_bench_readme():
     args = lmp.pair_coeffs(bench.SCENE["material"]).split()
     expected = [2.0e5, 66666.6667, 33.4, 0.0, 0.3, 0]

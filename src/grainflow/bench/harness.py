@@ -414,10 +414,13 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
     Simulation plus the force kernel's scratch, :func:`scratch_bytes`),
     ``setup_seconds`` (reading, building, first step: compile or cache load),
     ``plate_vx`` (check that the drive held), ``contacts_per_grain`` (mean
-    contacts of a grain at the end: dense or gas-like); with profile, also
+    contacts of a grain at the end: dense or gas-like), ``vector_passes``
+    (``grainflow.dem.simd.VECTOR_PASSES``); with profile, also
     ``kernels_us`` (one thread, :func:`kernel_breakdown`) or ``thread_split_us``
     (several, :func:`thread_split`).
     """
+    from grainflow.dem import simd
+
     t0 = time.perf_counter()
     data = read_lammps_data(data_file)
     sim = make_simulation(data, scene, threads=threads, drive=True)
@@ -438,7 +441,8 @@ def time_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profi
            "peak_rss_bytes": peak_rss_bytes(),
            "array_bytes": nbytes, "bytes_per_grain": nbytes / n, "setup_seconds": setup,
            "plate_vx": float(np.asarray(sample.plate_vx)[1]),
-           "contacts_per_grain": float(np.mean(sim.contact_counts()))}
+           "contacts_per_grain": float(np.mean(sim.contact_counts())),
+           "vector_passes": bool(simd.VECTOR_PASSES)}
     if profile:
         out["profile"] = profile_run(sim, int(profile))
         reps = max(20, min(int(profile), 500))
@@ -833,7 +837,7 @@ def summarize(results):
     one), ``*_spread`` ((max - min) / median over the repeats), ``ratio`` (of
     medians), ``ratio_best`` (of bests), ``*_per_cpu_s`` (median particle-steps per
     CPU second) and ``ratio_cpu``, ``*_repeats``, ``*_peak_rss_bytes``, the
-    grainflow ``bytes_per_grain`` and ``threads_used``, and ``load`` (the least
+    grainflow ``bytes_per_grain``, ``threads_used`` and ``vector_passes``, and ``load`` (the least
     and largest 1-minute load average around the runs of both engines, None
     where the results do not record it).
     """
@@ -856,6 +860,7 @@ def summarize(results):
         gf = [r for r in results if r["engine"] == "grainflow" and r["n"] == n and r["threads"] == t]
         row["bytes_per_grain"] = gf[0]["bytes_per_grain"] if gf else None
         row["threads_used"] = gf[0].get("threads_used", t) if gf else None
+        row["vector_passes"] = gf[0].get("vector_passes") if gf else None
         row["ratio"] = row["grainflow"] / row["lammps"] if row["grainflow"] and row["lammps"] else None
         row["ratio_best"] = (row["grainflow_best"] / row["lammps_best"]
                              if row["grainflow_best"] and row["lammps_best"] else None)
@@ -904,6 +909,9 @@ def format_table(summary, note=""):
     if loads:
         lines.append(f"machine load (1-minute average, around each run, the runs included): "
                      f"{min(loads):.2f}-{max(loads):.2f}")
+    if any(r.get("vector_passes") is False for r in summary):
+        lines.append("grainflow: the force kernel's passes ran pair by pair (no AVX-512 on this "
+                     "processor, or no JIT): slower than its vector passes, the same results")
     if note:
         lines.append(f"LAMMPS: {note}")
     return "\n".join(lines)
