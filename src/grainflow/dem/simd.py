@@ -1,20 +1,22 @@
-"""Two passes of the force kernel eight pairs at a time, written as LLVM vector IR.
+"""The force kernel's indirect passes eight pairs at a time, written as LLVM vector IR.
 
-Numba does not vectorise the pass that sorts the listed pairs into touching and
-not touching, nor the gather of what the contact law reads (their loads are
-indirect, the sort's stores compress), so :func:`sort_block` and
-:func:`gather_block` spell the vector code out through
-``numba.extending.intrinsic`` with LLVM's target-independent operations: for
-each side of eight pairs, eight 32-byte row loads of a packed block of the
-grains and a transpose (shuffles), where gathers of one value per lane cost
-more on this machine's AVX-512 than scalar loads; the arithmetic in the same
-floating-point operations, in the same order, as the scalar loops (bitwise the
-same results); and ``vector.compress`` into registers, stored whole
-(compressing to memory is microcoded on this processor).
+Numba compiles the passes of ``kernels.pair_forces`` that read and write
+through the pair list to scalar code (their loads are indirect, the sort's
+stores compress), so this module spells their vector code out through
+``numba.extending.intrinsic``, with LLVM's target-independent operations only:
+:func:`pack_block` packs what the passes read of eight grains into one 64-byte
+row each (a transpose); :func:`sort_block` picks the touching pairs out of eight
+listed ones, with eight 32-byte row loads of the packed block and a transpose
+per side (gathers of one value per lane are no faster than scalar loads on this
+machine) and ``vector.compress`` into registers, stored whole;
+:func:`gather_block` reads the packed rows of eight touching pairs the same way;
+:func:`history_block` stores the history of eight listed pairs, expanded from
+the contact law's columns.  The arithmetic is the scalar loops' floating-point
+operations in their order: the results are bitwise the same.
 
 :data:`VECTOR_PASSES` says whether ``kernels`` uses them: on a processor with
-AVX-512 (elsewhere LLVM lowers the compress through the stack) and with the JIT
-on (an intrinsic has no Python body).  The measurements are in
+AVX-512 (elsewhere LLVM would lower the compress through the stack) and with
+the JIT on (an intrinsic has no Python body).  The measurements are in
 docs/benchmark.md (fourteenth round).
 """
 
@@ -54,24 +56,28 @@ def _host_has_avx512():
         return False
 
 
-#: the first pass runs in vector blocks (see the module docstring)
+#: the force kernel's pack, sort, gather and history run in vector blocks
 VECTOR_PASSES = _host_has_avx512() and not numba.config.DISABLE_JIT
 
 
 def _data(context, builder, ty, value):
+    """The data pointer of array value (Numba type ty)."""
     return cgutils.create_struct_proxy(ty)(context, builder, value=value).data
 
 
 def _splat(builder, scalar, vtype):
+    """scalar in every lane of a vector of type vtype."""
     v = builder.insert_element(ir.Constant(vtype, None), scalar, ir.Constant(_I32, 0))
     return builder.shuffle_vector(v, ir.Constant(vtype, None), ir.Constant(_VI32, [0] * LANES))
 
 
 def _shuffle(builder, a, b, lanes):
+    """The lanes (indices into a then b) of two vectors."""
     return builder.shuffle_vector(a, b, ir.Constant(ir.VectorType(_I32, len(lanes)), lanes))
 
 
 def _load_vector(builder, base, index, etype, vtype, align):
+    """A vector of type vtype loaded from base[index] (elements of etype)."""
     ptr = builder.gep(base, [index], source_etype=etype)
     return builder.load(builder.bitcast(ptr, vtype.as_pointer()), align=align)
 
@@ -107,6 +113,7 @@ def _compress_store(builder, value, base, offset, mask, etype, suffix):
 
 
 def _is_c_array(ty, dtype, ndim):
+    """Whether Numba type ty is a C-contiguous array of dtype and ndim dimensions."""
     return isinstance(ty, types.Array) and ty.dtype == dtype and ty.ndim == ndim and ty.layout == "C"
 
 
