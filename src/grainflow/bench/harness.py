@@ -502,9 +502,11 @@ def kernel_breakdown(sim, reps=200, rounds=5):
         hist = (sim._cdt, sim._ct0, sim._cfn, sim._cst)
         n = pa.shape[1]
         # two copies: the Verlet pass moves the grains, the force kernel must not see it
-        calls = {"forces": _force_call(sim, 0, n, pa.copy(), tuple(a.copy() for a in hist)),
-                 "verlet": _verlet_call(sim, 0, n, pa.copy()),
-                 "pack": (K.pack_grains, (0, n, pa, K.pair_scratch(sim._start, pa)[2]))}
+        forces = _force_call(sim, 0, n, pa.copy(), tuple(a.copy() for a in hist))
+        force_pa, force_scratch = forces[1][2], forces[1][-1]
+        # the pack refills the force kernel's packed block from its own copy: the same values
+        calls = {"forces": forces, "verlet": _verlet_call(sim, 0, n, pa.copy()),
+                 "pack": (K.pack_grains, (0, n, force_pa, force_scratch[2]))}
         rebuild_args = (pa.copy(), sim._body.copy(), sim._pid.copy(), sim._start.copy(), nbr.copy(),
                         *(a.copy() for a in hist), sim._Lx, float(sim.settings.skin), sim._rmax_free)
     except (AttributeError, ImportError) as err:
