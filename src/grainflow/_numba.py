@@ -20,6 +20,13 @@ import os
 if "OMP_WAIT_POLICY" not in os.environ:
     os.environ.setdefault("GOMP_SPINCOUNT", "300000")
 
+# The threaded step loop meets at spin barriers inside one parallel region, so
+# the iterations of a prange must run at once: OpenMP's and the workqueue
+# layer's do (one per thread); TBB's may run one after another, which the loop
+# detects and reports (grainflow.dem.spin).  TBB is Numba's first choice where
+# it is installed; an explicit setting wins.
+os.environ.setdefault("NUMBA_THREADING_LAYER_PRIORITY", "omp workqueue tbb")
+
 import numba  # noqa: E402
 
 FLAGS = {"cache": True, "fastmath": False, "nogil": True, "error_model": "numpy"}

@@ -329,14 +329,13 @@ def test_pair_forces_split_over_row_ranges_sum_to_the_whole():
 
 
 @pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT") == "1", reason="inspects the compiled loop")
-def test_the_threaded_step_has_only_its_two_parallel_loops():
+def test_the_threaded_step_loop_is_one_parallel_loop():
     """Numba makes an array expression in a parallel function (a .max(), a
     .sum(), np.zeros) a parallel region of its own, a fork and join for a few
-    numbers, and fuses consecutive parallel loops into one region, which
-    would let slab 2c+1 run beside slab 2c+2 (a race on the grains they
-    share).  ``advance_threads`` must compile to its two loops over the
-    threads (the first half of the first step, the two force phases), none
-    fused.  A fresh compilation, since a cached one keeps no diagnostics."""
+    numbers, and fuses consecutive parallel loops into one region.
+    ``advance_threads`` must compile to its one loop over the threads (the
+    threads meet at spin barriers inside it), nothing fused into it.  A
+    fresh compilation, since a cached one keeps no diagnostics."""
     import numba
 
     from grainflow._numba import pjit
@@ -353,7 +352,7 @@ def test_the_threaded_step_has_only_its_two_parallel_loops():
     fresh.compile(sig)
     diagnostics = fresh.get_metadata(sig)["parfor_diagnostics"]
     loops = diagnostics.get_parfors()
-    assert len(loops) == 2, [str(p.loop_nests) for p in loops]
+    assert len(loops) == 1, [str(p.loop_nests) for p in loops]
     assert not diagnostics.fusion_info and not diagnostics.nested_fusion_info
 
 

@@ -24,13 +24,16 @@ from numba import prange
 from grainflow._numba import jit, pjit
 from grainflow.dem.contact import normal_force, tangential_force
 from grainflow.dem.layout import (
-    BLOWUP_NAN, BLOWUP_OVERLAP, FX, FY, GEAR, GEAR_C, INVI, INVM, OFFX, OFFY, OK, RAD, REBUILD,
-    T0, T1, TQ, X0, X1, X_FORCE, X_FREE, X_VELOCITY, XREF, Y0, Y1, Y_LOAD, YREF,
+    BLOWUP_NAN, BLOWUP_OVERLAP, FX, FY, GEAR, GEAR_C, INVI, INVM, NOT_CONCURRENT, OFFX, OFFY, OK,
+    RAD, REBUILD, T0, T1, TQ, X0, X1, X_FORCE, X_FREE, X_VELOCITY, XREF, Y0, Y1, Y_LOAD, YREF,
 )
 from grainflow.dem.periodic import minimum_image, wrap
 from grainflow.dem.simd import (
     LANES, PACK_WIDTH, PK_INVM, PK_R, PK_RW, PK_VX, PK_VY, PK_X, PK_Y, VECTOR_PASSES, gather_block,
     history_block, pack_block, sort_block,
+)
+from grainflow.dem.spin import (
+    INTERPRETED, START_PATIENCE, arrive, barrier, new_words, python_threads,
 )
 
 # parameter vector slots (float64 prm, int64 iprm)
@@ -835,20 +838,65 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
                     pimp, pnimp, pidx, pptr, prm, iprm, clock, stepc, nsteps, mid_step,
                     slabs, rows, powner):
     """``advance`` with the particle and pair loops split over T threads, in
-    two parallel regions a step.
+    one parallel region a call: thread c runs ``_thread_steps``.
 
     slabs (2T+1): row ranges of the pair list, 2T slabs such that the grains
     the pairs of slab s touch lie below those of slab s + 2
     (``neighbors.slab_bounds``).  Thread c computes slab 2c in the first
-    region and slab 2c+1 in the second, so no two threads ever add to the
-    same grain: no force buffers, and the order of the additions is fixed
+    phase of a step and slab 2c+1 in the second, the threads meeting at a
+    barrier (``spin.barrier``) after each phase, so no two threads ever add to
+    the same grain: no force buffers, and the order of the additions is fixed
     (deterministic).  rows (T+1), powner (2): the grains and the plates thread
-    c moves (``neighbors.thread_rows``; a plate of powner -1 is moved between
-    regions); no other thread's second slab touches them, so thread c finishes
-    their step and begins the next right after its slab 2c+1, inside the
-    second region, while the others still compute theirs.
+    c moves (``neighbors.thread_rows``; a plate of powner -1 is moved by
+    thread 0 between the step's second barrier and a third); no other
+    thread's second slab touches them, so thread c finishes their step and
+    begins the next right after its slab 2c+1, while the others still compute
+    theirs.  Returns what ``advance`` returns, or (NOT_CONCURRENT, 0, 0),
+    nothing done, when the threads did not run at once.
     """
     T = (slabs.shape[0] - 1) // 2
+    iscr, fscr, packed = pair_scratch(start, pa)  # each slab uses its own rows' columns
+    keep = plate_keep(pidx)  # each thread uses its own grains' columns
+    movedc, badc, nbadc, platec, out = _thread_results(T)
+    words = new_words()
+    args = (T, words, pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext, pf, pimp,
+            pnimp, pidx, pptr, prm, iprm, clock, stepc, nsteps, mid_step, slabs, rows, powner,
+            iscr, fscr, packed, keep, movedc, badc, nbadc, platec)
+    if INTERPRETED:
+        python_threads(T, _thread_steps, out, words, args)
+    else:
+        for c in prange(T):
+            out[c, 0], out[c, 1], out[c, 2] = _thread_steps(c, *args)
+    return out[0, 0], out[0, 1], out[0, 2]
+
+
+@jit
+def _thread_results(T):
+    """Zeroed arrays of what the T threads of ``advance_threads`` tell each
+    other about a step: per thread, moved past the half skin, went bad; per
+    slab, bad overlaps; moved, bad of the plates moved between; and of what
+    each returns (T, 3).  The first three by the step's parity, since a thread
+    may start a step while another still reads the last one's.  (A serial
+    function: in a parallel one, each np.zeros is a parallel region.)"""
+    movedc = np.zeros((2, T), np.bool_)
+    badc = np.zeros((2, T), np.bool_)
+    nbadc = np.zeros((2, 2 * T), np.int64)
+    platec = np.zeros((2, 2), np.bool_)
+    out = np.zeros((T, 3), np.int64)
+    return movedc, badc, nbadc, platec, out
+
+
+@jit
+def _thread_steps(c, T, words, pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, pext,
+                  pf, pimp, pnimp, pidx, pptr, prm, iprm, clock, stepc, nsteps, mid_step, slabs,
+                  rows, powner, iscr, fscr, packed, keep, movedc, badc, nbadc, platec):
+    """Thread c's part of ``advance_threads``: its slabs and moves of every
+    step, and the serial part (the plates moved between, the step counters,
+    clock[0] and stepc[0] at the end) on thread 0.  Every thread reads the
+    same per-thread results after a step's barriers and so returns at the
+    same step with the same (status, steps done, bad overlaps).  iscr, fscr,
+    packed: ``pair_scratch``."""
+    scratch = (iscr, fscr, packed)
     dt = prm[P_DT]
     g = prm[P_G]
     Lx = prm[P_LX]
@@ -856,57 +904,74 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
     clamp = iprm[I_CLAMP] != 0
     gc = _gear_coefficients(dt)
     hskin2 = prm[P_HSKIN2]
-    scratch = pair_scratch(start, pa)  # each slab uses its own rows' columns
-    keep = plate_keep(pidx)  # each thread uses its own grains' columns
-    movedc = np.empty(T, np.bool_)  # each written by its thread before it is read
-    badc = np.empty(T, np.bool_)
-    nbadc = np.empty(2 * T, np.int64)
-    done = 0
+    between = powner[0] == -1 or powner[1] == -1
+    if not arrive(words, T, START_PATIENCE):
+        return NOT_CONCURRENT, 0, 0
+    gen = 0
     if not mid_step:
-        for c in prange(T):
-            movedc[c], badc[c] = _move_thread(c, rows, powner, pa, body, pq, pinvm, pmode, pext,
-                                              pf, pimp, pidx, pptr, keep, integ, gc, g, dt, Lx,
-                                              hskin2, False, True, scratch[2])
-        movedp, badp = _move_plates(-1, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
-                                    integ, dt, gc, Lx, hskin2, False, True)
-        pack_plate_grains(-1, powner, pa, pidx, pptr, scratch[2])
-        status = _moved_status(movedc, badc, movedp, badp)
+        movedc[0, c], badc[0, c] = _move_thread(c, rows, powner, pa, body, pq, pinvm, pmode, pext,
+                                                pf, pimp, pidx, pptr, keep, integ, gc, g, dt, Lx,
+                                                hskin2, False, True, scratch[2])
+        gen = barrier(words, T, gen)
+        if between:
+            if c == 0:
+                platec[0, 0], platec[0, 1] = _move_plates(-1, powner, pa, pq, pinvm, pmode, pext,
+                                                          pf, pimp, pidx, pptr, integ, dt, gc, Lx,
+                                                          hskin2, False, True)
+                pack_plate_grains(-1, powner, pa, pidx, pptr, scratch[2])
+            gen = barrier(words, T, gen)
+        status = _moved_status(movedc[0], badc[0], platec[0, 0], platec[0, 1])
         if status != OK:
-            return status, done, 0
+            return status, 0, 0
+    clk = clock[0]
+    done = 0
     while done < nsteps:
-        t_eval = clock[0] + dt
+        par = done % 2
+        t_eval = clk + dt
         begin = done + 1 < nsteps
-        # the two regions as one parallel loop in a loop: Numba fuses two
-        # consecutive parallel loops into one region, which would let slabs
-        # 2c+1 and 2c+2 run at once
         for phase in range(2):
-            for c in prange(T):
-                s = 2 * c + phase
-                nbadc[s] = pair_forces(slabs[s], slabs[s + 1], pa, start, nbr, cdt, ct0, cfn, cst,
-                                       pa[FX], pa[FY], pa[TQ], Lx, prm[P_KN], prm[P_KT],
-                                       prm[P_GN], prm[P_MU], clamp, dt, t_eval, prm[P_MAXOV],
-                                       scratch)
-                if phase == 1:
-                    movedc[c], badc[c] = _move_thread(c, rows, powner, pa, body, pq, pinvm,
-                                                      pmode, pext, pf, pimp, pidx, pptr, keep,
-                                                      integ, gc, g, dt, Lx, hskin2, True, begin,
-                                                      scratch[2])
-        movedp, badp = _move_plates(-1, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
-                                    integ, dt, gc, Lx, hskin2, True, begin)
-        if begin:
-            pack_plate_grains(-1, powner, pa, pidx, pptr, scratch[2])
-        nbad = _total(nbadc)
+            s = 2 * c + phase
+            nbadc[par, s] = pair_forces(slabs[s], slabs[s + 1], pa, start, nbr, cdt, ct0, cfn,
+                                        cst, pa[FX], pa[FY], pa[TQ], Lx, prm[P_KN], prm[P_KT],
+                                        prm[P_GN], prm[P_MU], clamp, dt, t_eval, prm[P_MAXOV],
+                                        scratch)
+            if phase == 1:
+                movedc[par, c], badc[par, c] = _move_thread(c, rows, powner, pa, body, pq, pinvm,
+                                                            pmode, pext, pf, pimp, pidx, pptr,
+                                                            keep, integ, gc, g, dt, Lx, hskin2,
+                                                            True, begin, scratch[2])
+            gen = barrier(words, T, gen)
+        if between:
+            if c == 0:
+                platec[par, 0], platec[par, 1] = _move_plates(-1, powner, pa, pq, pinvm, pmode,
+                                                              pext, pf, pimp, pidx, pptr, integ,
+                                                              dt, gc, Lx, hskin2, True, begin)
+                if begin:
+                    pack_plate_grains(-1, powner, pa, pidx, pptr, scratch[2])
+            gen = barrier(words, T, gen)
+        nbad = _total(nbadc[par])
         if nbad > 0:
+            _count_steps(c, clock, stepc, clk, done)
             return BLOWUP_OVERLAP, done, nbad
-        pnimp[0] += 1
-        clock[0] = t_eval
-        stepc[0] += 1
+        if c == 0:
+            pnimp[0] += 1
+        clk = t_eval
         done += 1
         if begin:
-            status = _moved_status(movedc, badc, movedp, badp)
+            status = _moved_status(movedc[par], badc[par], platec[par, 0], platec[par, 1])
             if status != OK:
+                _count_steps(c, clock, stepc, clk, done)
                 return status, done, 0
+    _count_steps(c, clock, stepc, clk, done)
     return OK, done, 0
+
+
+@jit
+def _count_steps(c, clock, stepc, clk, done):
+    """Thread 0 records the time clk and the steps done of a threaded call."""
+    if c == 0:
+        clock[0] = clk
+        stepc[0] += done
 
 
 @jit

@@ -24,8 +24,9 @@ Y_FIXED, Y_LOAD = 0, 1
 #: integrator codes
 VERLET, GEAR = 0, 1
 
-#: status codes returned by the step loops
-OK, REBUILD, BLOWUP_NAN, BLOWUP_OVERLAP = 0, 1, 2, 3
+#: status codes returned by the step loops (NOT_CONCURRENT: the threads of a
+#: parallel region did not run at once, nothing was done)
+OK, REBUILD, BLOWUP_NAN, BLOWUP_OVERLAP, NOT_CONCURRENT = 0, 1, 2, 3, 4
 
 #: Gear fifth-order corrector coefficients for second-order ODEs (Allen & Tildesley)
 GEAR_C = (3.0 / 16.0, 251.0 / 360.0, 1.0, 11.0 / 18.0, 1.0 / 6.0, 1.0 / 60.0)

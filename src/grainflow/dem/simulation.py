@@ -13,9 +13,9 @@ import numpy as np
 from grainflow._numba import engine_flags, set_threads
 from grainflow.dem import kernels as K
 from grainflow.dem.layout import (
-    BLOWUP_NAN, BLOWUP_OVERLAP, FX, FY, GEAR, INVI, INVM, MASS, NROW, OFFX, OFFY, OK, RAD,
-    REBUILD, T0, T1, TQ, VERLET, X0, X1, X2, X_FIXED, X_FORCE, X_FREE, X_VELOCITY, Y0, Y1,
-    Y2, Y_FIXED, Y_LOAD,
+    BLOWUP_NAN, BLOWUP_OVERLAP, FX, FY, GEAR, INVI, INVM, MASS, NOT_CONCURRENT, NROW, OFFX, OFFY,
+    OK, RAD, REBUILD, T0, T1, TQ, VERLET, X0, X1, X2, X_FIXED, X_FORCE, X_FREE, X_VELOCITY, Y0,
+    Y1, Y2, Y_FIXED, Y_LOAD,
 )
 from grainflow.dem.material import MEAN_PAIR_ME, Material, check_time_step
 from grainflow.dem.neighbors import max_cutoff, rebuild, slab_bounds, thread_rows
@@ -449,6 +449,11 @@ class Simulation:
                                   "hard for the contact stiffness (a drive far above yield has "
                                   "no steady state and keeps accelerating); lower the drive or "
                                   "raise k_n, or raise max_overlap if such overlaps are meant")
+            if status == NOT_CONCURRENT:
+                raise RuntimeError(
+                    f"the {threads} threads of the step loop did not run at once (Numba threading "
+                    f"layer {numba.threading_layer()!r}); nothing was done: use the 'omp' or "
+                    "'workqueue' layer (NUMBA_THREADING_LAYER) or threads = 1")
             raise RuntimeError(f"unknown engine status {status}")
         return self
 
