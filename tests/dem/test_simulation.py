@@ -117,10 +117,11 @@ def test_two_threads_agree_with_one_to_round_off(bed):
 
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 Numba threads")
-def test_plates_moved_between_the_regions_give_the_same_run(monkeypatch):
-    """A plate whose grains straddle two threads' rows is moved between the
-    parallel regions instead of by one thread: the same operations, so
-    bitwise the same run (rebuilds included)."""
+def test_plates_moved_between_the_barriers_give_the_same_run(monkeypatch):
+    """A plate whose grains straddle two threads' rows is moved by thread 0
+    between the step's second barrier and a third instead of by the thread of
+    its rows: the same operations, so bitwise the same run (rebuilds
+    included)."""
     from grainflow.dem import simulation
 
     ref = slabbed(threads=2)
@@ -132,6 +133,26 @@ def test_plates_moved_between_the_regions_give_the_same_run(monkeypatch):
     assert between._powner.tolist() == [-1, -1] and ref._powner.tolist() == [0, 1]
     assert ref.n_rebuilds > 1 and ref._slabs[1] < ref.n
     assert_samples_identical(ref.sample(), between.sample())
+
+
+def test_threads_that_did_not_run_at_once_are_a_clear_error(monkeypatch):
+    """Where the threading layer ran the step loop's threads one after another
+    (``spin.arrive`` gave up), nothing was done and the run says so, naming the
+    layer and what to use instead; the state is as before the call."""
+    from grainflow.dem import kernels, layout
+
+    sim = slabbed(threads=2)
+    if sim.threads_used < 2:
+        pytest.skip("needs 2 threads")
+    sim.run(5)
+    before = [a.copy() for a in (sim._pa, sim._cdt, sim._cfn, sim._cst, sim._pq, sim._pimp)]
+    monkeypatch.setattr(kernels, "advance_threads", lambda *a: (layout.NOT_CONCURRENT, 0, 0))
+    with pytest.raises(RuntimeError, match=r"did not run at once \(Numba threading layer .*\); "
+                                           r"nothing was done: use the 'omp' or 'workqueue'"):
+        sim.run(3)
+    assert sim.step == 5
+    after = (sim._pa, sim._cdt, sim._cfn, sim._cst, sim._pq, sim._pimp)
+    assert all(np.array_equal(a, b) for a, b in zip(before, after))
 
 
 def test_threads_are_used_only_where_they_pay():

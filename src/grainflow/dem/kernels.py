@@ -13,7 +13,8 @@ with c = (3/16, 251/360, 1, 11/18, 1/6, 1/60).
 Plates are rigid bodies that only translate; their grains follow them.
 The threaded loop splits the pair list into slabs of rows that two threads
 never add forces to at once (``advance_threads``), in a fixed order, so a run
-is bitwise deterministic for a given thread count.
+is bitwise deterministic for a given thread count; its threads run the whole
+call in one parallel region and meet at spin barriers (``spin``).
 """
 
 import math
