@@ -363,7 +363,7 @@ def test_profile_and_kernel_breakdown():
 @needs_engine
 @pytest.mark.skipif(not (BENCH_DIR / "bed5000_settled.data").is_file(),
                     reason="shared/bench beds not present")
-def test_thread_split_adds_each_regions_slowest_share_on_copies():
+def test_thread_split_adds_each_phases_slowest_share_on_copies():
     import numba
 
     if numba.config.NUMBA_NUM_THREADS < 2:
@@ -377,11 +377,11 @@ def test_thread_split_adds_each_regions_slowest_share_on_copies():
     assert all(np.array_equal(a, b) for a, b in zip(before, (sim._pa, sim._cdt, sim._cst)))
     assert len(k["slabs"]) == 4 and len(k["moves"]) == 2 and min(k["slabs"] + k["moves"]) > 0
     s, m = k["slabs"], k["moves"]
-    assert k["regions"] == [max(s[0], s[2]), max(s[1] + m[0], s[3] + m[1])]
-    assert k["step"] == pytest.approx(sum(k["regions"]))
+    assert k["phases"] == [max(s[0], s[2]), max(s[1] + m[0], s[3] + m[1])]
+    assert k["step"] == pytest.approx(sum(k["phases"]))
     assert k["serial"] == pytest.approx(sum(s) + sum(m))
     assert k["speedup"] == pytest.approx(k["serial"] / k["step"])
-    assert 1.0 <= k["speedup"] <= 2.0  # the slowest share of a region is at least the mean
+    assert 1.0 <= k["speedup"] <= 2.0  # the slowest share of a phase is at least the mean
     with pytest.raises(RuntimeError, match="one thread"):
         bench.thread_split(bench.make_simulation(read_lammps_data(BED500), bench.SCENE), reps=1)
 
@@ -395,7 +395,7 @@ def test_cli_profile_on_two_threads_prints_the_thread_split(capsys):
                           "--no-lammps"], capsys)
     assert rc == 0
     (line,) = [x for x in out.splitlines() if x.startswith("thread split, n=5000, 2 threads")]
-    assert "regions" in line and "on one thread: at most" in line
+    assert "phases" in line and "on one thread: at most" in line
 
 
 @needs_engine

@@ -141,10 +141,10 @@ def cmd_bench(args):
                 k = r["thread_split_us"]
                 print(f"thread split, n={r['n']}, {r['threads']} threads, each share timed alone, "
                       f"microseconds: slabs {' '.join(f'{us:.1f}' for us in k['slabs'])}; moves "
-                      f"{' '.join(f'{us:.1f}' for us in k['moves'])}; regions "
-                      f"{' + '.join(f'{us:.1f}' for us in k['regions'])} = {k['step']:.1f} against "
+                      f"{' '.join(f'{us:.1f}' for us in k['moves'])}; phases "
+                      f"{' + '.join(f'{us:.1f}' for us in k['phases'])} = {k['step']:.1f} against "
                       f"{k['serial']:.1f} on one thread: at most {k['speedup']:.2f}x before "
-                      "starting and joining the regions")
+                      "the barriers")
     if not any(r["engine"] == "lammps" for r in results):
         print(f"bench: LAMMPS not run: {note}", file=sys.stderr)
     if args.out:

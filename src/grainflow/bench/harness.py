@@ -608,11 +608,11 @@ def thread_split(sim, reps=200):
 
     Returns a dict: ``slabs`` (the force kernel on each of the 2T slabs of the
     pair list), ``moves`` (each thread's Verlet pass over its grains),
-    ``regions`` (the slowest thread of each of the step's two parallel
-    regions: slab 2c, then slab 2c+1 and the move of thread c, see
+    ``phases`` (the slowest thread of each of the step's two phases, which
+    end at a barrier: slab 2c, then slab 2c+1 and the move of thread c, see
     ``grainflow.dem.kernels.advance_threads``), ``step`` (their sum: the
     threaded step on a machine that runs T threads each as fast as one alone,
-    before the cost of starting and joining the regions), ``serial`` (all of
+    before the barriers' cost), ``serial`` (all of
     the shares in a row) and ``speedup`` (serial / step).  Raises RuntimeError
     on a one-thread run or where the engine internals it uses are gone.
     """
@@ -632,11 +632,11 @@ def thread_split(sim, reps=200):
     us = call_us(calls, reps)
     slab_us = [us["slab", s] for s in range(2 * T)]
     move_us = [us["move", c] for c in range(T)]
-    regions = [max(slab_us[2 * c] for c in range(T)),
-               max(slab_us[2 * c + 1] + move_us[c] for c in range(T))]
+    phases = [max(slab_us[2 * c] for c in range(T)),
+              max(slab_us[2 * c + 1] + move_us[c] for c in range(T))]
     serial = sum(slab_us) + sum(move_us)
-    return {"slabs": slab_us, "moves": move_us, "regions": regions, "step": sum(regions),
-            "serial": serial, "speedup": serial / sum(regions)}
+    return {"slabs": slab_us, "moves": move_us, "phases": phases, "step": sum(phases),
+            "serial": serial, "speedup": serial / sum(phases)}
 
 
 def run_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profile=0, timeout=3600):
