@@ -10,11 +10,12 @@ are recorded in every output through :data:`FLAGS`.  Tests may run with
 import os
 
 # OpenMP threads waiting at the end of a parallel region spin for a bounded
-# while (GOMP_SPINCOUNT, libgomp's documented default) and then sleep.  A step
-# is short and has two parallel regions: threads that fall asleep at once
-# (OMP_WAIT_POLICY=PASSIVE) pay a wake-up per region, which made two threads
-# slower than one; unbounded spinning (ACTIVE) starves other work on a loaded
-# machine.  The measurements behind this are in docs/benchmark.md ("Why two
+# while (GOMP_SPINCOUNT, libgomp's documented default) and then sleep.  The
+# step loop runs a region per call (its threads meet at spin barriers inside
+# it) and a rebuild a few, a millisecond apart: threads that fall asleep at
+# once (OMP_WAIT_POLICY=PASSIVE) pay a wake-up per region, which made two
+# threads slower than one when a step had regions of its own; unbounded
+# spinning (ACTIVE) starves other work on a loaded machine.  The measurements behind this are in docs/benchmark.md ("Why two
 # threads were slower than one").
 # Read by libgomp when Numba starts its thread pool; an explicit setting wins.
 if "OMP_WAIT_POLICY" not in os.environ:

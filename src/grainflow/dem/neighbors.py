@@ -428,7 +428,7 @@ PLATE_GRAIN_COST = 3.7
 def thread_rows(body, pidx, pptr, slabs, lo, hi):
     """The grains and plates each of the T threads of the threaded step loop
     moves: row ranges (int64, T + 1) and the thread of each plate (int64, 2;
-    -1: moved between the parallel regions).
+    -1: moved by thread 0 after the step's phases, between two barriers).
 
     ``kernels.advance_threads`` has thread c move its grains right after its
     second slab (2c + 1) while the other threads still compute theirs, so

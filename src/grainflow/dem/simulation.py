@@ -59,8 +59,8 @@ class EngineSettings:
     gravity: float = 0.0
     max_overlap: float = 0.1
     #: the threaded loop runs one thread per at least this many grains: below
-    #: it splitting the step (two parallel regions a step, slabs too thin to
-    #: keep the threads apart) costs more than it saves (docs/benchmark.md).
+    #: it splitting the step (two barriers a step, slabs too thin to keep the
+    #: threads apart) costs more than it saves (docs/benchmark.md).
     grains_per_thread: int = 2000
     plate_contact_mass: str = "body"
     solid_age: float = SOLID_AGE
