@@ -77,7 +77,7 @@ def test_a_thread_alone_gives_up_the_start_and_so_does_a_late_one():
 def test_python_barrier_orders_every_round_of_python_threads():
     """The interpreted engine's version: Python threads through ``python_threads``."""
     threads, rounds = 3, 50
-    words = np.zeros(spin.WORDS, np.int64)
+    words = spin.new_words()
     log = np.zeros(threads, np.int64)
     out = [None] * threads
     spin.python_threads(threads, _rounds, out, words, (threads, words, log, rounds))
@@ -87,7 +87,7 @@ def test_python_barrier_orders_every_round_of_python_threads():
 def test_python_threads_raise_a_thread_s_error_and_release_the_others():
     """An exception in one Python thread is raised by ``python_threads``; the
     others, waiting at a barrier, stop instead of waiting for ever."""
-    words = np.zeros(spin.WORDS, np.int64)
+    words = spin.new_words()
 
     def body(c):
         if c == 1:
