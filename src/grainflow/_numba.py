@@ -15,8 +15,8 @@ import os
 # it) and a rebuild a few, a millisecond apart: threads that fall asleep at
 # once (OMP_WAIT_POLICY=PASSIVE) pay a wake-up per region, which made two
 # threads slower than one when a step had regions of its own; unbounded
-# spinning (ACTIVE) starves other work on a loaded machine.  The measurements behind this are in docs/benchmark.md ("Why two
-# threads were slower than one").
+# spinning (ACTIVE) starves other work on a loaded machine.  The measurements
+# behind this are in docs/benchmark.md ("Why two threads were slower than one").
 # Read by libgomp when Numba starts its thread pool; an explicit setting wins.
 if "OMP_WAIT_POLICY" not in os.environ:
     os.environ.setdefault("GOMP_SPINCOUNT", "300000")
@@ -28,9 +28,56 @@ if "OMP_WAIT_POLICY" not in os.environ:
 # it is installed; an explicit setting wins.
 os.environ.setdefault("NUMBA_THREADING_LAYER_PRIORITY", "omp workqueue tbb")
 
+import functools  # noqa: E402
+from pathlib import Path  # noqa: E402
+
 import numba  # noqa: E402
+from numba.core import caching  # noqa: E402
+
+from grainflow.sources import ENGINE, code_hash, hashed_files  # noqa: E402
 
 FLAGS = {"cache": True, "fastmath": False, "nogil": True, "error_model": "numpy"}
+
+
+# Numba keys a cached function to the bytes of its own file only, and the code
+# it compiled in from other files (the contact law, the layout's constants,
+# the spin barrier) is part of that cache: edit contact.py alone and kernels.py
+# would go on running the old law (numba issue 1833).  The engine's functions
+# are keyed to the hash of all the engine's sources instead.
+
+@functools.lru_cache(maxsize=1)
+def engine_stamp():
+    """Freshness stamp of the engine's compiled-code cache: ``code_hash`` of
+    the engine's sources (grainflow.sources.ENGINE), once a process."""
+    return code_hash(ENGINE)
+
+
+@functools.lru_cache(maxsize=1)
+def _engine_files():
+    return frozenset(str(f) for f in hashed_files(ENGINE))
+
+
+class _EngineStamped:
+    """Mixin of a Numba cache locator: a function in one of the engine's files
+    is stamped with ``engine_stamp``; any other is left to Numba's locators."""
+
+    def get_source_stamp(self):
+        return engine_stamp()
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if str(Path(py_file).resolve()) not in _engine_files():
+            return None
+        return super().from_function(py_func, py_file)
+
+
+#: Numba's locators of functions in source files (in its order: NUMBA_CACHE_DIR,
+#: the __pycache__ beside the file, the user's cache), each stamped for the engine
+ENGINE_LOCATORS = [
+    type("Engine" + c.__name__.lstrip("_"), (_EngineStamped, c), {"__module__": __name__})
+    for c in caching.CacheImpl._locator_classes
+    if issubclass(c, caching._SourceFileBackedLocatorMixin)]
+caching.CacheImpl._locator_classes[:0] = ENGINE_LOCATORS
 
 
 def jit(*args, **kwargs):
