@@ -875,7 +875,7 @@ def advance_threads(pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pinvm, pmode, 
 def _thread_results(T):
     """Zeroed arrays of what the T threads of ``advance_threads`` tell each
     other about a step: per thread, moved past the half skin, went bad; per
-    slab, bad overlaps; moved, bad of the plates moved between; and of what
+    slab, bad overlaps; moved, bad of the plates no thread owns; and of what
     each returns (T, 3).  The first three by the step's parity, since a thread
     may start a step while another still reads the last one's.  (A serial
     function: in a parallel one, each np.zeros is a parallel region.)"""
@@ -892,7 +892,7 @@ def _thread_steps(c, T, words, pa, body, start, nbr, cdt, ct0, cfn, cst, pq, pin
                   pf, pimp, pnimp, pidx, pptr, prm, iprm, clock, stepc, nsteps, mid_step, slabs,
                   rows, powner, iscr, fscr, packed, keep, movedc, badc, nbadc, platec):
     """Thread c's part of ``advance_threads``: its slabs and moves of every
-    step, and the serial part (the plates moved between, the step counters,
+    step, and the serial part (the plates no thread owns, the step counters,
     clock[0] and stepc[0] at the end) on thread 0.  Every thread reads the
     same per-thread results after a step's barriers and so returns at the
     same step with the same (status, steps done, bad overlaps).  iscr, fscr,
@@ -987,14 +987,16 @@ def _step_status(moved, bad):
     return OK
 
 
-# The reductions over the threads' results are serial functions: in a
-# parallel function Numba runs an array's .max() or .sum() as a parallel
-# region of its own, a fork and join for a few numbers.
+# The reductions over the threads' results are loops of their own: every
+# thread runs them on the same results after a step's barriers (so all return
+# at the same step), and an array's .max() or .sum() in a parallel function
+# would be a parallel region of its own.
 
 @jit
 def _moved_status(movedc, badc, movedp, badp):
     """``_step_status`` of the threaded loop: movedc/badc per thread,
-    movedp/badp of the plates moved between regions."""
+    movedp/badp of the plates no thread owns (moved by thread 0 after the
+    step's phases)."""
     bad = badp
     moved = movedp
     for c in range(movedc.shape[0]):
@@ -1017,9 +1019,9 @@ def _move_thread(c, rows, powner, pa, body, pq, pinvm, pmode, pext, pf, pimp, pi
                  integ, gc, g, dt, Lx, hskin2, finish, begin, packed):
     """Thread c's part of ``advance_threads``' integration: its free grains
     rows[c]..rows[c+1]-1 and its plates, their rows of ``packed`` packed again
-    when a step begins (the grains of plates moved between the regions are
-    packed there).  Returns (a grain moved more than the half skin since the
-    build, bad)."""
+    when a step begins (the grains of the plates no thread owns are packed
+    by thread 0 after the step's phases).  Returns (a grain moved more than
+    the half skin since the build, bad)."""
     moved, bad = _move_grains(rows[c], rows[c + 1], pa, body, pidx, keep, integ, gc, g, dt, Lx,
                               hskin2, finish, begin)
     movedp, badp = _move_plates(c, powner, pa, pq, pinvm, pmode, pext, pf, pimp, pidx, pptr,
