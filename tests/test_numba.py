@@ -43,6 +43,7 @@ def test_an_edit_in_a_file_a_kernel_calls_is_compiled_in(tmp_path, monkeypatch, 
     (tmp_path / "lawmod.py").write_text(LAW.format(factor="2.0"))
     (tmp_path / "kern.py").write_text(KERNEL.format(law="lawmod"))
     monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr(sys, "dont_write_bytecode", True)  # no .pyc older than an edit
     files = {str((tmp_path / f).resolve()) for f in ("lawmod.py", "kern.py")}
     stamp = {"now": "sources 1"}
     if stamped:
