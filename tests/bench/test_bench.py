@@ -194,9 +194,10 @@ def test_cli_bench_rejects_bad_arguments(capsys):
 @pytest.mark.skipif(not BED500.is_file(), reason="shared/bench beds not present")
 def test_time_paired_rounds_and_ratios():
     """Each case runs once a round; the ratios are those of the same round's rates."""
-    r = bench.time_paired(BED500, warmup=5, steps=20, threads=(1, 2), rounds=3, lammps=False)
+    r = bench.time_paired(BED500, warmup=5, steps=20, threads=(1, 2), rounds=3, lammps=False,
+                          ideal=False)
     assert r["engine"] == "paired" and r["n"] == 500 and r["rounds"] == 3
-    assert set(r["rates"]) == {"grainflow_1", "grainflow_2"}
+    assert set(r["rates"]) == {"grainflow_1", "grainflow_2"} and r["ideal_work"] == 0
     assert all(len(v) == 3 and min(v) > 0 for v in r["rates"].values())
     assert set(r["ratios"]) == {"threads_2"}
     want = np.array(r["rates"]["grainflow_2"]) / np.array(r["rates"]["grainflow_1"])
@@ -211,6 +212,25 @@ def test_time_paired_rounds_and_ratios():
     # LAMMPS runs on one rank only, against grainflow on one thread: not without it
     r = bench.time_paired(BED500, warmup=5, steps=10, threads=(2,), rounds=1, lammps=True)
     assert set(r["rates"]) == {"grainflow_2"} and r["ratios"] == {}
+
+
+@needs_engine
+@pytest.mark.skipif(not BED500.is_file(), reason="shared/bench beds not present")
+@pytest.mark.skipif(os.environ.get("NUMBA_DISABLE_JIT") == "1", reason="times compiled threads")
+def test_time_paired_sets_the_engine_against_the_ideal_split_round_by_round():
+    """The ideal split runs in the same rounds; the engine's speed-up over the ideal's
+    is taken within each round."""
+    r = bench.time_paired(BED500, warmup=5, steps=20, threads=(1, 2), rounds=3, lammps=False)
+    assert set(r["rates"]) == {"grainflow_1", "grainflow_2", "ideal_1", "ideal_2"}
+    assert all(len(v) == 3 and min(v) > 0 for v in r["rates"].values())
+    assert r["ideal_work"] >= 1
+    assert set(r["ratios"]) == {"threads_2", "ideal_2", "threads_2_of_ideal"}
+    ideal = np.array(r["rates"]["ideal_2"]) / np.array(r["rates"]["ideal_1"])
+    assert np.allclose(r["ratios"]["ideal_2"], ideal)
+    assert np.allclose(r["ratios"]["threads_2_of_ideal"], np.array(r["ratios"]["threads_2"]) / ideal)
+    text = bench.format_paired(bench.summarize_paired(r))
+    assert "ideal split 2 threads / 1 thread (the machine's)" in text
+    assert "grainflow 2 threads / 1 thread over the ideal split's" in text
 
 
 def test_summarize_leaves_paired_results_to_their_own_summary():

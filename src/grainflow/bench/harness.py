@@ -660,7 +660,7 @@ def json_run(cmd, env, timeout, what):
 
 
 def time_paired(data_file, scene=SCENE, warmup=0, steps=100, threads=(1, 2), rounds=10,
-                lammps=True):
+                lammps=True, ideal=True):
     """Time the engine on each thread count, and LAMMPS on one rank, against each
     other in this process: every case set up on the same bed and warmed up,
     then ``rounds`` rounds of one ``steps``-step run of each case, in an order
@@ -670,12 +670,19 @@ def time_paired(data_file, scene=SCENE, warmup=0, steps=100, threads=(1, 2), rou
 
     lammps: also LAMMPS on one rank, when 1 is among the thread counts (its
     module must be importable here, :func:`grainflow.bench.lammps.lammps_env`
-    at process start).  Returns a dict with ``engine = "paired"``, ``n``,
-    ``steps``, ``warmup``, ``rounds``, ``threads``, ``threads_used``,
-    ``rates`` (case name -> particle-steps/s of each round; cases
-    ``grainflow_T`` and ``lammps_1``), and ``ratios`` (name -> the per-round
-    ratios: ``threads_T`` grainflow on T threads over grainflow on
-    threads[0], ``lammps_1`` grainflow on one thread over LAMMPS on one rank).
+    at process start).  ideal: also the ideal static split
+    (:class:`grainflow.bench.ideal.IdealSplit`, its step calibrated to the
+    engine's on threads[0] times threads[0]) on each thread count that
+    divides the largest, when there are two or more.  Returns a dict with
+    ``engine = "paired"``, ``n``, ``steps``, ``warmup``, ``rounds``,
+    ``threads``, ``threads_used``, ``rates`` (case name -> particle-steps/s
+    of each round, the ideal's in particle-steps of the engine's bed; cases
+    ``grainflow_T``, ``ideal_T`` and ``lammps_1``), ``ideal_work`` (the
+    ideal's line updates a unit; 0: none), and ``ratios`` (name -> the
+    per-round ratios: ``threads_T`` grainflow on T threads over grainflow on
+    threads[0], ``ideal_T`` the same of the ideal, ``threads_T_of_ideal`` the
+    first over the second, ``lammps_1`` grainflow on one thread over LAMMPS
+    on one rank).
     """
     if rounds < 1:
         raise ValueError(f"rounds = {rounds}: allowed >= 1")
@@ -690,6 +697,21 @@ def time_paired(data_file, scene=SCENE, warmup=0, steps=100, threads=(1, 2), rou
         sim.run(max(int(warmup), 1))
         runs[f"grainflow_{t}"] = lambda sim=sim: sim.run(int(steps))
         used[t] = int(sim.threads_used)
+    from grainflow.dem.spin import INTERPRETED
+
+    ideal_threads = [t for t in threads if max(threads) % t == 0]
+    if not ideal or INTERPRETED or threads[0] not in ideal_threads or len(ideal_threads) < 2:
+        ideal_threads = []  # (without the JIT: the ideal split times compiled threads)
+    work = 0
+    if ideal_threads:
+        from grainflow.bench.ideal import IdealSplit
+
+        split = IdealSplit(max(threads))
+        start = time.perf_counter()
+        runs[f"grainflow_{threads[0]}"]()
+        work = split.calibrate((time.perf_counter() - start) / int(steps) * threads[0])
+        for t in ideal_threads:
+            runs[f"ideal_{t}"] = lambda t=t: split.run(t, int(steps))
     lmp = None
     if lammps:
         from grainflow.bench.lammps import open_lammps
@@ -707,20 +729,24 @@ def time_paired(data_file, scene=SCENE, warmup=0, steps=100, threads=(1, 2), rou
         ratios["lammps_1"] = (np.array(rates["grainflow_1"]) / np.array(rates["lammps_1"])).tolist()
     for t in threads[1:]:
         ratios[f"threads_{t}"] = (np.array(rates[f"grainflow_{t}"]) / base).tolist()
+    for t in ideal_threads[1:]:
+        ideal_ratio = np.array(rates[f"ideal_{t}"]) / np.array(rates[f"ideal_{threads[0]}"])
+        ratios[f"ideal_{t}"] = ideal_ratio.tolist()
+        ratios[f"threads_{t}_of_ideal"] = (np.array(ratios[f"threads_{t}"]) / ideal_ratio).tolist()
     return {"engine": "paired", "n": n, "steps": int(steps), "warmup": int(warmup),
             "rounds": int(rounds), "threads": threads, "threads_used": used, "rates": rates,
-            "ratios": ratios}
+            "ideal_work": int(work), "ratios": ratios}
 
 
 def run_paired(data_file, scene=SCENE, warmup=0, steps=100, threads=(1, 2), rounds=10,
-               lammps=True, timeout=3600):
+               lammps=True, ideal=True, timeout=3600):
     """:func:`time_paired` in a fresh process with NUMBA_NUM_THREADS = max(threads)
     (and LAMMPS's library path, :func:`grainflow.bench.lammps.lammps_env`)."""
     from grainflow.bench.lammps import lammps_env
 
     job = {"paired": True, "data_file": os.path.abspath(os.fspath(data_file)), "scene": scene,
            "warmup": int(warmup), "steps": int(steps), "threads": [int(t) for t in threads],
-           "rounds": int(rounds), "lammps": bool(lammps)}
+           "rounds": int(rounds), "lammps": bool(lammps), "ideal": bool(ideal)}
     env = thread_env(max(job["threads"]), lammps_env() if lammps else None)
     return json_run([sys.executable, "-m", "grainflow.bench.harness", json.dumps(job)], env,
                     timeout, "paired bench run")
@@ -739,12 +765,17 @@ def format_paired(rows):
         return f"{t} thread{'' if int(t) == 1 else 's'}"
 
     def label(row):
-        kind, t = row["ratio"].split("_")
+        kind, t, *of = row["ratio"].split("_")
+        base = threads(row["base_threads"])
+        if kind == "threads" and of:
+            return f"grainflow {threads(t)} / {base} over the ideal split's"
         if kind == "threads":
-            return f"grainflow {threads(t)} / grainflow {threads(row['base_threads'])}"
+            return f"grainflow {threads(t)} / grainflow {base}"
+        if kind == "ideal":
+            return f"ideal split {threads(t)} / {base} (the machine's)"
         return "grainflow 1 thread / LAMMPS 1 rank"
 
-    return format_ratio_rows("paired in one process", rows, label, 40)
+    return format_ratio_rows("paired in one process", rows, label, 52)
 
 
 def run_bench(ns=(500, 5000, 20000), threads=(1, 2), steps=None, warmup=None, init=None,
@@ -924,7 +955,7 @@ if __name__ == "__main__":
     if _job.get("paired"):
         print(json.dumps(time_paired(_job["data_file"], _job["scene"], _job["warmup"],
                                      _job["steps"], _job["threads"], _job["rounds"],
-                                     _job["lammps"])), flush=True)
+                                     _job["lammps"], _job["ideal"])), flush=True)
     else:
         print(json.dumps(time_grainflow(_job["data_file"], _job["scene"], _job["warmup"],
                                         _job["steps"], _job["threads"], _job["profile"])),
