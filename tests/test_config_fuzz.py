@@ -1,6 +1,7 @@
 """Random bad configs get a clean ValueError naming a field, never a traceback from deep inside."""
 
 import copy
+import re
 from pathlib import Path
 
 import pytest
@@ -79,3 +80,26 @@ def test_table_row_without_drive_named():
     table[0]["V"] = None
     with pytest.raises(ValueError, match=r"^config/table1\.tsv run P10V5: give exactly one of V, F_ratio \(given: none\)$"):
         gc.validate_study(CONFIG, PRESET, table, root=ROOT)
+
+
+@pytest.mark.parametrize("target, path, where", [
+    ("preset", ("deep", "size_scale"), "preset quick: deep.size_scale = nan"),
+    ("preset", ("deep", "run", "steady_tolerance"), "preset quick: deep.run.steady_tolerance = nan"),
+    ("config", ("thin", "pressures", 1), "config/config.yaml: thin.pressures.1 = nan"),
+])
+def test_nan_is_named_where_a_schema_range_would_let_it_through(target, path, where):
+    """Every comparison with NaN is false, so a range check alone passes it."""
+    config, preset = copy.deepcopy(CONFIG), copy.deepcopy(PRESET)
+    _set(config if target == "config" else preset, path, float("nan"))
+    with pytest.raises(ValueError, match=rf"^{re.escape(where)}: allowed a number, not NaN$"):
+        gc.validate_study(config, preset, TABLE, root=ROOT)
+
+
+def test_a_preset_run_not_in_the_tables_is_named_with_its_entry():
+    preset = copy.deepcopy(PRESET)
+    preset["deep"]["runs"][1] = "P99V9"
+    config = copy.deepcopy(CONFIG)
+    assert not config["deep"]["runs"]  # the preset's runs apply
+    with pytest.raises(ValueError, match=r"^preset quick deep\.runs\.1 = 'P99V9': no such run in "
+                                         r"config/table1\.tsv or config/deep_variants\.tsv; allowed: P10V5, "):
+        gc.validate_study(config, preset, TABLE, root=ROOT)

@@ -129,6 +129,6 @@ def test_sensitivity_and_runs_may_name_variants_only_known_ones(study):
     config["deep"]["sensitivity"] = []
     assert gc.preset_sensitivity(config, preset) == []
     config["deep"]["runs"] = ["P10V5_light"]
-    with pytest.raises(ValueError, match="run 'P10V5_light' is not in config/table1.tsv or "
-                                         "config/deep_variants.tsv"):
+    with pytest.raises(ValueError, match="^deep.runs.0 = 'P10V5_light': no such run in config/table1.tsv or "
+                                         "config/deep_variants.tsv; allowed: P10V5, "):
         gc.validate_study(config, preset, table, root=ROOT)

@@ -457,11 +457,12 @@ def check_study(config, preset, table, variants=()):
     if len(set(ids)) != len(ids):
         raise ValueError(f"{config['deep']['table']}: run ids must be unique, got {ids}")
     names = [v["run"] for v in variants]
-    for run in preset_runs(config, preset):
+    source = "deep.runs" if config["deep"]["runs"] else f"preset {preset['name']} deep.runs"
+    for i, run in enumerate(preset_runs(config, preset)):
         if run not in ids + names:
-            raise ValueError(f"deep.runs / preset deep.runs: run {run!r} is not in "
-                             f"{config['deep']['table']} or {config['deep'].get('variants') or 'a variants table'}"
-                             f"; allowed: {', '.join(ids + names)}")
+            raise ValueError(f"{source}.{i} = {run!r}: no such run in {config['deep']['table']} or "
+                             f"{config['deep'].get('variants') or 'a variants table'}; "
+                             f"allowed: {', '.join(ids + names)}")
     for run in preset_sensitivity(config, preset):
         if run not in names:
             raise ValueError(f"deep.sensitivity / preset deep.sensitivity: run {run!r} is not a variant of "
@@ -541,10 +542,27 @@ def schema_message(err):
     return f"{field or '(top level)'} = {_short(err.instance)}: {allowed}"
 
 
+def _nan_field(data, path=()):
+    """The path (a tuple of keys) of the first NaN in nested dicts and lists, or None.
+    (A schema's ranges let NaN through: every comparison with it is false.)"""
+    if isinstance(data, float) and math.isnan(data):
+        return path
+    items = data.items() if isinstance(data, dict) else enumerate(data) if isinstance(data, list) else ()
+    for key, value in items:
+        found = _nan_field(value, path + (key,))
+        if found is not None:
+            return found
+    return None
+
+
 def _schema_errors(data, schema_name, root, where):
-    """ValueError, one line, naming the field of the first schema violation of ``data``."""
+    """ValueError, one line, naming the field of the first schema violation of ``data``
+    (or of its first NaN)."""
     import jsonschema
 
+    nan = _nan_field(data)
+    if nan is not None:
+        raise ValueError(f"{where}: {'.'.join(map(str, nan))} = nan: allowed a number, not NaN")
     with open(Path(root) / SCHEMA_DIR / schema_name) as fh:
         schema = yaml.safe_load(fh)
     validator = jsonschema.Draft202012Validator(schema)
