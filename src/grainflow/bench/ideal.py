@@ -3,18 +3,20 @@
 The threaded step loop splits the work of a step into equal shares fixed at
 each rebuild and meets at a spin barrier after each of its two phases
 (``grainflow.dem.kernels.advance_threads``).  On a shared host the speed of a
-vCPU changes from one millisecond to the next (another tenant on its core, the
-host moving it between core complexes); a static split then runs at the pace
-of whichever thread is slower at the moment, where two separate processes
-each keep their own pace.
+vCPU changes while a run lasts (other tenants on its core, the host moving it
+between core complexes); a static split then runs at the pace of whichever
+thread is slower at the moment, where two separate processes each keep their
+own (``docs/benchmark.md``, "Seventeenth round").
 
 :class:`IdealSplit` has that structure and nothing else: T threads, each
 running equal units of work on memory of its own (nothing shared), meeting at
 the engine's barrier (``grainflow.dem.spin``) after every unit, two units a
-step per thread, the work of one step the same on any thread count.  Its
-T-thread speed-up over one thread is what this machine gives any code split
-this way in the same minute, the ceiling the engine's own speed-up is set
-against, round by round.
+step per thread, the work of one step the same on any thread count, the data
+in each core's first-level cache.  Its T-thread speed-up over one thread is
+what this machine gives a code split this way in the same minute, apart from
+the caches: the reference the engine's own speed-up is set against, round by
+round.  The engine can exceed it where the T shares of its arrays fit caches
+its whole did not.
 """
 
 from __future__ import annotations
