@@ -29,8 +29,9 @@ def test_one_thread_does_every_unit_in_order(work):
     split = IdealSplit(2, work=work)
     split.run(1, 3)
     lines, offset = expected_rows(2, 3, work)
-    np.testing.assert_array_equal(split.buf[:, ::LINE], lines)
-    assert (split.buf.reshape(2, -1, LINE)[:, :, 1:] == 1.0).all()  # one double a line
+    np.testing.assert_array_equal(split.buf[:, :ROW:LINE], lines)
+    assert (split.buf[:, :ROW].reshape(2, -1, LINE)[:, :, 1:] == 1.0).all()  # one double a line
+    assert (split.buf[:, ROW:] == 1.0).all()  # the line between the rows
     assert (split.offsets[:, 0] == offset).all()
 
 

@@ -60,9 +60,10 @@ def _unit(row, offset, work):
 @numba.njit(parallel=True, cache=False, nogil=True)
 def _split(buf, offsets, units, work, threads):
     """``threads`` threads each run units // threads units of ``work``; unit k of
-    thread c works on row r = (c + threads k) % R of buf (R, ROW) from
-    offsets[r, 0] (a cache line a row), and the threads meet at a barrier after each unit.  Returns
-    False, nothing done, when the threads did not run at once (``spin.arrive``)."""
+    thread c works on the first ROW doubles of row r = (c + threads k) % R of
+    buf (R, ROW + LINE: a line apart) from offsets[r, 0] (a line a row), and
+    the threads meet at a barrier after each unit.  Returns False, nothing
+    done, when the threads did not run at once (``spin.arrive``)."""
     rows = buf.shape[0]
     words = new_words()
     ran = np.zeros(threads, np.bool_)
@@ -72,7 +73,7 @@ def _split(buf, offsets, units, work, threads):
             gen = 0
             for k in range(units // threads):
                 r = (c + threads * k) % rows
-                offsets[r, 0] = _unit(buf[r], offsets[r, 0], work)
+                offsets[r, 0] = _unit(buf[r, :ROW], offsets[r, 0], work)
                 gen = barrier(words, threads, gen)
     ok = True
     for c in range(threads):
@@ -90,7 +91,7 @@ class IdealSplit:
         self.threads = int(threads)
         if self.threads < 1:
             raise ValueError(f"threads = {threads}: allowed >= 1")
-        self.buf = np.ones((self.threads, ROW))
+        self.buf = np.ones((self.threads, ROW + LINE))  # a line apart: no line shared
         self.offsets = np.zeros((self.threads, LINE), np.int64)
         self.work = int(work)
         if self.work < 1:
