@@ -121,8 +121,9 @@ class IdealSplit:
         threads); returns the work."""
         if not step_seconds > 0:
             raise ValueError(f"step_seconds = {step_seconds}: allowed > 0")
-        self.work = 1000
+        self.work = 1000  # line updates a unit while timing
         self.run(1, 1)  # compile
-        per_update = min(self.run(1, steps) for _ in range(3)) / (steps * 2 * self.threads * 1000)
+        units = 2 * self.threads * steps
+        per_update = min(self.run(1, steps) for _ in range(3)) / (units * self.work)
         self.work = max(1, int(round(step_seconds / (2 * self.threads * per_update))))
         return self.work
