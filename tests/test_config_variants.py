@@ -122,7 +122,7 @@ def test_sensitivity_and_runs_may_name_variants_only_known_ones(study):
     scenes = gc.validate_study(config, preset, table, root=ROOT)
     assert ("deep", "P10V5_heavy") in scenes and ("deep", "P10V5_gamma") in scenes
     config["deep"]["sensitivity"] = ["P10V5_light"]
-    with pytest.raises(ValueError, match=r"^deep.sensitivity / preset deep.sensitivity: run 'P10V5_light' is "
+    with pytest.raises(ValueError, match=r"^deep.sensitivity.0 = 'P10V5_light': "
                                          r"not a variant of deep.variants = 'config/deep_variants.tsv'; "
                                          r"allowed: P10V5_heavy"):
         gc.validate_study(config, preset, table, root=ROOT)

@@ -72,7 +72,8 @@ class _EngineStamped:
 
 
 #: Numba's locators of functions in source files (in its order: NUMBA_CACHE_DIR,
-#: the __pycache__ beside the file, the user's cache), each stamped for the engine
+#: the __pycache__ beside the file, the user's cache, and a file inside a zip
+#: archive, which an installed engine's files never are), each stamped for the engine
 ENGINE_LOCATORS = [
     type("Engine" + c.__name__.lstrip("_"), (_EngineStamped, c), {"__module__": __name__})
     for c in caching.CacheImpl._locator_classes

@@ -409,19 +409,31 @@ def deep_scene(config, preset, row, kind, overrides=None):
                     config["material"]["deep"], preset["engine"], protocol, changes)
 
 
+def chosen_runs(config, preset):
+    """Deep run ids of this study (Table 1 runs or variants), and the field they
+    come from: ``deep.runs`` of the config, else the preset's."""
+    if config["deep"]["runs"]:
+        return list(config["deep"]["runs"]), "deep.runs"
+    return list(preset["deep"]["runs"]), f"preset {preset['name']} deep.runs"
+
+
 def preset_runs(config, preset):
-    """Deep run ids of this study (Table 1 runs or variants): ``deep.runs`` of the
-    config, else the preset's."""
-    return list(config["deep"]["runs"] or preset["deep"]["runs"])
+    """Deep run ids of this study (:func:`chosen_runs`)."""
+    return chosen_runs(config, preset)[0]
+
+
+def chosen_sensitivity(config, preset):
+    """Variant ids of the study's sensitivity set, and the field they come from:
+    ``deep.sensitivity`` of the config (null: the preset's, absent there: none)."""
+    chosen = config["deep"].get("sensitivity")
+    if chosen is not None:
+        return list(chosen), "deep.sensitivity"
+    return list(preset["deep"].get("sensitivity") or []), f"preset {preset['name']} deep.sensitivity"
 
 
 def preset_sensitivity(config, preset):
-    """Variant ids of the study's sensitivity set: ``deep.sensitivity`` of the config
-    (null: the preset's, absent there: none)."""
-    chosen = config["deep"].get("sensitivity")
-    if chosen is None:
-        chosen = preset["deep"].get("sensitivity") or []
-    return list(chosen)
+    """Variant ids of the study's sensitivity set (:func:`chosen_sensitivity`)."""
+    return chosen_sensitivity(config, preset)[0]
 
 
 def sensitivity_runs(config, preset, rows):
@@ -457,15 +469,16 @@ def check_study(config, preset, table, variants=()):
     if len(set(ids)) != len(ids):
         raise ValueError(f"{config['deep']['table']}: run ids must be unique, got {ids}")
     names = [v["run"] for v in variants]
-    source = "deep.runs" if config["deep"]["runs"] else f"preset {preset['name']} deep.runs"
-    for i, run in enumerate(preset_runs(config, preset)):
+    runs, field = chosen_runs(config, preset)
+    for i, run in enumerate(runs):
         if run not in ids + names:
-            raise ValueError(f"{source}.{i} = {run!r}: no such run in {config['deep']['table']} or "
+            raise ValueError(f"{field}.{i} = {run!r}: no such run in {config['deep']['table']} or "
                              f"{config['deep'].get('variants') or 'a variants table'}; "
                              f"allowed: {', '.join(ids + names)}")
-    for run in preset_sensitivity(config, preset):
+    runs, field = chosen_sensitivity(config, preset)
+    for i, run in enumerate(runs):
         if run not in names:
-            raise ValueError(f"deep.sensitivity / preset deep.sensitivity: run {run!r} is not a variant of "
+            raise ValueError(f"{field}.{i} = {run!r}: not a variant of "
                              f"deep.variants = {config['deep'].get('variants')!r}; "
                              f"allowed: {', '.join(names) or 'none'}")
 

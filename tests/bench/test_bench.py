@@ -229,7 +229,7 @@ def test_time_paired_sets_the_engine_against_the_ideal_split_round_by_round():
     assert np.allclose(r["ratios"]["ideal_2"], ideal)
     assert np.allclose(r["ratios"]["threads_2_of_ideal"], np.array(r["ratios"]["threads_2"]) / ideal)
     text = bench.format_paired(bench.summarize_paired(r))
-    assert "ideal split 2 threads / 1 thread (the machine's)" in text
+    assert "ideal split 2 threads / 1 thread (arithmetic in L1)" in text
     assert "grainflow 2 threads / 1 thread over the ideal split's" in text
 
 

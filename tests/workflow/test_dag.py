@@ -160,7 +160,7 @@ def _yaml_edit(change):
     ("config/deep_variants.tsv", _set_table_cell("P10V5_heavy", "base", "P10V6"),
      "config/deep_variants.tsv run P10V5_heavy: base = 'P10V6' is not a Table 1 run"),
     ("config/fidelity/quick.yaml", _yaml_edit(lambda p: p["deep"].update(sensitivity=["P10V5"])),
-     "deep.sensitivity / preset deep.sensitivity: run 'P10V5' is not a variant of "
+     "preset quick deep.sensitivity.0 = 'P10V5': not a variant of "
      "deep.variants = 'config/deep_variants.tsv'"),
 ])
 def test_bad_input_is_refused_in_one_line_before_any_job(workflow_copy, path, change, message):

@@ -772,7 +772,7 @@ def format_paired(rows):
         if kind == "threads":
             return f"grainflow {threads(t)} / grainflow {base}"
         if kind == "ideal":
-            return f"ideal split {threads(t)} / {base} (the machine's)"
+            return f"ideal split {threads(t)} / {base} (arithmetic in L1)"
         return "grainflow 1 thread / LAMMPS 1 rank"
 
     return format_ratio_rows("paired in one process", rows, label, 52)

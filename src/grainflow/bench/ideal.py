@@ -13,10 +13,15 @@ running equal units of work on memory of its own (nothing shared), meeting at
 the engine's barrier (``grainflow.dem.spin``) after every unit, two units a
 step per thread, the work of one step the same on any thread count, the data
 in each core's first-level cache.  Its T-thread speed-up over one thread is
-what this machine gives a code split this way in the same minute, apart from
-the caches: the reference the engine's own speed-up is set against, round by
-round.  The engine can exceed it where the T shares of its arrays fit caches
-its whole did not.
+what this machine gives arithmetic in the first-level cache, split this way,
+in the same minute: the reference the engine's own speed-up is set against,
+round by round.  It is not the machine's ceiling for the engine: arithmetic
+that keeps a core's execution units busy loses most where the host puts two
+vCPUs on one physical core or beside a busy tenant, and the engine, which
+mostly waits on memory, loses less there (``docs/benchmark.md``, "Eighteenth
+round"); the engine also gains where the T shares of its arrays fit caches
+its whole did not.  The concurrent bench (``grainflow.bench.concurrent``)
+gives the engine's own ceiling.
 """
 
 from __future__ import annotations
