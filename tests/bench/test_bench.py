@@ -402,6 +402,7 @@ def test_thread_split_adds_each_phases_slowest_share_on_copies():
     assert k["serial"] == pytest.approx(sum(s) + sum(m))
     assert k["speedup"] == pytest.approx(k["serial"] / k["step"])
     assert 1.0 <= k["speedup"] <= 2.0  # the slowest share of a phase is at least the mean
+    assert 0 < k["call"]["move"] and 0 < k["call"]["slab"] < min(s), "the calls' own cost, taken off"
     with pytest.raises(RuntimeError, match="one thread"):
         bench.thread_split(bench.make_simulation(read_lammps_data(BED500), bench.SCENE), reps=1)
 

@@ -604,7 +604,10 @@ def call_us(calls, reps=200, rounds=5):
 def thread_split(sim, reps=200):
     """Where a threaded step's time goes, for a simulation run on T > 1 threads:
     CPU microseconds of each thread's share of the step, each timed alone on
-    this (one) thread on copies of ``sim``'s arrays (:func:`call_us`).
+    this (one) thread on copies of ``sim``'s arrays (:func:`call_us`), less
+    what calling its kernel from Python costs (the same call on no rows:
+    ``call``, one figure for the slabs and one for the moves), which the
+    threads of the step loop do not pay.
 
     Returns a dict: ``slabs`` (the force kernel on each of the 2T slabs of the
     pair list), ``moves`` (each thread's Verlet pass over its grains),
@@ -627,16 +630,19 @@ def thread_split(sim, reps=200):
         calls = {("slab", s): _force_call(sim, slabs[s], slabs[s + 1], pa, hist)
                  for s in range(2 * T)}
         calls.update({("move", c): _verlet_call(sim, rows[c], rows[c + 1], moved) for c in range(T)})
+        calls.update({("slab", None): _force_call(sim, 0, 0, pa, hist),
+                      ("move", None): _verlet_call(sim, 0, 0, moved)})
     except (AttributeError, ImportError) as err:
         raise RuntimeError(f"thread split needs engine internals that are gone: {err}") from err
     us = call_us(calls, reps)
-    slab_us = [us["slab", s] for s in range(2 * T)]
-    move_us = [us["move", c] for c in range(T)]
+    call = {"slab": us["slab", None], "move": us["move", None]}
+    slab_us = [max(0.0, us["slab", s] - call["slab"]) for s in range(2 * T)]
+    move_us = [max(0.0, us["move", c] - call["move"]) for c in range(T)]
     phases = [max(slab_us[2 * c] for c in range(T)),
               max(slab_us[2 * c + 1] + move_us[c] for c in range(T))]
     serial = sum(slab_us) + sum(move_us)
     return {"slabs": slab_us, "moves": move_us, "phases": phases, "step": sum(phases),
-            "serial": serial, "speedup": serial / sum(phases)}
+            "serial": serial, "speedup": serial / sum(phases), "call": call}
 
 
 def run_grainflow(data_file, scene=SCENE, warmup=0, steps=100, threads=1, profile=0, timeout=3600):
