@@ -141,7 +141,8 @@ def cmd_bench(args):
                 k = r["thread_split_us"]
                 print(f"thread split, n={r['n']}, {r['threads']} threads, each share timed alone "
                       f"(less {k['call']['slab']:.1f} and {k['call']['move']:.1f} for calling the "
-                      f"slab and move kernels), microseconds: slabs {' '.join(f'{us:.1f}' for us in k['slabs'])}; moves "
+                      "slab and move kernels), microseconds: slabs "
+                      f"{' '.join(f'{us:.1f}' for us in k['slabs'])}; moves "
                       f"{' '.join(f'{us:.1f}' for us in k['moves'])}; phases "
                       f"{' + '.join(f'{us:.1f}' for us in k['phases'])} = {k['step']:.1f} against "
                       f"{k['serial']:.1f} on one thread: at most {k['speedup']:.2f}x before "
